@@ -1,0 +1,33 @@
+# Every target creates or reuses .venv and installs the project into it; the stamp
+# makes a second run fast when pyproject.toml has not changed.
+PY      ?= python3
+VENV    := .venv
+BIN     := $(VENV)/bin
+STAMP   := $(VENV)/.installed
+
+.PHONY: demo test lint bench prove clean
+
+$(STAMP): pyproject.toml
+	test -x $(BIN)/python || $(PY) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[test]'
+	touch $(STAMP)
+
+demo: $(STAMP)
+	$(BIN)/ark demo
+
+test: $(STAMP)
+	$(BIN)/python -m pytest
+
+lint: $(STAMP)
+	$(BIN)/ruff check ark tests bench proofs
+	$(BIN)/mypy --strict ark
+
+bench: $(STAMP)
+	$(BIN)/python -m bench
+
+prove: $(STAMP)
+	$(BIN)/ark prove
+
+clean:
+	rm -rf $(VENV) demo-out .pytest_cache .mypy_cache .hypothesis
