@@ -19,22 +19,35 @@ VERBS: dict[str, tuple[str, str]] = {
 }
 
 
-def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="ark", description="Certified navigation for mobile robots.")
-    sub = parser.add_subparsers(dest="verb", metavar="VERB")
-    sub.required = True
-    for verb, (module_name, help_text) in VERBS.items():
-        p = sub.add_parser(verb, help=help_text, description=help_text)
-        module = importlib.import_module(module_name)
-        module.add_arguments(p)
-        p.set_defaults(_module=module)
-    return parser
+def _usage() -> str:
+    width = max(len(v) for v in VERBS)
+    lines = ["usage: ark VERB [options]   (ark VERB --help for a verb's options)", "", "verbs:"]
+    lines += [f"  {verb.ljust(width)}  {help_text}" for verb, (_, help_text) in VERBS.items()]
+    return "\n".join(lines)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the ``ark`` command line; returns the exit code."""
-    args = _parser().parse_args(argv)
-    code: int = args._module.run(args)
+    """Run the ``ark`` command line; returns the exit code.
+
+    Only the chosen verb's module is imported, so ``ark check`` never pays for z3 or numba.
+    """
+    args_in = list(sys.argv[1:] if argv is None else argv)
+    if not args_in or args_in[0] in ("-h", "--help"):
+        print(_usage())
+        return 0 if args_in else 2
+    verb = args_in[0]
+    if verb not in VERBS:
+        print(f"ark: unknown verb {verb!r}\n\n{_usage()}", file=sys.stderr)
+        return 2
+    module_name, help_text = VERBS[verb]
+    module = importlib.import_module(module_name)
+    parser = argparse.ArgumentParser(prog=f"ark {verb}", description=help_text)
+    module.add_arguments(parser)
+    try:
+        args = parser.parse_args(args_in[1:])
+    except SystemExit as exc:  # argparse exits 2 on bad usage, 0 on --help
+        return int(exc.code or 0)
+    code: int = module.run(args)
     return code
 
 
