@@ -11,10 +11,15 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
+    from ark.arbiter.controller import ReactiveController
+    from ark.behaviours.common import Behaviour, Inputs, Proposal
     from ark.errors import ArkError, InvalidArgument, MapError, ParamError
     from ark.params import RobotParams
+    from ark.sim.runner import SimResult, simulate
+    from ark.sim.scenario import Scenario, load_scenario
     from ark.types import Command, Decision, Percept, Pose, Status
     from ark.world.model import World
+    from ark.world.parser import load_world, parse_world
 
 __version__ = "0.1.0"
 
@@ -25,12 +30,22 @@ _LAZY: dict[str, str] = {
     "MapError": "ark.errors",
     "ParamError": "ark.errors",
     "RobotParams": "ark.params",
+    "Scenario": "ark.sim.scenario",
+    "SimResult": "ark.sim.runner",
+    "load_scenario": "ark.sim.scenario",
+    "simulate": "ark.sim.runner",
+    "ReactiveController": "ark.arbiter.controller",
+    "Behaviour": "ark.behaviours.common",
+    "Inputs": "ark.behaviours.common",
+    "Proposal": "ark.behaviours.common",
     "Command": "ark.types",
     "Decision": "ark.types",
     "Percept": "ark.types",
     "Pose": "ark.types",
     "Status": "ark.types",
     "World": "ark.world.model",
+    "load_world": "ark.world.parser",
+    "parse_world": "ark.world.parser",
 }
 
 __all__ = sorted(_LAZY)

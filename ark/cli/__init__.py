@@ -16,6 +16,12 @@ __all__ = ["VERBS", "main"]
 # verb -> (module, one-line help). Modules are imported only when their verb runs.
 VERBS: dict[str, tuple[str, str]] = {
     "check": ("ark.cli.check", "validate a map (.ark world or ROS map_server .yaml)"),
+    "show": ("ark.cli.show", "render a map (.ark or ROS .yaml) to a picture: -o out.png|out.svg"),
+    "demo": ("ark.cli.demo", "validate and render every bundled map into demo-out/"),
+    "prove": ("ark.cli.prove", "discharge the proof obligations in proofs/ (z3, model checking); --mutants"),
+    "edit": ("ark.cli.edit", "edit a map in the browser: serves a local page on 127.0.0.1 (--port P)"),
+    "sim": ("ark.cli.sim", "run a simulated scenario (JSON): --plot out.png, --trace out.csv"),
+    "fuzz": ("ark.cli.fuzz", "fuzz the reactive layer with generated scenarios: --examples N --workers W"),
 }
 
 

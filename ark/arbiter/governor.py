@@ -1,0 +1,69 @@
+"""The safety governor: applied last, whatever behaviour won.
+
+The stopping-distance bound for forward speed ``v`` under the latency bound ``tau``, acceleration up
+to ``A`` during the latency and braking ``b`` (Mitsch et al., static safety)::
+
+    stop_distance(v) = v^2 / (2b) + (A/b + 1) * (A tau^2 / 2 + tau v)
+
+which is the reaction distance ``v tau`` plus the braking distance ``v^2 / (2b)`` plus the
+acceleration margin ``(A/b) tau v + (A/b + 1) A tau^2 / 2``. With moving obstacles no faster than
+``V`` (passive safety) the bound grows by ``V v / b + (A/b + 1) tau V``. The governor clamps the
+forward speed to the largest ``v >= 0`` with ``stop_distance(v) + margin <= d_ahead`` and the reverse
+speed likewise with ``d_behind``, where ``d_ahead`` / ``d_behind`` are the free corridor distances of
+:func:`ark.behaviours.common.free_distance`; it also limits ``v`` and ``omega`` to the command limits.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Generic, TypeVar
+
+from ark.behaviours.common import Derived, clamp, free_distance
+from ark.verify.ops import Ops
+
+__all__ = ["Governed", "govern", "max_safe_speed", "stop_distance"]
+
+R = TypeVar("R")
+B = TypeVar("B")
+
+
+def stop_distance(v: R, d: Derived[R], ops: Ops[R, Any], *, passive: bool = False) -> R:
+    """The distance needed to stop from speed ``v >= 0`` after the latency, plus the governor margin."""
+    qb, qc = (d.qb_passive, d.qc_passive) if passive else (d.qb, d.qc)
+    return ops.add(ops.add(ops.mul(d.qa, ops.mul(v, v)), ops.mul(qb, v)), qc)
+
+
+def max_safe_speed(free: R, d: Derived[R], ops: Ops[R, Any], *, passive: bool = False) -> R:
+    """The largest ``v >= 0`` with ``stop_distance(v) <= free`` (0 when even ``v = 0`` does not fit).
+
+    The positive root of ``qa v^2 + qb v + qc - free``: ``(sqrt(qb^2 + 4 qa (free - qc)) - qb) / (2 qa)``
+    where ``1 / (2 qa) = b``; the radicand is floored at 0 (then the root is below ``qb`` and the speed 0).
+    """
+    qb, qc = (d.qb_passive, d.qc_passive) if passive else (d.qb, d.qc)
+    radicand = ops.add(ops.mul(qb, qb), ops.mul(ops.mul(ops.const(4), d.qa), ops.sub(free, qc)))
+    root = ops.sqrt(ops.max(ops.const(0), radicand))
+    return ops.max(ops.const(0), ops.mul(ops.sub(root, qb), d.max_brake))
+
+
+@dataclass(frozen=True, slots=True)
+class Governed(Generic[R, B]):
+    """The governor's output: the command, whether it differs from the proposal, and the speed limits used."""
+
+    v: R
+    omega: R
+    clamped: B
+    v_ahead: R
+    v_behind: R
+
+
+def govern(v: R, omega: R, ranges: tuple[R, ...], d: Derived[R], ops: Ops[R, B], *,
+           passive: bool = False) -> Governed[R, B]:
+    """Clamp a proposed ``(v, omega)`` to the command limits and to the stopping-distance bound."""
+    v_ahead = ops.min(d.max_speed, max_safe_speed(free_distance(ranges, d.ahead_terms, d, ops), d, ops,
+                                                  passive=passive))
+    v_behind = ops.min(d.max_reverse_speed, max_safe_speed(free_distance(ranges, d.behind_terms, d, ops), d, ops,
+                                                           passive=passive))
+    v_out = clamp(v, ops.neg(v_behind), v_ahead, ops)
+    omega_out = clamp(omega, ops.neg(d.max_turn_rate), d.max_turn_rate, ops)
+    clamped = ops.or_(ops.not_(ops.eq(v_out, v)), ops.not_(ops.eq(omega_out, omega)))
+    return Governed(v_out, omega_out, clamped, v_ahead, v_behind)

@@ -1,0 +1,244 @@
+"""What every behaviour shares: its inputs, its proposal, the behaviour record, and derived constants.
+
+A behaviour is a pure transition ``step(state, inputs, derived, ops) -> (state', proposal)`` written
+only against :class:`ark.verify.ops.Ops`, so the same code runs on floats and yields z3 terms.
+
+:class:`Inputs` is the behaviour's view of one percept: the sonar ranges, the controller's pose
+estimate, the current speed, the stamp, and the current goal already expressed in the robot frame
+(``goal_dx`` ahead, ``goal_dy`` to the left, ``goal_bearing`` = atan2(dy, dx), ``goal_dtheta`` the
+wrapped heading error to the goal's theta). The trigonometry of the goal is done once per cycle by the
+controller on floats; for proofs these are free reals.
+
+:class:`Derived` holds the per-parameter constants (built once by :func:`derive` with the ops at hand:
+exact rationals for z3, plain floats for execution), including the sonar geometry the governor and
+escape use to turn twelve ranges into a free distance ahead of and behind the robot's swept corridor.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, Generic, TypeVar
+
+from ark.params import RobotParams
+from ark.verify.ops import Ops
+
+__all__ = [
+    "DRIVE_CONE",
+    "Behaviour",
+    "Derived",
+    "Inputs",
+    "Proposal",
+    "SonarTerm",
+    "clamp",
+    "derive",
+    "free_distance",
+    "idle_proposal",
+    "min_of",
+]
+
+R = TypeVar("R")
+B = TypeVar("B")
+
+# move drives while the goal lies within this bearing (a steering gain, not a physical constant)
+DRIVE_CONE = math.pi / 4.0
+
+
+@dataclass(frozen=True, slots=True)
+class Inputs(Generic[R, B]):
+    """One cycle's inputs to every behaviour (see the module docstring for the frame conventions)."""
+
+    ranges: tuple[R, ...]
+    x: R
+    y: R
+    v: R
+    stamp: R
+    goal_dx: R
+    goal_dy: R
+    goal_bearing: R
+    goal_dtheta: R
+    has_goal: B
+    align_goal: B
+
+
+@dataclass(frozen=True, slots=True)
+class Proposal(Generic[R, B]):
+    """A behaviour's output: ``active`` says whether it wants control; ``v``/``omega`` its command."""
+
+    active: B
+    v: R
+    omega: R
+
+
+def idle_proposal(ops: Ops[R, B]) -> Proposal[R, B]:
+    """The proposal of a behaviour that does not want control."""
+    return Proposal(ops.false, ops.const(0), ops.const(0))
+
+
+@dataclass(frozen=True, slots=True)
+class SonarTerm:
+    """How one sonar bounds the free distance along the swept corridor (forward or backward).
+
+    An echo at range ``r`` (from the rim) in a beam of half-width ``w/2`` about bearing ``b`` means no
+    obstacle point of that beam is nearer than ``r``. Every such point lies at least
+    ``offset + gain * r`` along the direction of travel beyond the robot's front (``offset =
+    R cos b' - R``, ``gain = cos(|b'| + w/2)``, ``b'`` the bearing from the direction of travel), and
+    beyond range ``cut`` the whole beam lies outside the corridor of half-width ``R`` (``cut =
+    R (1 - sin|b'|) / sin(|b'| - w/2)``, infinite when the beam straddles the direction of travel).
+    """
+
+    index: int
+    offset: float
+    gain: float
+    cut: float
+
+
+def _sonar_terms(p: RobotParams, backwards: bool) -> tuple[SonarTerm, ...]:
+    radius, half = p.radius, p.sonar_beam_width / 2.0
+    terms = []
+    for i, bearing in enumerate(p.sonar_bearings):
+        rel = abs(math.remainder(bearing - (math.pi if backwards else 0.0), 2.0 * math.pi))
+        inner = rel - half
+        cut = math.inf if inner <= 0.0 else radius * (1.0 - math.sin(rel)) / math.sin(inner)
+        if rel >= math.pi / 2.0 or cut <= 0.0:
+            continue  # this beam never sees into the corridor on this side
+        gain = math.cos(min(rel + half, math.pi / 2.0))
+        terms.append(SonarTerm(i, radius * math.cos(rel) - radius, gain, cut))
+    return tuple(terms)
+
+
+@dataclass(frozen=True)
+class Derived(Generic[R]):
+    """Per-parameter constants in the ops' number type, plus the index sets of the sonar sectors."""
+
+    params: RobotParams
+    front: tuple[int, ...]  # sonars "directly in front": |bearing| <= front_half_angle
+    forward: tuple[int, ...]  # forward-facing sonars: |bearing| <= forward_half_angle
+    forward_left: tuple[int, ...]
+    forward_right: tuple[int, ...]
+    avoid_threshold: tuple[R, ...]  # per forward sonar: avoid_distance * cos(bearing)
+    ahead_terms: tuple[SonarTerm, ...]
+    behind_terms: tuple[SonarTerm, ...]
+    tau: R
+    max_speed: R
+    max_reverse_speed: R
+    max_turn_rate: R
+    max_accel: R
+    max_brake: R
+    max_range: R
+    margin: R
+    person_speed: R
+    escape_distance: R
+    backup_distance: R
+    backup_sq: R
+    rear_needed: R  # backup_distance + rear_clearance
+    goal_tol_sq: R
+    heading_tol: R
+    drive_cone: R  # |goal bearing| beyond which move turns in place
+    approach_gain: R  # move's speed per metre to the goal: max_accel / max_speed (1/s)
+    progress_epsilon: R
+    blocked_window: R
+    max_escapes: R
+    bearings: tuple[float, ...]
+    # the governor's quadratic stop_distance(v) + margin = qa v^2 + qb v + qc (static; passive adds V terms)
+    qa: R
+    qb: R
+    qc: R
+    qb_passive: R
+    qc_passive: R
+
+
+def derive(p: RobotParams, ops: Ops[R, B]) -> Derived[R]:
+    """The constants of ``p`` in ``ops``' number type (exact rationals where ``robot.toml`` gives them)."""
+
+    def ex(key: str) -> R:
+        return ops.const(p.exact(key))
+
+    bearings = p.sonar_bearings
+    front = tuple(i for i, b in enumerate(bearings) if abs(b) <= p.front_half_angle + 1e-12)
+    forward = tuple(i for i, b in enumerate(bearings) if abs(b) <= p.forward_half_angle + 1e-12)
+    backup = ex("behaviour.backup_distance")
+    tol = ex("behaviour.goal_tolerance")
+    a, b, tau = p.exact("motion.max_accel"), p.exact("motion.max_brake"), p.exact("timing.reaction_latency")
+    big_v, margin = p.exact("safety.person_speed"), p.exact("safety.governor_margin")
+    ab1 = a / b + 1
+    qb, qc = ab1 * tau, ab1 * a * tau * tau / 2 + margin
+    return Derived(
+        params=p,
+        front=front,
+        forward=forward,
+        forward_left=tuple(i for i in forward if bearings[i] > 1e-12),
+        forward_right=tuple(i for i in forward if bearings[i] < -1e-12),
+        avoid_threshold=tuple(ops.const(p.avoid_distance * math.cos(bearings[i])) for i in forward),
+        ahead_terms=_sonar_terms(p, backwards=False),
+        behind_terms=_sonar_terms(p, backwards=True),
+        tau=ex("timing.reaction_latency"),
+        max_speed=ex("motion.max_speed"),
+        max_reverse_speed=ex("motion.max_reverse_speed"),
+        max_turn_rate=ex("motion.max_turn_rate"),
+        max_accel=ex("motion.max_accel"),
+        max_brake=ex("motion.max_brake"),
+        max_range=ex("sonar.max_range"),
+        margin=ex("safety.governor_margin"),
+        person_speed=ex("safety.person_speed"),
+        escape_distance=ex("behaviour.escape_distance"),
+        backup_distance=backup,
+        backup_sq=ops.mul(backup, backup),
+        rear_needed=ops.add(backup, ex("behaviour.rear_clearance")),
+        goal_tol_sq=ops.mul(tol, tol),
+        heading_tol=ops.const(p.heading_tolerance),
+        drive_cone=ops.const(DRIVE_CONE),
+        approach_gain=ops.const(p.exact("motion.max_accel") / p.exact("motion.max_speed")),
+        progress_epsilon=ex("behaviour.progress_epsilon"),
+        blocked_window=ex("behaviour.blocked_window"),
+        max_escapes=ops.const(p.max_escapes),
+        bearings=bearings,
+        qa=ops.const(1 / (2 * b)),
+        qb=ops.const(qb),
+        qc=ops.const(qc),
+        qb_passive=ops.const(qb + big_v / b),
+        qc_passive=ops.const(qc + ab1 * tau * big_v),
+    )
+
+
+def min_of(values: tuple[R, ...], ops: Ops[R, Any]) -> R:
+    """The minimum of a non-empty tuple, folded left to right."""
+    result = values[0]
+    for value in values[1:]:
+        result = ops.min(result, value)
+    return result
+
+
+def free_distance(ranges: tuple[R, ...], terms: tuple[SonarTerm, ...], d: Derived[R], ops: Ops[R, B]) -> R:
+    """A lower bound on how far the robot's swept corridor is free of sensed obstacles (see :class:`SonarTerm`).
+
+    Starts from the sonar's maximum range (nothing sensed) and takes, for each sonar that can see into
+    the corridor, ``offset + gain * r`` when its range ``r`` is within its ``cut``.
+    """
+    result = d.max_range
+    for t in terms:
+        bound = ops.add(ops.const(t.offset), ops.mul(ops.const(t.gain), ranges[t.index]))
+        if math.isinf(t.cut):
+            result = ops.min(result, bound)
+        else:
+            result = ops.ite(ops.le(ranges[t.index], ops.const(t.cut)), ops.min(result, bound), result)
+    return result
+
+
+def clamp(x: R, lo: R, hi: R, ops: Ops[R, Any]) -> R:
+    """``x`` limited to ``[lo, hi]``."""
+    return ops.max(lo, ops.min(x, hi))
+
+
+@dataclass(frozen=True, slots=True)
+class Behaviour:
+    """A named behaviour: ``init(derived, ops)`` gives its initial state, ``step`` its transition.
+
+    ``step(state, inputs, derived, ops) -> (state', Proposal)`` must be pure and written only against
+    ``ops`` (no Python ``if`` on an ops value: on z3 that raises).
+    """
+
+    name: str
+    init: Callable[[Derived[Any], Ops[Any, Any]], Any]
+    step: Callable[[Any, Inputs[Any, Any], Derived[Any], Ops[Any, Any]], tuple[Any, Proposal[Any, Any]]]

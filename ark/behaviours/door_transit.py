@@ -1,0 +1,165 @@
+"""The door-transit behaviour (the paper's Section 4): slow down, centre in the doorway, pass; wait if closed.
+
+Build one for a world's doors with :func:`door_transit` and slot it between avoid and move::
+
+    behaviours = with_behaviour(DEFAULT_BEHAVIOURS, door_transit(world.doors, params), after="avoid")
+    controller = ReactiveController(params, behaviours)
+
+Geometry, per door that is not modelled closed (a closed door is a wall to the planner): ``m`` its midpoint,
+``u`` the unit vector along it, ``n`` its normal, ``h`` half its width. The robot (pose estimate ``x, y``) is
+in the door's *zone* when ``|(p - m).u| <= h`` (it is in front of the opening) and ``|(p - m).n| <= Z`` with
+``Z = avoid_distance + stop(max_speed) + diameter``, ``stop`` the governor's stopping distance: a robot that
+enters the zone at top speed can still stop before its front sonar reads ``avoid_distance`` of the door.
+
+Modes (an explicit state machine), active only in a zone and with a goal not yet reached:
+
+* ``IDLE``: outside every zone (or no goal): inactive, move drives.
+* ``WAITING``: the nearest front-sonar range (``|bearing| <= front_half_angle``) is below the wait
+  distance ``W = avoid_distance + stop(v_door) + governor_margin``: the door (or whatever fills the doorway)
+  is closed: speed 0, turn 0. The robot stays put at a safe distance, outside avoid's threshold, so it
+  neither turns away nor escapes; it resumes when the doorway clears. If it stays closed the controller's
+  BLOCKED rule (no progress for ``blocked_window`` seconds) fires: that is the stated waiting time, after
+  which the supervisor replans without the door.
+* ``PASSING``: speed ``v_door = max_speed * min(1, c / avoid_distance)`` with ``c = (width - diameter) / 2``
+  the side clearance in the doorway (time to reach a jamb stays what it is in open space at full speed),
+  scaled down as the goal's bearing leaves the drive cone like move; turn
+  ``max_turn_rate * bearing / (pi/4)`` towards the goal plus, while both side sonars (bearings nearest
+  +-90 degrees) read less than the door's width, the centring term ``max_turn_rate * (left - right) /
+  avoid_distance``, all clamped to ``max_turn_rate``.
+
+The transition is pure and written only against ``ops``: it runs on floats and yields z3 terms.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any, Generic, TypeVar
+
+from ark.arbiter.governor import stop_distance
+from ark.behaviours.common import DRIVE_CONE, Behaviour, Derived, Inputs, Proposal, clamp, derive, min_of
+from ark.errors import InvalidArgument
+from ark.params import RobotParams
+from ark.verify.ops import FLOAT, Ops
+from ark.world.model import Door
+
+__all__ = ["DoorGeometry", "DoorMode", "DoorState", "door_geometry", "door_transit", "in_zone"]
+
+R = TypeVar("R")
+B = TypeVar("B")
+
+
+class DoorMode(enum.IntEnum):
+    """Door transit's modes."""
+
+    IDLE = 0
+    PASSING = 1
+    WAITING = 2
+
+
+@dataclass(frozen=True, slots=True)
+class DoorState(Generic[R]):
+    """The mode and the stamp at which it was entered."""
+
+    mode: R
+    since: R
+
+
+@dataclass(frozen=True, slots=True)
+class DoorGeometry:
+    """One doorway: midpoint, unit vector along it, half width, zone depth, door speed and wait distance."""
+
+    name: str
+    mx: float
+    my: float
+    ux: float
+    uy: float
+    half_width: float
+    zone_depth: float
+    speed: float
+    wait_distance: float
+
+    @property
+    def width(self) -> float:
+        """The doorway's width (m)."""
+        return 2.0 * self.half_width
+
+
+def door_geometry(doors: Sequence[Door], params: RobotParams) -> tuple[DoorGeometry, ...]:
+    """The transit geometry of every door not modelled closed (see the module docstring for the formulas)."""
+    d = derive(params, FLOAT)
+    zone = params.avoid_distance + stop_distance(params.max_speed, d, FLOAT) + 2.0 * params.radius
+    result = []
+    for door in doors:
+        if door.state == "closed":
+            continue
+        (ax, ay), (bx, by) = door.start, door.end
+        length = math.hypot(bx - ax, by - ay)
+        if length <= 2.0 * params.radius:
+            continue  # too narrow for the robot: the planner never routes through it
+        clearance = (length - 2.0 * params.radius) / 2.0
+        speed = params.max_speed * min(1.0, clearance / params.avoid_distance)
+        wait = params.avoid_distance + stop_distance(speed, d, FLOAT) + params.governor_margin
+        result.append(
+            DoorGeometry(door.name, (ax + bx) / 2, (ay + by) / 2, (bx - ax) / length, (by - ay) / length,
+                         length / 2, zone, speed, wait)
+        )
+    return tuple(result)
+
+
+def in_zone(g: DoorGeometry, x: R, y: R, ops: Ops[R, B]) -> B:
+    """Whether position ``(x, y)`` is in door ``g``'s zone."""
+    rx, ry = ops.sub(x, ops.const(g.mx)), ops.sub(y, ops.const(g.my))
+    along = ops.add(ops.mul(ops.const(g.ux), rx), ops.mul(ops.const(g.uy), ry))
+    normal = ops.sub(ops.mul(ops.const(g.ux), ry), ops.mul(ops.const(g.uy), rx))
+    return ops.and_(ops.le(ops.abs(along), ops.const(g.half_width)), ops.le(ops.abs(normal), ops.const(g.zone_depth)))
+
+
+def _side_index(bearings: tuple[float, ...], target: float) -> int:
+    return min(range(len(bearings)), key=lambda i: abs(math.remainder(bearings[i] - target, 2 * math.pi)))
+
+
+def door_transit(doors: Sequence[Door], params: RobotParams, *, name: str = "door_transit") -> Behaviour:
+    """The door-transit behaviour for ``doors`` (a world's doors); see the module docstring."""
+    geometry = door_geometry(doors, params)
+    if not geometry:
+        raise InvalidArgument("door_transit needs at least one door the robot fits through")
+    left_i = _side_index(params.sonar_bearings, math.pi / 2)
+    right_i = _side_index(params.sonar_bearings, -math.pi / 2)
+
+    def init(d: Derived[R], ops: Ops[R, Any]) -> DoorState[R]:
+        return DoorState(ops.const(DoorMode.IDLE), ops.const(0))
+
+    def step(state: DoorState[R], inputs: Inputs[R, B], d: Derived[R],
+             ops: Ops[R, B]) -> tuple[DoorState[R], Proposal[R, B]]:
+        zero = ops.const(0)
+        zoned = [in_zone(g, inputs.x, inputs.y, ops) for g in geometry]
+        # the door whose zone the robot is in sets the speed, wait distance and width (first match wins)
+        speed, wait, width = zero, zero, zero
+        for g, z in reversed(list(zip(geometry, zoned, strict=True))):
+            speed = ops.ite(z, ops.const(g.speed), speed)
+            wait = ops.ite(z, ops.const(g.wait_distance), wait)
+            width = ops.ite(z, ops.const(g.width), width)
+        inside = ops.or_(*zoned)
+        dist_sq = ops.add(ops.mul(inputs.goal_dx, inputs.goal_dx), ops.mul(inputs.goal_dy, inputs.goal_dy))
+        wants = ops.and_(inside, inputs.has_goal, ops.gt(dist_sq, d.goal_tol_sq))
+        front = min_of(tuple(inputs.ranges[i] for i in d.front), ops)
+        closed = ops.lt(front, wait)
+        mode = ops.ite(wants, ops.ite(closed, DoorMode.WAITING, DoorMode.PASSING), DoorMode.IDLE)
+        since = ops.ite(ops.eq(mode, state.mode), state.since, inputs.stamp)
+        passing = ops.eq(mode, DoorMode.PASSING)
+
+        cone_fraction = ops.div_const(inputs.goal_bearing, DRIVE_CONE)
+        v = ops.mul(speed, ops.max(zero, ops.sub(ops.const(1), ops.abs(cone_fraction))))
+        left, right = inputs.ranges[left_i], inputs.ranges[right_i]
+        between = ops.and_(ops.lt(left, width), ops.lt(right, width))
+        centring = ops.ite(between, ops.div_const(ops.mul(d.max_turn_rate, ops.sub(left, right)),
+                                                  params.avoid_distance), zero)
+        omega = clamp(ops.add(ops.mul(d.max_turn_rate, cone_fraction), centring),
+                      ops.neg(d.max_turn_rate), d.max_turn_rate, ops)
+        proposal = Proposal(active=wants, v=ops.ite(passing, v, zero), omega=ops.ite(passing, omega, zero))
+        return DoorState(mode, since), proposal
+
+    return Behaviour(name, init, step)

@@ -1,0 +1,66 @@
+"""``ark sim SCENARIO.json [--plot out.png] [--trace out.csv] [--json]``: run one simulated scenario.
+
+Prints the outcome (GOAL / BLOCKED / timeout), the contacts by class, the simulated time and the distance
+driven. Exit 0 when the run reached GOAL without a contact with a sensed obstacle, 1 otherwise (BLOCKED,
+timeout or a sensed contact), 2 on a bad scenario or map.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from ark.errors import ArkError
+
+__all__ = ["add_arguments", "run"]
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The verb's options."""
+    parser.add_argument("scenario", metavar="SCENARIO", help="a scenario file (JSON; see ark.sim.scenario)")
+    parser.add_argument("--plot", metavar="OUT", help="draw the run (map, planned and actual path, sonar hits)")
+    parser.add_argument("--trace", metavar="OUT", help="write the per-cycle trace as CSV")
+    parser.add_argument("--duration", type=float, help="override the scenario's duration (seconds)")
+    parser.add_argument("--json", action="store_true", help="print the outcome as JSON")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the scenario and report."""
+    from ark.sim.properties import check
+    from ark.sim.runner import simulate
+    from ark.sim.scenario import load_scenario
+
+    try:
+        scenario = load_scenario(args.scenario)
+        if args.duration is not None and not args.duration > 0:
+            raise ArkError(f"--duration must be positive, got {args.duration}")
+        result = simulate(scenario, duration=args.duration)
+        if args.trace:
+            result.trace.write(args.trace)
+        if args.plot:
+            from ark.sim.plot import plot_result
+
+            plot_result(result, args.plot)
+    except ArkError as exc:
+        print(f"{exc}" if str(exc).startswith(str(args.scenario)) else f"{args.scenario}: error: {exc}",
+              file=sys.stderr)
+        return 2
+    failures = check(result, ("sensed-contact", "moving-contact", "governor"))
+    if args.json:
+        print(json.dumps({
+            "outcome": result.outcome, "time": result.time, "distance": result.distance,
+            "contacts": result.counts(), "failures": [str(f) for f in failures],
+            "trace_sha256": result.trace.digest(),
+            "contact_list": [{"time": c.time, "obstacle": c.obstacle, "kind": c.kind, "class": c.cls,
+                              "v": c.v} for c in result.contacts],
+        }, indent=1))
+    else:
+        counts = result.counts()
+        print(f"{result.outcome} after {result.time:.2f} s, {result.distance:.2f} m driven; contacts: "
+              f"{counts['sensed']} sensed, {counts['unsensed']} unsensed, {counts['moving']} moving")
+        for c in result.contacts:
+            print(f"  contact t={c.time:.2f} s with {c.kind} {c.obstacle!r} ({c.cls}) at v={c.v:.3f} m/s")
+        for f in failures:
+            print(f"  FAILED {f}")
+    return 0 if result.outcome == "GOAL" and not failures else 1

@@ -1,0 +1,390 @@
+"""The planning grid: a rasterised world with its distance field and per-heading free space.
+
+Build once, search many times::
+
+    grid = Grid.from_world(world, resolution=0.05, headings=16)        # or Grid.from_raster(raster)
+    result = ark.plan(grid, "RoboticsLab", "Jenkin")
+    grid2 = grid.with_obstacle(Cylinder("blockage", (x, y), 0.3))      # cheap: only the new item is rasterised
+    result2 = ark.plan(grid2, here, "Jenkin")
+
+Rasterisation (cell (r, c) is the square of side ``resolution`` centred on ``origin + (c, r) * resolution``):
+a wall or closed door occupies every cell its segment touches (closed squares); a cylinder every cell its
+disc meets; open doors occupy nothing; an unknown door is planned as open, but the cells whose centre lies
+within one cell of its segment multiply forward cost by ``unknown_door_cost``. Regions multiply forward
+cost by their ``cost`` in every cell whose centre lies inside the polygon (the largest wins where they overlap).
+Outside the map counts as occupied for the footprint, so a plan never leaves the map.
+
+The distance field is the exact Euclidean distance (metres) from each cell centre to the centre of the
+nearest occupied cell or to the map's edge. Free space for heading k: no occupied cell (and no cell outside
+the map) meets the footprint placed at the cell centre with heading k, inflated by ``margin``. For the
+circular footprint this is exact at cell level (a cell is kept only if no occupied square is nearer than
+radius + margin), so every free pose keeps the whole footprint clear of every rasterised structure.
+A polygon footprint uses the conservative test "cell centre within margin + half a cell diagonal of the
+polygon"; rotations of a polygon footprint check only the two end headings (state this when using one).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+import numpy.typing as npt
+from scipy import ndimage
+
+from ark.errors import InvalidArgument
+from ark.params import load as load_params
+from ark.planner.lattice import HEADING_COUNTS, heading_angles
+from ark.world.model import Cylinder, Point, Wall, World
+from ark.world.raster import OccupancyRaster
+
+__all__ = ["Footprint", "Grid", "footprint_kernels"]
+
+BoolArray = npt.NDArray[np.bool_]
+FloatArray = npt.NDArray[np.float64]
+
+# A footprint: a circle's radius in metres, or a convex polygon's vertices in the robot frame (x ahead).
+Footprint = float | Sequence[Point]
+
+DEFAULT_UNKNOWN_DOOR_COST = 2.0  # forward-cost multiplier on an unknown door's cells (see SPEC PLAN-6)
+
+
+def _cell_centres(shape: tuple[int, int], origin: Point, res: float) -> tuple[FloatArray, FloatArray]:
+    rows, cols = shape
+    xs = origin[0] + res * np.arange(cols, dtype=np.float64)
+    ys = origin[1] + res * np.arange(rows, dtype=np.float64)
+    return xs, ys
+
+
+def _window(lo: float, hi: float, o: float, res: float, n: int) -> tuple[int, int]:
+    """Index range [a, b) of cells whose square may meet the interval [lo, hi]."""
+    a = max(0, math.floor((lo - o) / res + 0.5) - 1)
+    b = min(n, math.floor((hi - o) / res + 0.5) + 2)
+    return a, b
+
+
+def _mark_segment(mask: BoolArray, origin: Point, res: float, p: Point, q: Point) -> None:
+    """Mark every cell whose closed square the segment p-q touches (separating-axis test)."""
+    rows, cols = mask.shape
+    c0, c1 = _window(min(p[0], q[0]), max(p[0], q[0]), origin[0], res, cols)
+    r0, r1 = _window(min(p[1], q[1]), max(p[1], q[1]), origin[1], res, rows)
+    if c0 >= c1 or r0 >= r1:
+        return
+    h = res / 2
+    cx = origin[0] + res * np.arange(c0, c1)[None, :]
+    cy = origin[1] + res * np.arange(r0, r1)[:, None]
+    eps = 1e-12
+    hit = (cx + h >= min(p[0], q[0]) - eps) & (cx - h <= max(p[0], q[0]) + eps) & np.ones_like(cy, dtype=bool)
+    hit &= (cy + h >= min(p[1], q[1]) - eps) & (cy - h <= max(p[1], q[1]) + eps)
+    nx, ny = -(q[1] - p[1]), q[0] - p[0]
+    hit &= np.abs(nx * (cx - p[0]) + ny * (cy - p[1])) <= h * (abs(nx) + abs(ny)) + eps
+    mask[r0:r1, c0:c1] |= hit
+
+
+def _mark_disc(mask: BoolArray, origin: Point, res: float, centre: Point, radius: float) -> None:
+    """Mark every cell whose square meets the closed disc."""
+    rows, cols = mask.shape
+    c0, c1 = _window(centre[0] - radius, centre[0] + radius, origin[0], res, cols)
+    r0, r1 = _window(centre[1] - radius, centre[1] + radius, origin[1], res, rows)
+    if c0 >= c1 or r0 >= r1:
+        return
+    h = res / 2
+    dx = np.maximum(np.abs(origin[0] + res * np.arange(c0, c1)[None, :] - centre[0]) - h, 0.0)
+    dy = np.maximum(np.abs(origin[1] + res * np.arange(r0, r1)[:, None] - centre[1]) - h, 0.0)
+    mask[r0:r1, c0:c1] |= dx * dx + dy * dy <= radius * radius
+
+
+def _mark_obstacle(mask: BoolArray, origin: Point, res: float, item: Wall | Cylinder) -> None:
+    if isinstance(item, Wall):
+        _mark_segment(mask, origin, res, item.start, item.end)
+    else:
+        _mark_disc(mask, origin, res, item.center, item.radius)
+
+
+def _inside_polygon(xs: FloatArray, ys: FloatArray, poly: Sequence[Point]) -> BoolArray:
+    """Even-odd point-in-polygon test of every (xs[c], ys[r]) cell centre."""
+    X, Y = np.meshgrid(xs, ys)
+    inside = np.zeros(X.shape, dtype=bool)
+    n = len(poly)
+    for i in range(n):
+        (x1, y1), (x2, y2) = poly[i], poly[(i + 1) % n]
+        if y1 == y2:
+            continue
+        crosses = (Y >= min(y1, y2)) & (Y < max(y1, y2))
+        x_at = x1 + (Y - y1) * (x2 - x1) / (y2 - y1)
+        inside ^= crosses & (X < x_at)
+    return inside
+
+
+def _segment_distance(X: FloatArray, Y: FloatArray, p: Point, q: Point) -> FloatArray:
+    dx, dy = q[0] - p[0], q[1] - p[1]
+    L2 = dx * dx + dy * dy
+    t = np.zeros_like(X) if L2 == 0 else np.clip(((X - p[0]) * dx + (Y - p[1]) * dy) / L2, 0.0, 1.0)
+    result: FloatArray = np.hypot(X - (p[0] + t * dx), Y - (p[1] + t * dy))
+    return result
+
+
+def footprint_kernels(footprint: Footprint, margin: float, res: float, headings: int) -> list[list[tuple[int, int]]]:
+    """Per heading, the cell offsets ``(dx, dy)`` an occupied cell may have and still meet the footprint."""
+    if isinstance(footprint, (int, float)):
+        reach = float(footprint) + margin
+        if reach <= 0:
+            raise InvalidArgument(f"footprint radius + margin must be positive, got {reach}")
+        n = math.ceil(reach / res) + 1
+        offs = [
+            (i, j)
+            for i in range(-n, n + 1)
+            for j in range(-n, n + 1)
+            if math.hypot(max(abs(i) - 0.5, 0.0), max(abs(j) - 0.5, 0.0)) * res < reach
+        ]
+        return [offs] * headings
+    poly = [(float(x), float(y)) for x, y in footprint]
+    if len(poly) < 3:
+        raise InvalidArgument("a polygon footprint needs at least 3 vertices")
+    slack = margin + res * math.sqrt(2) / 2
+    n = math.ceil((max(math.hypot(x, y) for x, y in poly) + slack) / res) + 1
+    grid = res * np.arange(-n, n + 1, dtype=np.float64)
+    X, Y = np.meshgrid(grid, grid)
+    kernels = []
+    for theta in heading_angles(headings).tolist():
+        ct, st = math.cos(theta), math.sin(theta)
+        rot = [(ct * x - st * y, st * x + ct * y) for x, y in poly]
+        near = _inside_polygon(grid, grid, rot)
+        for i in range(len(rot)):
+            near |= _segment_distance(X, Y, rot[i], rot[(i + 1) % len(rot)]) <= slack
+        rr, cc = np.nonzero(near)
+        kernels.append([(int(c) - n, int(r) - n) for r, c in zip(rr, cc, strict=True)])
+    return kernels
+
+
+def _blocked(occupied: BoolArray, kernel: list[tuple[int, int]], outside: bool) -> BoolArray:
+    """Cells where some kernel offset lands on an occupied cell (or outside the grid, if ``outside``)."""
+    rows, cols = occupied.shape
+    n = max(max(abs(i), abs(j)) for i, j in kernel)
+    padded = np.full((rows + 2 * n, cols + 2 * n), outside, dtype=bool)
+    padded[n : n + rows, n : n + cols] = occupied
+    out = np.zeros((rows, cols), dtype=bool)
+    for i, j in kernel:
+        out |= padded[n + j : n + j + rows, n + i : n + i + cols]
+    return out
+
+
+def _free_space(occupied: BoolArray, kernels: list[list[tuple[int, int]]], outside: bool) -> BoolArray:
+    headings = len(kernels)
+    if all(k is kernels[0] for k in kernels):
+        free1 = ~_blocked(occupied, kernels[0], outside)
+        return np.ascontiguousarray(np.broadcast_to(free1, (headings, *occupied.shape)))
+    return np.stack([~_blocked(occupied, k, outside) for k in kernels])
+
+
+def _distance_field(occupied: BoolArray, res: float) -> FloatArray:
+    """Euclidean distance (m) from each cell centre to the nearest occupied cell centre or the map's edge."""
+    padded = np.zeros((occupied.shape[0] + 2, occupied.shape[1] + 2), dtype=bool)
+    padded[1:-1, 1:-1] = ~occupied
+    dist: FloatArray = ndimage.distance_transform_edt(padded)[1:-1, 1:-1] * res
+    return dist
+
+
+@dataclass(frozen=True, eq=False)
+class Grid:
+    """A rasterised map ready to search (see the module docstring for every rule).
+
+    ``occupied`` and ``dist`` are (rows, cols); ``free`` is (K, rows, cols); ``region_cost`` is the forward
+    cost multiplier per cell (regions and unknown doors); ``origin`` is the (x, y) of cell (0, 0)'s centre.
+    """
+
+    occupied: BoolArray
+    dist: FloatArray
+    free: BoolArray
+    region_cost: FloatArray
+    resolution: float
+    origin: Point
+    headings: int
+    footprint: Footprint
+    margin: float
+    robot_radius: float
+    kernels: list[list[tuple[int, int]]] = field(repr=False)
+    places: dict[str, Point] = field(default_factory=dict)
+    landmarks: tuple[Point, ...] = ()
+    world: World | None = None
+    source: str = "<grid>"
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """(rows, cols)."""
+        return int(self.occupied.shape[0]), int(self.occupied.shape[1])
+
+    @property
+    def n_states(self) -> int:
+        """K * rows * cols."""
+        return int(self.free.size)
+
+    def cell_of(self, x: float, y: float) -> tuple[int, int] | None:
+        """The (row, col) of the cell containing (x, y), or None outside the grid."""
+        c = math.floor((x - self.origin[0]) / self.resolution + 0.5)
+        r = math.floor((y - self.origin[1]) / self.resolution + 0.5)
+        if 0 <= r < self.shape[0] and 0 <= c < self.shape[1]:
+            return r, c
+        return None
+
+    def centre_of(self, row: int, col: int) -> Point:
+        """The (x, y) of a cell's centre."""
+        return self.origin[0] + col * self.resolution, self.origin[1] + row * self.resolution
+
+    @classmethod
+    def from_world(
+        cls,
+        world: World,
+        *,
+        resolution: float = 0.05,
+        headings: int = 16,
+        footprint: Footprint | None = None,
+        margin: float = 0.0,
+        unknown_door_cost: float = DEFAULT_UNKNOWN_DOOR_COST,
+        closed_doors: Sequence[str] = (),
+    ) -> Grid:
+        """Rasterise ``world``; ``closed_doors`` names doors to treat as closed whatever their state."""
+        _check_common(resolution, headings, margin)
+        if unknown_door_cost < 1.0:
+            raise InvalidArgument(f"unknown_door_cost must be >= 1, got {unknown_door_cost}")
+        cols = max(1, math.ceil(world.width / resolution - 1e-9))
+        rows = max(1, math.ceil(world.height / resolution - 1e-9))
+        origin = (world.x_range[0] + resolution / 2, world.y_range[0] + resolution / 2)
+        occupied = np.zeros((rows, cols), dtype=bool)
+        for item in world.obstacles:
+            _mark_obstacle(occupied, origin, resolution, item)
+        xs, ys = _cell_centres((rows, cols), origin, resolution)
+        cost = np.ones((rows, cols), dtype=np.float64)
+        for region in world.regions:
+            cost = np.where(_inside_polygon(xs, ys, region.polygon), np.maximum(cost, region.cost), cost)
+        X, Y = np.meshgrid(xs, ys)
+        known = {d.name for d in world.doors}
+        for name in closed_doors:
+            if name not in known:
+                raise InvalidArgument(f"no door named {name!r}")
+        for door in world.doors:
+            state = "closed" if door.name in closed_doors else door.state
+            if state == "closed":
+                _mark_segment(occupied, origin, resolution, door.start, door.end)
+            elif state == "unknown":
+                band = _segment_distance(X, Y, door.start, door.end) <= resolution
+                cost = np.where(band, np.maximum(cost, unknown_door_cost), cost)
+        return cls._assemble(
+            occupied,
+            cost,
+            resolution,
+            origin,
+            headings,
+            footprint,
+            margin,
+            places={p.name: (p.x, p.y) for p in world.places},
+            landmarks=tuple(lm.position for lm in world.landmarks),
+            world=world,
+            source=world.landscape,
+        )
+
+    @classmethod
+    def from_raster(
+        cls,
+        raster: OccupancyRaster,
+        *,
+        resolution: float | None = None,
+        headings: int = 16,
+        footprint: Footprint | None = None,
+        margin: float = 0.0,
+        unknown_as_occupied: bool = True,
+    ) -> Grid:
+        """Use an occupancy raster; ``resolution`` may be its own or an integer multiple (cells merge by OR)."""
+        occ = raster.occupied | raster.unknown if unknown_as_occupied else raster.occupied.copy()
+        res = raster.resolution
+        if resolution is not None and not math.isclose(resolution, res, rel_tol=1e-9):
+            factor = resolution / res
+            n = round(factor)
+            if n < 1 or not math.isclose(factor, n, rel_tol=1e-6):
+                raise InvalidArgument(
+                    f"resolution {resolution} must be the raster's {res} or an integer multiple of it"
+                )
+            rows, cols = occ.shape
+            pad = np.ones((math.ceil(rows / n) * n, math.ceil(cols / n) * n), dtype=bool)
+            pad[:rows, :cols] = occ
+            occ = pad.reshape(pad.shape[0] // n, n, pad.shape[1] // n, n).any(axis=(1, 3))
+            res = res * n
+        _check_common(res, headings, margin)
+        origin = (raster.origin[0] + res / 2, raster.origin[1] + res / 2)
+        cost = np.ones(occ.shape, dtype=np.float64)
+        return cls._assemble(
+            np.ascontiguousarray(occ), cost, res, origin, headings, footprint, margin, source=raster.source
+        )
+
+    @classmethod
+    def _assemble(
+        cls,
+        occupied: BoolArray,
+        cost: FloatArray,
+        res: float,
+        origin: Point,
+        headings: int,
+        footprint: Footprint | None,
+        margin: float,
+        *,
+        places: dict[str, Point] | None = None,
+        landmarks: tuple[Point, ...] = (),
+        world: World | None = None,
+        source: str = "<grid>",
+    ) -> Grid:
+        if footprint is None:
+            footprint = load_params().radius
+        if isinstance(footprint, (int, float)):
+            radius = float(footprint)
+        else:
+            radius = max(math.hypot(float(x), float(y)) for x, y in footprint)
+        kernels = footprint_kernels(footprint, margin, res, headings)
+        return cls(
+            occupied=occupied,
+            dist=_distance_field(occupied, res),
+            free=_free_space(occupied, kernels, outside=True),
+            region_cost=cost,
+            resolution=float(res),
+            origin=(float(origin[0]), float(origin[1])),
+            headings=headings,
+            footprint=footprint,
+            margin=margin,
+            robot_radius=radius,
+            kernels=kernels,
+            places=dict(places or {}),
+            landmarks=landmarks,
+            world=world,
+            source=source,
+        )
+
+    def with_obstacle(self, obstacle: Wall | Cylinder) -> Grid:
+        """A new grid with ``obstacle`` added permanently; only the obstacle is rasterised.
+
+        Free space shrinks by the footprint-dilated new cells only; the distance field is recomputed
+        (one exact transform), region costs are kept.
+        """
+        added = np.zeros_like(self.occupied)
+        _mark_obstacle(added, self.origin, self.resolution, obstacle)
+        added &= ~self.occupied
+        if not added.any():
+            return self
+        occupied = self.occupied | added
+        if all(k is self.kernels[0] for k in self.kernels):
+            newly = _blocked(added, self.kernels[0], outside=False)
+            free = np.ascontiguousarray(self.free & ~newly[None, :, :])
+        else:
+            free = np.stack([self.free[k] & ~_blocked(added, kern, False) for k, kern in enumerate(self.kernels)])
+        world = self.world
+        if world is not None:
+            world = replace(world, obstacles=(*world.obstacles, obstacle))
+        return replace(self, occupied=occupied, dist=_distance_field(occupied, self.resolution), free=free, world=world)
+
+
+def _check_common(resolution: float, headings: int, margin: float) -> None:
+    if not (math.isfinite(resolution) and resolution > 0):
+        raise InvalidArgument(f"resolution must be a positive number of metres, got {resolution!r}")
+    if headings not in HEADING_COUNTS:
+        raise InvalidArgument(f"headings must be one of {HEADING_COUNTS}, got {headings!r}")
+    if not (math.isfinite(margin) and margin >= 0):
+        raise InvalidArgument(f"margin must be >= 0 metres, got {margin!r}")

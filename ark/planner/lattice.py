@@ -1,0 +1,182 @@
+"""The (x, y, theta) lattice: heading vectors, the cells a forward move sweeps, and the lattice as plain data.
+
+Headings are numbered counter-clockwise from +x; heading ``k``'s angle is the direction of its move vector
+(so with 16 headings the angles are not evenly spaced: (2, 1) points at 26.57 degrees). A forward move goes
+one lattice step along the heading's vector; a rotation changes ``k`` by one either way (mod ``K``).
+
+A forward move from cell (r, c) with vector (dx, dy) is legal when every cell the centre's straight segment
+passes through (the closed supercover: a diagonal step also touches both orthogonal neighbours, so corners
+are never cut) is free for that heading. :func:`swept_offsets` lists those cells once per heading.
+
+:class:`LatticeSpec` is the whole weighted lattice as arrays. It is what the search explores and what the
+certificate checker re-derives every edge from, so the two share data but no code.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from ark.errors import InvalidArgument
+
+__all__ = [
+    "HEADING_COUNTS",
+    "LatticeSpec",
+    "heading_angles",
+    "move_vectors",
+    "nearest_heading",
+    "state_index",
+    "state_parts",
+    "swept_offsets",
+]
+
+HEADING_COUNTS = (4, 8, 16)
+
+_AXES = ((1, 0), (0, 1), (-1, 0), (0, -1))
+_DIAGONALS = ((1, 1), (-1, 1), (-1, -1), (1, -1))
+_KNIGHTS = ((2, 1), (1, 2), (-1, 2), (-2, 1), (-2, -1), (-1, -2), (1, -2), (2, -1))
+
+IntArray = npt.NDArray[np.int64]
+FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
+
+
+def move_vectors(headings: int) -> IntArray:
+    """The forward move vectors ``(dx, dy)`` in cells for ``headings`` in {4, 8, 16}, counter-clockwise from +x."""
+    if headings not in HEADING_COUNTS:
+        raise InvalidArgument(f"headings must be one of {HEADING_COUNTS}, got {headings!r}")
+    vecs = list(_AXES)
+    if headings >= 8:
+        vecs += _DIAGONALS
+    if headings == 16:
+        vecs += _KNIGHTS
+    vecs.sort(key=lambda v: math.atan2(v[1], v[0]) % (2 * math.pi))
+    return np.array(vecs, dtype=np.int64)
+
+
+def heading_angles(headings: int) -> FloatArray:
+    """Each heading's angle in radians, in [0, 2*pi): the direction of its move vector."""
+    v = move_vectors(headings)
+    return np.mod(np.arctan2(v[:, 1], v[:, 0]), 2 * np.pi).astype(np.float64)
+
+
+def nearest_heading(theta: float, headings: int) -> int:
+    """The heading index whose angle is closest to ``theta`` (radians)."""
+    angles = heading_angles(headings)
+    diff = np.abs(np.angle(np.exp(1j * (angles - theta))))
+    return int(np.argmin(diff))
+
+
+def _segment_touches_cell(dx: int, dy: int, i: int, j: int) -> bool:
+    """Whether the segment (0,0)-(dx,dy) meets the closed square of cell (i, j) (Liang-Barsky clipping)."""
+    t0, t1 = 0.0, 1.0
+    for p, lo, hi in ((dx, i - 0.5, i + 0.5), (dy, j - 0.5, j + 0.5)):
+        if p == 0:
+            if not lo <= 0.0 <= hi:
+                return False
+            continue
+        a, b = lo / p, hi / p
+        if a > b:
+            a, b = b, a
+        t0, t1 = max(t0, a), min(t1, b)
+        if t0 > t1:
+            return False
+    return True
+
+
+def swept_offsets(headings: int) -> tuple[IntArray, IntArray]:
+    """The cells a forward move sweeps, relative to its source cell, for every heading.
+
+    Returns ``(offsets, counts)``: ``offsets[k, :counts[k]]`` are ``(dx, dy)`` cell offsets (the source cell
+    excluded, the destination included, in order along the move); unused rows are zero.
+    """
+    vecs = move_vectors(headings)
+    per_heading: list[list[tuple[int, int]]] = []
+    for dx, dy in vecs.tolist():
+        cells = [
+            (i, j)
+            for i in range(min(0, dx), max(0, dx) + 1)
+            for j in range(min(0, dy), max(0, dy) + 1)
+            if (i, j) != (0, 0) and _segment_touches_cell(dx, dy, i, j)
+        ]
+        cells.sort(key=lambda ij: ij[0] * dx + ij[1] * dy)
+        per_heading.append(cells)
+    width = max(len(c) for c in per_heading)
+    offsets = np.zeros((headings, width, 2), dtype=np.int64)
+    counts = np.zeros(headings, dtype=np.int64)
+    for k, cells in enumerate(per_heading):
+        counts[k] = len(cells)
+        if cells:
+            offsets[k, : len(cells)] = np.array(cells, dtype=np.int64)
+    return offsets, counts
+
+
+def state_index(k: int, row: int, col: int, shape: tuple[int, int]) -> int:
+    """The state number of heading ``k`` at cell (row, col) on a grid of ``shape`` (rows, cols)."""
+    return (k * shape[0] + row) * shape[1] + col
+
+
+def state_parts(state: int, shape: tuple[int, int]) -> tuple[int, int, int]:
+    """Inverse of :func:`state_index`: ``(k, row, col)``."""
+    cell = state % (shape[0] * shape[1])
+    return state // (shape[0] * shape[1]), cell // shape[1], cell % shape[1]
+
+
+@dataclass(frozen=True, eq=False)
+class LatticeSpec:
+    """The weighted lattice as arrays (states are ``(k * H + row) * W + col``).
+
+    - ``free[k, r, c]``: the footprint fits at cell (r, c) with heading k.
+    - A forward move from (k, r, c) to (k, r + dy, c + dx) is legal when every swept cell is free for k; it
+      costs ``step_cost[k] * (weight[r, c] + weight[r + dy, c + dx]) / 2``.
+    - A rotation (k -> k +- 1 mod K) is legal when both states are free; it costs ``turn_cost``.
+    - ``bottleneck`` (uncertainty metric only): a per-cell value whose maximum over every cell a path's
+      centre visits is minimised before the additive cost.
+    """
+
+    free: BoolArray
+    weight: FloatArray
+    step_cost: FloatArray
+    turn_cost: float
+    vectors: IntArray
+    swept: IntArray
+    swept_n: IntArray
+    bottleneck: FloatArray | None = None
+
+    @property
+    def headings(self) -> int:
+        """K, the number of headings."""
+        return int(self.free.shape[0])
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """(rows, cols) of the grid."""
+        return int(self.free.shape[1]), int(self.free.shape[2])
+
+    @property
+    def n_states(self) -> int:
+        """K * rows * cols."""
+        return int(self.free.size)
+
+    def heuristic_scale(self) -> float:
+        """``s`` such that ``h(v) = s * (Euclidean distance in cells from v's cell to the goal cell)`` is consistent.
+
+        A forward move along vector v changes that distance by at most ``|v|`` and costs at least
+        ``step_cost[k] * min(weight)``; a rotation costs ``turn_cost >= 0`` and leaves it unchanged. So with
+        ``s = min_k(step_cost[k] / |v_k|) * min(weight)``, ``h(a) <= c(a, b) + h(b)`` on every move and ``h(goal) = 0``:
+        h never overestimates, which is all the search (A*) and the certificate's frontier condition rely on.
+        """
+        lengths = np.hypot(self.vectors[:, 0], self.vectors[:, 1])
+        wmin = float(self.weight.min()) if self.weight.size else 1.0
+        return float(np.min(self.step_cost / lengths)) * max(wmin, 0.0)
+
+    def restricted(self, limit: float, *, strict: bool) -> LatticeSpec:
+        """The sub-lattice whose cells have ``bottleneck < limit`` (strict) or ``<= limit``, as a plain lattice."""
+        if self.bottleneck is None:
+            raise InvalidArgument("restricted() needs a lattice with a bottleneck field")
+        keep = self.bottleneck < limit if strict else self.bottleneck <= limit
+        free = np.ascontiguousarray(self.free & keep[None, :, :])
+        return LatticeSpec(free, self.weight, self.step_cost, self.turn_cost, self.vectors, self.swept, self.swept_n)

@@ -1,0 +1,257 @@
+"""Optimal search over a :class:`~ark.planner.lattice.LatticeSpec` (A* / Dijkstra with an indexed binary heap).
+
+:func:`shortest` settles states in order of cost from the start states (cost 0) plus the consistent heuristic
+of :meth:`LatticeSpec.heuristic_scale` (A*) until a goal state is settled (or nothing is left). Its output is what the certificate needs: the labels of the settled states
+(``inf`` elsewhere) and their predecessors. :func:`bottleneck` runs the same search under the (max, <=)
+algebra: a state's label is the largest ``lattice.bottleneck`` value over every cell a path to it passes
+through, and the least such over all paths.
+
+Both compile with numba (``cache=True``): one signature each, so the first call in a fresh cache pays for the
+compile once and later runs load it from disk.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+import numpy.typing as npt
+
+from ark.planner.lattice import LatticeSpec
+
+__all__ = ["SearchOutput", "bottleneck", "shortest", "uncertainty"]
+
+FloatArray = npt.NDArray[np.float64]
+IntArray = npt.NDArray[np.int64]
+BoolArray = npt.NDArray[np.bool_]
+
+
+@numba.njit(cache=True, inline="always")
+def _sift_up(hk: FloatArray, hs: IntArray, pos: IntArray, i: int) -> None:  # pragma: no cover
+    key = hk[i]
+    s = hs[i]
+    while i > 0:
+        parent = (i - 1) >> 1
+        if hk[parent] <= key:
+            break
+        hk[i] = hk[parent]
+        hs[i] = hs[parent]
+        pos[hs[i]] = i
+        i = parent
+    hk[i] = key
+    hs[i] = s
+    pos[s] = i
+
+
+@numba.njit(cache=True, inline="always")
+def _sift_down(hk: FloatArray, hs: IntArray, pos: IntArray, i: int, n: int) -> None:  # pragma: no cover
+    key = hk[i]
+    s = hs[i]
+    while True:
+        child = 2 * i + 1
+        if child >= n:
+            break
+        if child + 1 < n and hk[child + 1] < hk[child]:
+            child += 1
+        if hk[child] >= key:
+            break
+        hk[i] = hk[child]
+        hs[i] = hs[child]
+        pos[hs[i]] = i
+        i = child
+    hk[i] = key
+    hs[i] = s
+    pos[s] = i
+
+
+@numba.njit(cache=True)
+def _dijkstra(  # pragma: no cover
+    free: BoolArray,
+    weight: FloatArray,
+    cellval: FloatArray,
+    step_cost: FloatArray,
+    turn_cost: float,
+    vectors: IntArray,
+    swept: IntArray,
+    swept_n: IntArray,
+    starts: IntArray,
+    goal_cell: int,
+    goal_k: int,
+    mode: int,
+    hscale: float,
+    dist: FloatArray,
+    pred: IntArray,
+    settled: BoolArray,
+) -> tuple[int, int]:
+    """Settle states until a goal is settled; returns (goal state or -1, number settled).
+
+    mode 0: additive costs, ordered by g + h (A*) with h = hscale * (Euclidean cell distance to the goal);
+    mode 1: bottleneck labels (max of ``cellval`` over every visited cell), with hscale = 0.
+    """
+    K, H, W = free.shape
+    HW = H * W
+    n_states = K * HW
+    pos = np.full(n_states, -1, dtype=np.int64)  # heap slot of a queued state; -1 never queued, -2 settled
+    hk = np.empty(n_states, dtype=np.float64)
+    hs = np.empty(n_states, dtype=np.int64)
+    n = 0
+    gr = goal_cell // W
+    gc = goal_cell - gr * W
+    for s in starts:
+        key = cellval[(s % HW) // W, s % W] if mode == 1 else 0.0
+        if pos[s] == -1:
+            dist[s] = key
+            pred[s] = -1
+            hk[n] = key
+            hs[n] = s
+            pos[s] = n
+            n += 1
+            _sift_up(hk, hs, pos, n - 1)
+    count = 0
+    while n > 0:
+        s = hs[0]
+        d = dist[s]
+        n -= 1
+        if n > 0:
+            hk[0] = hk[n]
+            hs[0] = hs[n]
+            pos[hs[0]] = 0
+            _sift_down(hk, hs, pos, 0, n)
+        pos[s] = -2
+        settled[s] = True
+        count += 1
+        k = s // HW
+        cell = s - k * HW
+        r = cell // W
+        c = cell - r * W
+        if cell == goal_cell and (goal_k < 0 or k == goal_k):
+            return s, count
+        for m in range(3):
+            if m < 2:  # rotations: k - 1 and k + 1
+                k2 = (k + K - 1) % K if m == 0 else (k + 1) % K
+                if not free[k2, r, c]:
+                    continue
+                t = (k2 * H + r) * W + c
+                nd = d + turn_cost if mode == 0 else d
+            else:  # forward
+                ok = True
+                umax = d
+                for j in range(swept_n[k]):
+                    rr = r + swept[k, j, 1]
+                    cc = c + swept[k, j, 0]
+                    if rr < 0 or rr >= H or cc < 0 or cc >= W or not free[k, rr, cc]:
+                        ok = False
+                        break
+                    if mode == 1 and cellval[rr, cc] > umax:
+                        umax = cellval[rr, cc]
+                if not ok:
+                    continue
+                r2 = r + vectors[k, 1]
+                c2 = c + vectors[k, 0]
+                t = (k * H + r2) * W + c2
+                if mode == 0:
+                    nd = d + step_cost[k] * (weight[r, c] + weight[r2, c2]) * 0.5
+                else:
+                    nd = umax
+            p = pos[t]
+            if p == -2:
+                continue
+            if p == -1:
+                dist[t] = nd
+                pred[t] = s
+                if hscale > 0.0:
+                    tr = t % HW
+                    dr = tr // W - gr
+                    dc = tr % W - gc
+                    hk[n] = nd + hscale * np.sqrt(dr * dr + dc * dc)
+                else:
+                    hk[n] = nd
+                hs[n] = t
+                pos[t] = n
+                n += 1
+                _sift_up(hk, hs, pos, n - 1)
+            elif nd < dist[t]:
+                hk[p] -= dist[t] - nd  # same h: lower the key by the improvement
+                dist[t] = nd
+                pred[t] = s
+                _sift_up(hk, hs, pos, p)
+    return -1, count
+
+
+class SearchOutput:
+    """What a search leaves behind: labels (``inf`` where not settled), predecessors, the goal reached."""
+
+    __slots__ = ("goal", "labels", "n_settled", "pred", "settled")
+
+    def __init__(self, labels: FloatArray, pred: IntArray, settled: BoolArray, goal: int, n_settled: int) -> None:
+        self.labels = labels
+        self.pred = pred
+        self.settled = settled
+        self.goal = goal
+        self.n_settled = n_settled
+
+    def path(self) -> IntArray:
+        """The states from a start to the goal (empty when no goal was reached)."""
+        if self.goal < 0:
+            return np.zeros(0, dtype=np.int64)
+        out = [self.goal]
+        while self.pred[out[-1]] >= 0:
+            out.append(int(self.pred[out[-1]]))
+        return np.array(out[::-1], dtype=np.int64)
+
+
+def _run(lattice: LatticeSpec, starts: IntArray, goal_cell: int, goal_k: int, mode: int) -> SearchOutput:
+    n = lattice.n_states
+    dist = np.full(n, np.inf)
+    pred = np.full(n, -1, dtype=np.int64)
+    settled = np.zeros(n, dtype=bool)
+    cellval = lattice.bottleneck if lattice.bottleneck is not None else lattice.weight
+    goal, count = _dijkstra(
+        lattice.free,
+        lattice.weight,
+        cellval,
+        lattice.step_cost,
+        float(lattice.turn_cost),
+        lattice.vectors,
+        lattice.swept,
+        lattice.swept_n,
+        np.asarray(starts, dtype=np.int64),
+        int(goal_cell),
+        int(goal_k),
+        mode,
+        lattice.heuristic_scale() if mode == 0 else 0.0,
+        dist,
+        pred,
+        settled,
+    )
+    dist[~settled] = np.inf  # labels are certified only where settled
+    return SearchOutput(dist, pred, settled, int(goal), int(count))
+
+
+def shortest(lattice: LatticeSpec, starts: IntArray, goal_cell: int, goal_k: int = -1) -> SearchOutput:
+    """Least-cost search from ``starts`` (all at cost 0) to the cell ``goal_cell`` (heading ``goal_k``, -1 any)."""
+    return _run(lattice, starts, goal_cell, goal_k, 0)
+
+
+def bottleneck(lattice: LatticeSpec, starts: IntArray, goal_cell: int, goal_k: int = -1) -> SearchOutput:
+    """Minimax search: the least possible maximum of ``lattice.bottleneck`` over the cells of a path."""
+    if lattice.bottleneck is None:
+        raise ValueError("bottleneck search needs lattice.bottleneck")
+    return _run(lattice, starts, goal_cell, goal_k, 1)
+
+
+def uncertainty(
+    lattice: LatticeSpec, starts: IntArray, goal_cell: int, goal_k: int = -1
+) -> tuple[SearchOutput, float | None, BoolArray | None]:
+    """The ``uncertainty`` metric's two phases: the least bottleneck ``B*``, then the cheapest path within it.
+
+    Returns ``(output, B*, below)``: ``below`` is the set of states reachable through cells with value < B*
+    (the lower-bound half of the certificate). When no goal is reachable, ``output`` is the bottleneck
+    search's (its settled set is the reached set) and ``B*`` and ``below`` are None.
+    """
+    first = bottleneck(lattice, starts, goal_cell, goal_k)
+    if first.goal < 0:
+        return first, None, None
+    limit = float(first.labels[first.goal])
+    # Dijkstra settles every state whose label is below the goal's before the goal itself.
+    below = first.settled & (first.labels < limit)
+    return shortest(lattice.restricted(limit, strict=False), starts, goal_cell, goal_k), limit, below

@@ -1,0 +1,198 @@
+"""Fuzzing campaigns: many Hypothesis-generated scenarios in parallel, failures shrunk into a corpus.
+
+A campaign is cut into chunks; each chunk is one Hypothesis run (its own seed, ``examples`` scenarios)
+that stops at its first failing scenario and shrinks it. Chunks run in this process, in a
+``multiprocessing`` pool (``workers``), or on a Dask distributed cluster (``scheduler``: ``tcp://host:8786``,
+the ``dist`` extra). Shrunk failures are written as scenario JSON, replayable with ``ark sim``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import sys
+import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from hypothesis import HealthCheck, Phase, given, settings
+from hypothesis import seed as hypothesis_seed
+
+from ark.errors import InvalidArgument
+from ark.sim.properties import Failure, check
+from ark.sim.runner import ControllerFactory, simulate
+from ark.sim.scenario import Scenario, scenario_to_json
+from ark.sim.strategies import scenarios
+
+__all__ = ["DEFAULT_PROPS", "CampaignResult", "ChunkResult", "run_campaign", "run_chunk", "write_failure"]
+
+DEFAULT_PROPS = ("sensed-contact", "moving-contact", "governor")
+CHUNK = 4  # scenarios per Hypothesis run: small, so progress is smooth and a failure shrinks early
+
+
+class _PropertyFailed(Exception):
+    """Raised inside the Hypothesis test when a scenario breaks a property."""
+
+
+@dataclass
+class ChunkResult:
+    """What one chunk saw: counts over the scenarios before shrinking began, and its shrunk failure."""
+
+    seed: int
+    scenarios: int = 0
+    sim_seconds: float = 0.0
+    contacts: dict[str, int] = field(default_factory=lambda: {"sensed": 0, "unsensed": 0, "moving": 0})
+    outcomes: dict[str, int] = field(default_factory=lambda: {"GOAL": 0, "BLOCKED": 0, "timeout": 0})
+    failure: dict[str, Any] | None = None  # scenario JSON with the failures in "comment"
+
+
+def run_chunk(seed: int, examples: int, props: tuple[str, ...] = DEFAULT_PROPS,
+              controller: ControllerFactory | None = None) -> ChunkResult:
+    """One Hypothesis run of ``examples`` scenarios from ``seed``; stops and shrinks at the first failure."""
+    out = ChunkResult(seed)
+    last: list[tuple[Scenario, list[Failure]]] = []
+
+    @hypothesis_seed(seed)
+    @settings(max_examples=examples, database=None, deadline=None, derandomize=False, print_blob=False,
+              suppress_health_check=list(HealthCheck), phases=(Phase.generate, Phase.shrink))
+    @given(scenarios())
+    def prop(s: Scenario) -> None:
+        r = simulate(s, controller=controller)
+        failures = check(r, props)
+        if not last:  # count only what generation saw, not the shrinker's replays
+            out.scenarios += 1
+            out.sim_seconds += r.time
+            for k, v in r.counts().items():
+                out.contacts[k] += v
+            out.outcomes[r.outcome] += 1
+        if failures:
+            last.append((s, failures))
+            raise _PropertyFailed("; ".join(map(str, failures)))
+
+    try:
+        prop()
+    except _PropertyFailed:
+        scenario, failures = last[-1]  # Hypothesis replays the shrunk example last
+        data = scenario_to_json(scenario)
+        data["comment"] = [str(f) for f in failures]
+        out.failure = data
+    return out
+
+
+def _run_chunk_args(args: tuple[int, int, tuple[str, ...]]) -> ChunkResult:
+    return run_chunk(*args)
+
+
+@dataclass
+class CampaignResult:
+    """The whole campaign's summary."""
+
+    scenarios: int
+    sim_seconds: float
+    wall_seconds: float
+    contacts: dict[str, int]
+    outcomes: dict[str, int]
+    failures: list[dict[str, Any]]
+    written: list[str]
+
+    @property
+    def throughput(self) -> float:
+        """Scenarios per wall-clock second."""
+        return self.scenarios / self.wall_seconds if self.wall_seconds > 0 else 0.0
+
+    @property
+    def blocked_rate(self) -> float:
+        """Fraction of scenarios that ended BLOCKED."""
+        return self.outcomes["BLOCKED"] / self.scenarios if self.scenarios else 0.0
+
+    @property
+    def sensed_contacts(self) -> bool:
+        """Whether any failure is a contact with a sensed obstacle."""
+        return any(any(c.startswith("sensed-contact") for c in f["comment"]) for f in self.failures) \
+            or self.contacts["sensed"] > 0
+
+    def to_json(self) -> dict[str, Any]:
+        """Machine-readable summary (``ark fuzz --json``)."""
+        return {"scenarios": self.scenarios, "simulated_hours": self.sim_seconds / 3600.0,
+                "wall_seconds": self.wall_seconds, "throughput": self.throughput, "contacts": self.contacts,
+                "outcomes": self.outcomes, "blocked_rate": self.blocked_rate,
+                "failures": [f["comment"] for f in self.failures], "corpus": self.written}
+
+
+def _chunks(examples: int, seed: int) -> list[tuple[int, int]]:
+    n_chunks = (examples + CHUNK - 1) // CHUNK
+    return [(seed * 1_000_003 + i, min(CHUNK, examples - i * CHUNK)) for i in range(n_chunks)]
+
+
+def _results(jobs: list[tuple[int, int]], props: tuple[str, ...], workers: int,
+             scheduler: str | None) -> Iterator[ChunkResult]:
+    args = [(s, n, props) for s, n in jobs]
+    if scheduler is not None:
+        try:
+            from distributed import Client, as_completed
+        except ImportError:
+            raise InvalidArgument("--scheduler needs the 'dist' extra (dask[distributed])") from None
+        with Client(scheduler) as client:  # type: ignore[no-untyped-call]
+            futures = client.map(_run_chunk_args, args, pure=False)
+            for future in as_completed(futures):  # type: ignore[no-untyped-call]
+                yield future.result()
+        return
+    if workers <= 1:
+        for a in args:
+            yield _run_chunk_args(a)
+        return
+    import multiprocessing
+
+    with multiprocessing.get_context("spawn").Pool(workers) as pool:
+        yield from pool.imap_unordered(_run_chunk_args, args)
+
+
+def write_failure(data: dict[str, Any], corpus: str | Path) -> Path:
+    """Write a failing scenario to ``corpus`` under a name from its first property and content hash."""
+    folder = Path(corpus)
+    folder.mkdir(parents=True, exist_ok=True)
+    text = json.dumps(data, indent=1, sort_keys=True)
+    prop = str(data["comment"][0]).split(":")[0] if data.get("comment") else "failure"
+    target = folder / f"{prop}-{hashlib.sha256(text.encode()).hexdigest()[:10]}.json"
+    target.write_text(text + "\n", encoding="utf-8")
+    return target
+
+
+def run_campaign(examples: int, *, workers: int = 1, seed: int = 0, scheduler: str | None = None,
+                 props: tuple[str, ...] = DEFAULT_PROPS, corpus: str | Path | None = "corpus",
+                 progress: Callable[[int, int], None] | None = None) -> CampaignResult:
+    """Run ``examples`` scenarios; write shrunk failures to ``corpus`` (None: do not write)."""
+    if examples < 1:
+        raise InvalidArgument(f"--examples must be at least 1, got {examples}")
+    if workers < 1:
+        raise InvalidArgument(f"--workers must be at least 1, got {workers}")
+    jobs = _chunks(examples, seed)
+    started = time.perf_counter()
+    total = ChunkResult(seed)
+    failures: list[dict[str, Any]] = []
+    for done, chunk in enumerate(_results(jobs, props, workers, scheduler), start=1):
+        total.scenarios += chunk.scenarios
+        total.sim_seconds += chunk.sim_seconds
+        for k, v in chunk.contacts.items():
+            total.contacts[k] += v
+        for k, v in chunk.outcomes.items():
+            total.outcomes[k] += v
+        if chunk.failure is not None:
+            failures.append(chunk.failure)
+        if progress is not None:
+            progress(done, len(jobs))
+    wall = time.perf_counter() - started
+    written = [str(write_failure(f, corpus)) for f in failures] if corpus is not None else []
+    return CampaignResult(total.scenarios, total.sim_seconds, wall, total.contacts, total.outcomes, failures, written)
+
+
+def progress_bar(done: int, total: int) -> None:
+    """A one-line progress bar on stderr."""
+    width = 30
+    filled = round(width * done / total) if total else width
+    sys.stderr.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} chunks")
+    if done == total:
+        sys.stderr.write("\n")
+    sys.stderr.flush()

@@ -1,0 +1,69 @@
+"""Pictures of a simulated run, as the paper's Figures 5 and 8.
+
+The map (drawn by :func:`ark.world.render.draw_world`), the unmodelled obstacles and people's paths, the
+planned path (dashed), the actual path, the sonar hits that triggered avoid (dots) and escape (circles),
+and the contacts (crosses).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from matplotlib.patches import Polygon
+
+from ark.sim.runner import SimResult
+from ark.sim.trace import Row
+from ark.world.render import make_figure, save_figure
+
+__all__ = ["hit_points", "plot_result"]
+
+
+def hit_points(row: Row, bearings: tuple[float, ...], radius: float, threshold: float) -> list[tuple[float, float]]:
+    """World positions of the echoes in ``row`` nearer than ``threshold`` (the hits a behaviour reacted to)."""
+    out = []
+    for r, b in zip(row.ranges, bearings, strict=True):
+        if r < threshold:
+            a = row.theta + b
+            out.append((row.x + (radius + r) * math.cos(a), row.y + (radius + r) * math.sin(a)))
+    return out
+
+
+def plot_result(result: SimResult, out_path: str | Path, *, title: str | None = None) -> Path:
+    """Draw ``result`` to a ``.png`` or ``.svg`` file; returns the path written."""
+    p = result.params
+    fig, ax = make_figure(result.world, title=title or f"{result.world.landscape}: {result.outcome} "
+                                                      f"after {result.time:.1f} s")
+    s = result.scenario
+    for box in s.boxes:
+        ax.add_patch(Polygon(box.corners(), closed=True, facecolor="#8e6c3a", edgecolor="black", alpha=0.7))
+    for rail in s.railings:
+        ax.plot([rail.start[0], rail.end[0]], [rail.start[1], rail.end[1]], color="#8e6c3a", linewidth=2.5)
+    for person in s.people:
+        ax.plot([q[0] for q in person.path], [q[1] for q in person.path], color="#7d3c98", linestyle=":",
+                linewidth=1.2)
+    if result.planned:
+        ax.plot([q[0] for q in result.planned], [q[1] for q in result.planned], color="#2874a6", linestyle="--",
+                linewidth=1.0, label="planned")
+    rows = result.trace.rows
+    ax.plot([r.x for r in rows], [r.y for r in rows], color="#c0392b", linewidth=1.4, label="actual")
+    avoid: list[tuple[float, float]] = []
+    escape: list[tuple[float, float]] = []
+    for prev, row in zip([None, *rows[:-1]], rows, strict=True):
+        # mark the hits at the cycle a behaviour took over, as the paper's figures do
+        if row.winner in ("avoid", "escape") and (prev is None or prev.winner != row.winner):
+            threshold = p.avoid_distance if row.winner == "avoid" else p.escape_distance
+            (avoid if row.winner == "avoid" else escape).extend(hit_points(row, p.sonar_bearings, p.radius, threshold))
+    if avoid:
+        ax.plot([q[0] for q in avoid], [q[1] for q in avoid], "o", color="black", markersize=2.5, label="avoid hits")
+    if escape:
+        ax.plot([q[0] for q in escape], [q[1] for q in escape], "o", markerfacecolor="none", color="black",
+                markersize=6, label="escape hits")
+    if result.contacts:
+        ax.plot([c.pose.x for c in result.contacts], [c.pose.y for c in result.contacts], "x", color="red",
+                markersize=9, label="contacts")
+    ax.plot([result.start.x], [result.start.y], "s", color="#2874a6", markersize=5)
+    for g in result.goals:
+        ax.plot([g.x], [g.y], "*", color="#2874a6", markersize=8)
+    ax.legend(loc="lower left", bbox_to_anchor=(1.01, 0.0), fontsize=7, frameon=False)
+    return save_figure(fig, out_path)

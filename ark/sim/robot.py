@@ -1,0 +1,163 @@
+"""The simulated robot: a driven circle in a :class:`~ark.sim.world.SimWorld`, implementing the Robot seam.
+
+A synchro-drive base: it translates along its heading at ``v`` and turns at ``omega``; each physics step
+the actual velocity moves towards the commanded one within the acceleration, braking and turn-acceleration
+limits, and is clamped to the speed limits of ``robot.toml``. Odometry integrates the wheel velocities,
+scaled by a configurable drift (default none); contact with an obstacle does not stop the wheels (slip).
+
+The sonar ring fires at the end of every control period; what :meth:`SimRobot.read_sonar` returns is the
+ring fired one period earlier (``sonar_delay`` periods, default 1), so the controller always acts on a
+reading whose age is exactly the worst case the latency bound allows for.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pymunk
+
+from ark.executor.robot import Odometry, SonarReading
+from ark.params import RobotParams
+from ark.sim.sonar import ConeReading, SonarRing
+from ark.sim.world import SimWorld
+from ark.types import STOP, Command, Pose
+
+__all__ = ["Ring", "SimRobot"]
+
+
+def _approach(current: float, target: float, up: float, down: float) -> float:
+    """Move ``current`` towards ``target`` by at most ``up`` when speeding up, ``down`` when slowing down."""
+    speeding_up = abs(target) > abs(current) and (target >= 0) == (current >= 0)
+    limit = up if speeding_up or current == 0 else down
+    return current + max(-limit, min(limit, target - current))
+
+
+class Ring:
+    """One firing of the sonar ring: the true cone reading, the measured ranges and the time."""
+
+    __slots__ = ("measured", "stamp", "true")
+
+    def __init__(self, true: ConeReading, measured: tuple[float, ...], stamp: float) -> None:
+        self.true = true
+        self.measured = measured
+        self.stamp = stamp
+
+
+class SimRobot:
+    """A simulated base implementing :class:`ark.executor.robot.Robot` over a :class:`SimWorld`."""
+
+    def __init__(
+        self,
+        sim: SimWorld,
+        params: RobotParams,
+        start: Pose,
+        *,
+        seed: int = 0,
+        noise: float = 1.0,
+        specular_deg: float | None = None,
+        odometry_drift: tuple[float, float] = (0.0, 0.0),
+        substeps: int = 2,
+        sonar_delay: int = 1,
+    ) -> None:
+        self.sim = sim
+        self.params = params
+        self.sonar = SonarRing(params, noise=noise, specular_deg=specular_deg)
+        self.rng = np.random.default_rng(seed)
+        self.body = pymunk.Body(10.0, math.inf)
+        self.body.position = (start.x, start.y)
+        self.body.angle = start.theta
+        self.shape = pymunk.Circle(self.body, params.radius)
+        sim.add_robot(self.shape)
+        self.command = STOP
+        self.v = 0.0
+        self.omega = 0.0
+        self.odo = start
+        self.drift = odometry_drift
+        self.substeps = substeps
+        self.distance = 0.0
+        self.first_sensed: dict[int, float] = {}
+        # (time, obstacle id, base speed, commanded speed, true pose) whenever a contact begins
+        self.contact_log: list[tuple[float, int, float, float, Pose]] = []
+        self._delay = sonar_delay
+        self._rings: list[Ring] = []
+        self._fire()
+
+    # --- the Robot protocol -------------------------------------------------------------------------
+    def read_sonar(self) -> SonarReading:
+        """The published ring (fired ``sonar_delay`` periods ago, or the first one at the start)."""
+        ring = self.published
+        return SonarReading(ring.measured, self.params.sonar_bearings, ring.stamp)
+
+    def read_odometry(self) -> Odometry:
+        """The odometry pose and the wheels' velocity, stamped now."""
+        return Odometry(self.odo, self.v, self.omega, self.sim.time)
+
+    def send(self, command: Command) -> None:
+        """Drive at ``command`` from now on (the base's own limits apply)."""
+        self.command = command
+
+    def stop(self) -> None:
+        """Command a halt (the base brakes at its braking limit)."""
+        self.command = STOP
+
+    def wait(self, seconds: float) -> None:
+        """Step the physics for ``seconds`` (in ``substeps`` steps per control period), then fire the ring."""
+        p = self.params
+        steps = max(1, round(seconds / p.control_period * self.substeps))
+        dt = seconds / steps
+        for _ in range(steps):
+            self._drive(dt)
+        self._fire()
+
+    # --- the rest ----------------------------------------------------------------------------------
+    @property
+    def published(self) -> Ring:
+        """The ring the controller sees now."""
+        return self._rings[0]
+
+    @property
+    def latest(self) -> Ring:
+        """The ring fired most recently (not yet seen by the controller when the delay is one period)."""
+        return self._rings[-1]
+
+    @property
+    def pose(self) -> Pose:
+        """The true pose."""
+        return Pose(self.body.position.x, self.body.position.y, self.body.angle)
+
+    @property
+    def speed(self) -> float:
+        """The true forward speed (the body's velocity along its heading)."""
+        vel = self.body.velocity
+        return float(vel.x * math.cos(self.body.angle) + vel.y * math.sin(self.body.angle))
+
+    def _drive(self, dt: float) -> None:
+        p = self.params
+        cmd_v = max(-p.max_reverse_speed, min(p.max_speed, self.command.v))
+        cmd_w = max(-p.max_turn_rate, min(p.max_turn_rate, self.command.omega))
+        self.v = _approach(self.v, cmd_v, p.max_accel * dt, p.max_brake * dt)
+        self.omega = _approach(self.omega, cmd_w, p.max_turn_accel * dt, p.max_turn_accel * dt)
+        heading = self.body.angle
+        self.body.velocity = (self.v * math.cos(heading), self.v * math.sin(heading))
+        self.body.angular_velocity = self.omega
+        before = self.body.position
+        seen = len(self.sim.touches)
+        self.sim.step(dt)
+        for t, ident in self.sim.touches[seen:]:
+            self.contact_log.append((t, ident, self.v, self.command.v, self.pose))
+        self.distance += float((self.body.position - before).length)
+        o = self.odo
+        v_odo, w_odo = self.v * (1.0 + self.drift[0]), self.omega * (1.0 + self.drift[1])
+        mid = o.theta + 0.5 * w_odo * dt
+        self.odo = Pose(o.x + v_odo * dt * math.cos(mid), o.y + v_odo * dt * math.sin(mid), o.theta + w_odo * dt)
+
+    def _fire(self) -> None:
+        x, y = self.body.position
+        true = self.sonar.true_ranges(x, y, self.body.angle, *self.sim.sonar_arrays())
+        for ident in true.obstacle:
+            if ident >= 0 and int(ident) not in self.first_sensed:
+                self.first_sensed[int(ident)] = self.sim.time
+        self._rings.append(Ring(true, self.sonar.measure(true, self.rng), self.sim.time))
+        if len(self._rings) > self._delay + 1:
+            self._rings.pop(0)

@@ -1,0 +1,186 @@
+"""Run a scenario: build the space and the robot, drive the reactive loop, record the trace and contacts.
+
+Timing: the controller runs every ``params.control_period`` through :class:`ark.executor.loop.ReactiveLoop`
+over a :class:`~ark.sim.robot.SimRobot`, and sees a sonar ring whose age is exactly one period (the worst
+case), so an event is reacted to at most ``age + period = 2 * control_period <= reaction_latency`` later.
+
+A contact is *sensed* when the obstacle gave an echo in some ring fired at least ``reaction_latency``
+before the contact (the controller had the latency bound to react to it), *unsensed* otherwise; contacts
+with people are *moving*, whatever was sensed.
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+from ark.errors import ScenarioError
+from ark.executor.loop import Controller, ReactiveLoop
+from ark.params import RobotParams
+from ark.params import load as load_params
+from ark.sim.geometry import ObstacleInfo
+from ark.sim.robot import SimRobot
+from ark.sim.scenario import Scenario, Target
+from ark.sim.trace import Row, Trace
+from ark.sim.world import SimWorld
+from ark.types import Command, Decision, Percept, Pose, Status
+from ark.world.model import World
+
+__all__ = ["Contact", "ControllerFactory", "SimResult", "default_controller", "resolve_goals", "simulate"]
+
+ControllerFactory = Callable[[RobotParams], Controller]
+# floats: a ring fired exactly tau before the contact counts as sensed in time
+_TIME_SLACK = 1e-9
+
+
+@dataclass(frozen=True, slots=True)
+class Contact:
+    """The robot started touching an obstacle.
+
+    ``cls`` is ``"sensed"``, ``"unsensed"`` or ``"moving"`` (see the module docstring); ``first_sensed`` the
+    time of the obstacle's first echo (None: never); ``v`` the base's forward speed and ``cmd_v`` the
+    commanded one at the moment of contact.
+    """
+
+    time: float
+    obstacle: str
+    kind: str
+    cls: str
+    first_sensed: float | None
+    v: float
+    cmd_v: float
+    pose: Pose
+
+    @property
+    def stopped(self) -> bool:
+        """Whether the robot was not translating when the contact began."""
+        return self.v == 0.0
+
+
+@dataclass
+class SimResult:
+    """The outcome of one run."""
+
+    scenario: Scenario
+    outcome: str  # "GOAL", "BLOCKED" or "timeout"
+    time: float
+    distance: float
+    contacts: list[Contact]
+    trace: Trace
+    start: Pose
+    goals: tuple[Pose, ...]
+    planned: tuple[tuple[float, float], ...]
+    obstacles: list[ObstacleInfo]
+    world: World
+    params: RobotParams
+    passive: bool = False
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def counts(self) -> dict[str, int]:
+        """Contacts by class."""
+        out = {"sensed": 0, "unsensed": 0, "moving": 0}
+        for c in self.contacts:
+            out[c.cls] += 1
+        return out
+
+
+def default_controller(params: RobotParams, *, passive: bool = False) -> Controller:
+    """The shipped reactive controller (escape > avoid > move under the safety governor).
+
+    ``passive`` makes its governor allow for people (moving obstacles no faster than ``person_speed``).
+    """
+    module = importlib.import_module("ark.arbiter.controller")
+    controller: Controller = module.ReactiveController(params, passive=passive)
+    return controller
+
+
+def _pose(world: World, target: Target, field_name: str, source: str) -> Pose:
+    if isinstance(target, str):
+        try:
+            place = world.place(target)
+        except KeyError as exc:
+            raise ScenarioError(str(exc.args[0]), path=source, field=field_name) from None
+        return Pose(place.x, place.y, 0.0)
+    x, y, theta = target
+    return Pose(x, y, 0.0 if theta is None else math.radians(theta))
+
+
+def resolve_goals(scenario: Scenario, world: World,
+                  start: Pose) -> tuple[tuple[Pose, ...], tuple[tuple[float, float], ...]]:
+    """The goal list and the planned path: the scenario's goals, or the planner's subgoals to its goal."""
+    if scenario.goal is None:
+        goals = tuple(_pose(world, g, f"goals[{i}]", scenario.source) for i, g in enumerate(scenario.goals))
+        return goals, ((start.x, start.y), *((g.x, g.y) for g in goals))
+    goal = _pose(world, scenario.goal, "goal", scenario.source)
+    import ark
+
+    result = ark.plan(world, start, goal)
+    if not result.ok:
+        raise ScenarioError("the planner finds no path from start to goal", path=scenario.source, field="goal")
+    subgoals = tuple(result.subgoals())
+    return subgoals, tuple((p.x, p.y) for p in result.poses)
+
+
+def simulate(
+    scenario: Scenario,
+    params: RobotParams | None = None,
+    *,
+    controller: ControllerFactory | None = None,
+    duration: float | None = None,
+    observe: Callable[[SimRobot, Percept, Command, Decision | None], None] | None = None,
+) -> SimResult:
+    """Run ``scenario`` until GETSTAT says GOAL or BLOCKED, or its duration runs out."""
+    p = params if params is not None else load_params()
+    world = scenario.resolve_world()
+    start = _pose(world, scenario.start, "start", scenario.source)
+    goals, planned = resolve_goals(scenario, world, start)
+    for person in scenario.people:
+        if person.speed > p.person_speed:
+            raise ScenarioError(f"person {person.name!r} walks at {person.speed:g} m/s, above safety.person_speed "
+                                f"{p.person_speed:g}", path=scenario.source, field="people")
+    sim = SimWorld(world, scenario)
+    robot = SimRobot(sim, p, start, seed=scenario.seed, noise=scenario.noise, specular_deg=scenario.specular_deg,
+                     odometry_drift=scenario.odometry_drift, substeps=scenario.substeps)
+    # with people about, the governor allows for them (passive safety); a custom factory decides for itself
+    ctl = controller(p) if controller is not None else default_controller(p, passive=bool(scenario.people))
+    ctl.setpos(start)
+    ctl.setgoal(goals)
+    loop = ReactiveLoop(robot, ctl, p)
+    trace = Trace()
+
+    def record(percept: Percept, command: Command, decision: Decision | None) -> None:
+        pose = robot.pose
+        trace.rows.append(Row(sim.time, pose.x, pose.y, pose.theta, robot.v, command.v, command.omega,
+                              decision.winner if decision is not None else "", bool(decision and decision.clamped),
+                              percept.stamp, percept.ranges))
+        if observe is not None:
+            observe(robot, percept, command, decision)
+
+    loop.observers.append(record)
+    limit = scenario.duration if duration is None else duration
+    outcome = "timeout"
+    while sim.time < limit - 1e-9:
+        loop.cycle()
+        status = ctl.getstat()
+        if status in (Status.GOAL, Status.BLOCKED):
+            outcome = status.value
+            break
+    contacts = [_classify(sim, robot, p, *entry) for entry in robot.contact_log]
+    return SimResult(scenario, outcome, sim.time, robot.distance, contacts, trace, start, goals, planned,
+                     sim.obstacles, world, p, passive=bool(getattr(ctl, "passive", False)))
+
+
+def _classify(sim: SimWorld, robot: SimRobot, p: RobotParams, t: float, ident: int, v: float, cmd_v: float,
+              pose: Pose) -> Contact:
+    info = sim.obstacles[ident]
+    first = robot.first_sensed.get(ident)
+    if info.moving:
+        cls = "moving"
+    elif first is not None and first <= t - p.reaction_latency + _TIME_SLACK:
+        cls = "sensed"
+    else:
+        cls = "unsensed"
+    return Contact(t, info.name, info.kind, cls, first, v, cmd_v, pose)

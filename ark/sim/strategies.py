@@ -1,0 +1,187 @@
+"""Hypothesis strategies for simulated scenarios (public: fuzz your own behaviours with them).
+
+Every coordinate is drawn as a whole number of centimetres or decimetres, so a shrunk failure reads like
+a hand-written scenario: a small room, one box, one goal. Bounds are keyword-only and validated eagerly
+(:class:`ark.errors.InvalidArgument`).
+
+    from hypothesis import given
+    from ark.sim.strategies import scenarios
+    from ark.sim import simulate
+
+    @given(scenarios())
+    def test_no_sensed_contact(s):
+        assert all(c.cls != "sensed" for c in simulate(s).contacts)
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Callable
+
+from hypothesis import strategies as st
+
+from ark.errors import InvalidArgument
+from ark.params import RobotParams
+from ark.params import load as load_params
+from ark.sim.scenario import Box, Person, Railing, Scenario
+from ark.world.model import Cylinder, Obstacle, Wall, World
+
+__all__ = ["people", "scenarios", "unmodelled_obstacles", "worlds"]
+
+Draw = Callable[[st.SearchStrategy[object]], object]
+
+
+def _check(ok: bool, message: str) -> None:
+    if not ok:
+        raise InvalidArgument(message)
+
+
+def _metres(lo_dm: int, hi_dm: int) -> st.SearchStrategy[float]:
+    """Whole decimetres in ``[lo_dm, hi_dm]``, as metres (shrinks towards ``lo_dm``)."""
+    return st.integers(lo_dm, hi_dm).map(lambda k: k / 10.0)
+
+
+def worlds(*, min_size: float = 3.0, max_size: float = 8.0, max_pillars: int = 2,
+           max_walls: int = 1) -> st.SearchStrategy[World]:
+    """Rectangular rooms (four walls) with a few pillars and interior wall stubs, all on the map."""
+    _check(0 < min_size <= max_size, f"need 0 < min_size <= max_size, got {min_size}, {max_size}")
+    _check(max_pillars >= 0 and max_walls >= 0, "max_pillars and max_walls must not be negative")
+
+    @st.composite
+    def build(draw: st.DrawFn) -> World:
+        w = draw(_metres(round(min_size * 10), round(max_size * 10)))
+        h = draw(_metres(round(min_size * 10), round(max_size * 10)))
+        corners = ((0.0, 0.0), (w, 0.0), (w, h), (0.0, h))
+        obstacles: list[Obstacle] = [Wall(f"wall{i}", corners[i], corners[(i + 1) % 4]) for i in range(4)]
+        for i in range(draw(st.integers(0, max_pillars))):
+            r = draw(_metres(1, 4))
+            obstacles.append(Cylinder(f"pillar{i}", (draw(_metres(5, round(w * 10) - 5)),
+                                                     draw(_metres(5, round(h * 10) - 5))), r))
+        for i in range(draw(st.integers(0, max_walls))):
+            x0, y0 = draw(_metres(5, round(w * 10) - 5)), draw(_metres(5, round(h * 10) - 5))
+            length, vertical = draw(_metres(5, 20)), draw(st.booleans())
+            end = (x0, min(h - 0.5, y0 + length)) if vertical else (min(w - 0.5, x0 + length), y0)
+            if end != (x0, y0):
+                obstacles.append(Wall(f"stub{i}", (x0, y0), end))
+        return World("fuzz", (0.0, w), (0.0, h), obstacles=tuple(obstacles))
+
+    return build()
+
+
+def _inside(world: World, margin_dm: int) -> st.SearchStrategy[tuple[float, float]]:
+    x0, x1 = round(world.x_range[0] * 10) + margin_dm, round(world.x_range[1] * 10) - margin_dm
+    y0, y1 = round(world.y_range[0] * 10) + margin_dm, round(world.y_range[1] * 10) - margin_dm
+    return st.tuples(st.integers(x0, max(x0, x1)), st.integers(y0, max(y0, y1))).map(lambda p: (p[0] / 10, p[1] / 10))
+
+
+def unmodelled_obstacles(world: World, *, max_boxes: int = 2,
+                         max_railings: int = 1) -> st.SearchStrategy[tuple[tuple[Box, ...], tuple[Railing, ...]]]:
+    """Boxes and thin railings that are not in the map, placed inside the world's bounds."""
+    _check(max_boxes >= 0 and max_railings >= 0, "max_boxes and max_railings must not be negative")
+
+    @st.composite
+    def build(draw: st.DrawFn) -> tuple[tuple[Box, ...], tuple[Railing, ...]]:
+        boxes = tuple(
+            Box(f"box{i}", draw(_inside(world, 5)), (draw(_metres(2, 8)), draw(_metres(2, 8))),
+                float(draw(st.integers(0, 8)) * 10))
+            for i in range(draw(st.integers(0, max_boxes))))
+        railings = []
+        for i in range(draw(st.integers(0, max_railings))):
+            a = draw(_inside(world, 5))
+            angle = math.radians(draw(st.integers(0, 17)) * 10)
+            length = draw(_metres(5, 20))
+            b = (round(a[0] + length * math.cos(angle), 2), round(a[1] + length * math.sin(angle), 2))
+            railings.append(Railing(f"railing{i}", a, b))
+        return boxes, tuple(railings)
+
+    return build()
+
+
+def people(world: World, *, max_people: int = 1, max_speed: float | None = None,
+           params: RobotParams | None = None) -> st.SearchStrategy[tuple[Person, ...]]:
+    """People walking two- or three-waypoint paths inside the world at up to ``max_speed``.
+
+    ``max_speed`` defaults to, and may not exceed, the parameters' ``safety.person_speed``.
+    """
+    p = params if params is not None else load_params()
+    top = p.person_speed if max_speed is None else max_speed
+    _check(max_people >= 0, "max_people must not be negative")
+    _check(0 < top <= p.person_speed, f"max_speed must be in (0, {p.person_speed:g}], got {top}")
+    steps = max(1, int(top * 10))
+
+    @st.composite
+    def build(draw: st.DrawFn) -> tuple[Person, ...]:
+        out = []
+        for i in range(draw(st.integers(0, max_people))):
+            path = tuple(draw(st.lists(_inside(world, 4), min_size=2, max_size=3)))
+            speed = min(top, draw(st.integers(1, steps)) / 10.0)
+            out.append(Person(f"person{i}", path, speed, start_time=float(draw(st.integers(0, 5)))))
+        return tuple(out)
+
+    return build()
+
+
+def _clear(point: tuple[float, float], world: World, extra: float) -> bool:
+    """Whether a robot-sized disc (plus ``extra``) at ``point`` keeps clear of the world's obstacles."""
+    for o in world.obstacles:
+        if isinstance(o, Cylinder):
+            if math.dist(point, o.center) < o.radius + extra:
+                return False
+        elif _segment_distance(point, o.start, o.end) < extra:
+            return False
+    return True
+
+
+def _segment_distance(p: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> float:
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    length2 = dx * dx + dy * dy
+    t = 0.0 if length2 == 0 else max(0.0, min(1.0, ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / length2))
+    return math.dist(p, (a[0] + t * dx, a[1] + t * dy))
+
+
+def _box_clear(point: tuple[float, float], box: Box, extra: float) -> bool:
+    corners = box.corners()
+    sides = zip(corners, corners[1:] + corners[:1], strict=True)
+    return all(_segment_distance(point, a, b) >= extra for a, b in sides) \
+        and math.dist(point, box.center) >= extra + max(box.size) / 2
+
+
+def scenarios(*, worlds_: st.SearchStrategy[World] | None = None, max_goals: int = 2, unmodelled: bool = True,
+              moving: bool = True, specular: bool = False, max_duration: float = 60.0,
+              params: RobotParams | None = None) -> st.SearchStrategy[Scenario]:
+    """Whole scenarios: a world, a clear start, one or more clear goals, unmodelled obstacles and people.
+
+    Obstacles that would overlap the start (or a goal) are dropped, not rejected, so shrinking stays
+    smooth. ``specular`` turns specular loss on (a 60 degree threshold). The duration is the liveness
+    bound of the straight-line path, capped at ``max_duration``.
+    """
+    _check(max_goals >= 1, f"max_goals must be at least 1, got {max_goals}")
+    _check(max_duration > 0, "max_duration must be positive")
+    p = params if params is not None else load_params()
+    base = worlds_ if worlds_ is not None else worlds()
+    clearance = p.radius + 0.15  # the robot's radius and a little room to turn
+
+    @st.composite
+    def build(draw: st.DrawFn) -> Scenario:
+        from ark.sim.properties import time_bound
+
+        world = draw(base)
+        start = draw(_inside(world, 4).filter(lambda q: _clear(q, world, clearance)))
+        heading = float(draw(st.integers(0, 7)) * 45)
+        goals = draw(st.lists(_inside(world, 4).filter(lambda q: _clear(q, world, clearance)), min_size=1,
+                              max_size=max_goals))
+        keep = [start, *goals]
+        boxes, railings = draw(unmodelled_obstacles(world)) if unmodelled else ((), ())
+        boxes = tuple(b for b in boxes if all(_box_clear(q, b, clearance) for q in keep))
+        railings = tuple(r for r in railings if all(_segment_distance(q, r.start, r.end) >= clearance for q in keep))
+        walkers = draw(people(world, params=p)) if moving else ()
+        walkers = tuple(w for w in walkers if math.dist(w.path[0], start) >= clearance + w.radius)
+        length = sum(math.dist(a, b) for a, b in itertools.pairwise(keep))
+        duration = min(max_duration, math.ceil(time_bound(length, len(goals), p)) + 1.0)
+        return Scenario(start=(start[0], start[1], heading), goals=tuple((g[0], g[1], None) for g in goals),
+                        world=world, boxes=boxes, railings=railings, people=walkers,
+                        seed=draw(st.integers(0, 2**16)), duration=duration,
+                        specular_deg=60.0 if specular else None, source="<strategy>")
+
+    return build()

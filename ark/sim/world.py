@@ -1,0 +1,216 @@
+"""The pymunk space built from a :class:`~ark.world.model.World` and a scenario's extra obstacles.
+
+Walls are thick segments, cylinders circles, boxes four thick segments, railings thin segments (all on the
+static body); doors are kinematic bodies sliding along their own line on the scenario's schedule; people
+are kinematic circles walking their waypoint paths. Shapes carry collision categories so that the sonar's
+ray queries (the dense-fan reference, the raw-pymunk benchmark) see obstacles and never the robot, and a
+collision handler records every time the robot starts touching an obstacle.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import pymunk
+
+from ark.errors import ScenarioError
+from ark.sim.geometry import ObstacleInfo, Primitives, capsule_parts
+from ark.sim.scenario import Person, Scenario
+from ark.sim.sonar import FloatArray, IntArray
+from ark.world.model import Cylinder, Door, Wall, World
+
+__all__ = ["DOOR_SPEED", "OBSTACLE_FILTER", "ROBOT_CATEGORY", "SimWorld", "person_position"]
+
+ROBOT_CATEGORY = 0b01
+OBSTACLE_CATEGORY = 0b10
+COLLIDE_ROBOT = 1
+COLLIDE_OBSTACLE = 2
+# what a sonar ray query sees: every obstacle, never the robot itself
+OBSTACLE_FILTER = pymunk.ShapeFilter(mask=OBSTACLE_CATEGORY)
+DOOR_SPEED = 0.3  # m/s: a door slides open or shut in a few seconds
+
+
+def person_position(person: Person, t: float) -> tuple[float, float]:
+    """Where ``person`` is at time ``t``: walking the path back and forth at constant speed."""
+    pts = person.path
+    lengths = [math.dist(a, b) for a, b in itertools.pairwise(pts)]
+    total = sum(lengths)
+    if total == 0 or person.speed == 0 or t <= person.start_time:
+        return pts[0]
+    s = math.fmod(person.speed * (t - person.start_time), 2 * total)
+    if s > total:
+        s = 2 * total - s
+    for (a, b), seg in zip(itertools.pairwise(pts), lengths, strict=False):
+        if s <= seg and seg > 0:
+            f = s / seg
+            return a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])
+        s -= seg
+    return pts[-1]
+
+
+class _SlidingDoor:
+    """A door that slides along its own line: offset 0 is shut, its length is fully open."""
+
+    def __init__(self, door: Door, ident: int, events: tuple[tuple[float, str], ...], thickness: float) -> None:
+        self.door = door
+        self.ident = ident
+        self.events = events
+        self.length = math.dist(door.start, door.end)
+        self.unit = ((door.end[0] - door.start[0]) / self.length, (door.end[1] - door.start[1]) / self.length) \
+            if self.length > 0 else (0.0, 0.0)
+        self.offset = self.length if door.state == "open" else 0.0
+        self.target = self.offset
+        self.thickness = thickness
+        self.body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+        self.shape = pymunk.Segment(self.body, door.start, door.end, thickness / 2.0)
+
+    def advance(self, t: float, dt: float) -> None:
+        """Follow the schedule: move towards the latest event's target at the door speed."""
+        for when, state in self.events:
+            if when <= t:
+                self.target = self.length if state == "open" else 0.0
+        step = max(-DOOR_SPEED * dt, min(DOOR_SPEED * dt, self.target - self.offset))
+        self.body.velocity = (-self.unit[0] * step / dt, -self.unit[1] * step / dt) if dt > 0 else (0.0, 0.0)
+
+    def sync(self) -> None:
+        """Read the offset back from the body after a physics step."""
+        self.offset = -(self.body.position.x * self.unit[0] + self.body.position.y * self.unit[1])
+
+    def capsule(self) -> tuple[float, float, float, float]:
+        """The door's current segment (world frame)."""
+        dx, dy = -self.unit[0] * self.offset, -self.unit[1] * self.offset
+        s, e = self.door.start, self.door.end
+        return s[0] + dx, s[1] + dy, e[0] + dx, e[1] + dy
+
+
+class SimWorld:
+    """The physics space with every obstacle, their ids, and the static sonar primitives."""
+
+    def __init__(self, world: World, scenario: Scenario) -> None:
+        self.world = world
+        self.scenario = scenario
+        self.space = pymunk.Space()
+        self.space.gravity = (0.0, 0.0)
+        self.obstacles: list[ObstacleInfo] = []
+        self.time = 0.0
+        self.touches: list[tuple[float, int]] = []
+        self._shape_ids: dict[pymunk.Shape, int] = {}
+        static = Primitives()
+        half = scenario.wall_thickness / 2.0
+        for item in world.obstacles:
+            if isinstance(item, Wall):
+                ident = self._add_info(item.name, "wall")
+                self._static_segment(ident, item.start, item.end, half)
+                static.add_capsule(ident, *item.start, *item.end, half)
+            elif isinstance(item, Cylinder):
+                ident = self._add_info(item.name, "cylinder")
+                self._register(pymunk.Circle(self.space.static_body, item.radius, item.center), ident)
+                static.add_circle(ident, item.center[0], item.center[1], item.radius)
+        for box in scenario.boxes:
+            ident = self._add_info(box.name, "box")
+            corners = box.corners()
+            for a, b in zip(corners, corners[1:] + corners[:1], strict=True):
+                self._static_segment(ident, a, b, 0.0)
+                static.add_capsule(ident, *a, *b, 0.0)
+        for rail in scenario.railings:
+            ident = self._add_info(rail.name, "railing")
+            self._static_segment(ident, rail.start, rail.end, rail.thickness / 2.0)
+            static.add_capsule(ident, *rail.start, *rail.end, rail.thickness / 2.0)
+        self.doors: list[_SlidingDoor] = []
+        schedules = {d.door: d.events for d in scenario.doors}
+        known = {d.name for d in world.doors}
+        for name in schedules:
+            if name not in known:
+                raise ScenarioError(f"no door named {name!r} in the map", path=scenario.source, field="doors")
+        for door in world.doors:
+            ident = self._add_info(door.name, "door")
+            if door.name not in schedules:
+                # a door without a schedule stays as the map has it: a static thick segment, shut or in its pocket
+                fixed = _SlidingDoor(door, ident, (), scenario.wall_thickness)
+                x0, y0, x1, y1 = fixed.capsule()
+                self._static_segment(ident, (x0, y0), (x1, y1), half)
+                static.add_capsule(ident, x0, y0, x1, y1, half)
+                continue
+            sliding = _SlidingDoor(door, ident, schedules[door.name], scenario.wall_thickness)
+            sliding.body.position = (-sliding.unit[0] * sliding.offset, -sliding.unit[1] * sliding.offset)
+            self.space.add(sliding.body)
+            self._register(sliding.shape, ident)
+            self.doors.append(sliding)
+        self.people: list[tuple[Person, int, pymunk.Body]] = []
+        for person in scenario.people:
+            ident = self._add_info(person.name, "person")
+            body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+            body.position = person_position(person, 0.0)
+            self.space.add(body)
+            self._register(pymunk.Circle(body, person.radius), ident)
+            self.people.append((person, ident, body))
+        # the sonar's arrays: static primitives first, then one slot per moving primitive, updated in place
+        for person, ident, _ in self.people:
+            static.add_circle(ident, 0.0, 0.0, person.radius)
+        for sliding in self.doors:
+            static.add_capsule(sliding.ident, *sliding.capsule(), half)
+        self._arrays = static.arrays()
+        self._n_static_circles = self._arrays[1].shape[0] - len(self.people) - 2 * len(self.doors)
+        self._n_static_segments = self._arrays[0].shape[0] - 2 * len(self.doors)
+        self.space.on_collision(COLLIDE_ROBOT, None, begin=self._begin)
+
+    def _add_info(self, name: str, kind: str) -> int:
+        self.obstacles.append(ObstacleInfo(len(self.obstacles), name, kind))
+        return len(self.obstacles) - 1
+
+    def _register(self, shape: pymunk.Shape, ident: int) -> None:
+        shape.filter = pymunk.ShapeFilter(categories=OBSTACLE_CATEGORY)
+        shape.collision_type = COLLIDE_OBSTACLE
+        shape.friction = 0.0
+        self._shape_ids[shape] = ident
+        self.space.add(shape)
+
+    def _static_segment(self, ident: int, a: tuple[float, float], b: tuple[float, float], radius: float) -> None:
+        self._register(pymunk.Segment(self.space.static_body, a, b, radius), ident)
+
+    def _begin(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: object) -> None:
+        for shape in arbiter.shapes:
+            ident = self._shape_ids.get(shape)
+            if ident is not None:
+                self.touches.append((self.time, ident))
+
+    def add_robot(self, shape: pymunk.Shape) -> None:
+        """Put the robot's shape (and its body) into the space, in the robot's collision category."""
+        shape.filter = pymunk.ShapeFilter(categories=ROBOT_CATEGORY, mask=OBSTACLE_CATEGORY)
+        shape.collision_type = COLLIDE_ROBOT
+        shape.friction = 0.0
+        assert shape.body is not None
+        self.space.add(shape.body, shape)
+
+    def step(self, dt: float) -> None:
+        """Advance people, doors and physics by ``dt`` seconds."""
+        t_next = self.time + dt
+        for person, _, body in self.people:
+            x0, y0 = person_position(person, self.time)
+            x1, y1 = person_position(person, t_next)
+            body.position = (x0, y0)
+            body.velocity = ((x1 - x0) / dt, (y1 - y0) / dt)
+        for door in self.doors:
+            door.advance(self.time, dt)
+        self.space.step(dt)
+        for door in self.doors:
+            door.sync()
+        self.time = t_next
+
+    def sonar_arrays(self) -> tuple[FloatArray, FloatArray, IntArray, IntArray]:
+        """Every primitive the sonar sees now: the static ones, and people and doors where they are now."""
+        segments, circles, _, _ = self._arrays
+        k = self._n_static_circles
+        for person, _, _body in self.people:
+            circles[k, 0], circles[k, 1] = person_position(person, self.time)
+            k += 1
+        j = self._n_static_segments
+        half = self.scenario.wall_thickness / 2.0
+        for door in self.doors:
+            segs, circs = capsule_parts(*door.capsule(), half)
+            segments[j:j + 2] = segs
+            circles[k:k + 2] = circs
+            j += 2
+            k += 2
+        return self._arrays

@@ -1,0 +1,245 @@
+"""The arithmetic interface of the reactive layer: one definition, two interpretations.
+
+Behaviours, the arbiter and the safety governor are written only against :class:`Ops`, so the very
+function that drives the robot on floats also builds z3 formulas about itself.
+
+API
+---
+``Ops[R, B]`` is a protocol over a *real* type ``R`` and a *boolean* type ``B``:
+
+=====================  ===========================================================================
+``const(x)``           lift a Python number (``int``, ``float``, ``Fraction``) to ``R``
+``true`` / ``false``   the boolean constants (attributes)
+``add(a, b)``          ``a + b``  (also ``sub``, ``mul``, ``neg``)
+``div_const(a, c)``    ``a / c`` for a *positive Python constant* ``c`` (keeps z3 terms polynomial)
+``lt le gt ge eq``     comparisons, returning ``B``
+``min max abs``        ``min(a, b)``, ``max(a, b)``, ``|a|`` (built from ``ite`` on the z3 side)
+``ite(c, a, b)``       if-then-else on reals: ``a`` if ``c`` else ``b``
+``ite_bool(c, a, b)``  if-then-else on booleans
+``and_ or_ not_``      boolean connectives (``and_``/``or_`` take any number of arguments)
+``sqrt(a)``            the non-negative square root; callers guarantee ``a >= 0``
+``symbolic``           ``True`` for the z3 interpretation (attribute)
+=====================  ===========================================================================
+
+Python numbers are accepted wherever ``R`` is expected (``Z3Ops`` lifts them), so transitions can mix
+parameters and terms freely. Discrete values (behaviour modes) are small ``IntEnum`` members carried
+as reals: compare them with ``ops.eq(mode, Mode.X)`` and choose with ``ops.ite``; on floats the member
+itself flows through unchanged, on z3 it becomes the rational constant ``int(member)``.
+
+``FloatOps`` (:data:`FLOAT`) is the executed interpretation: every method is a plain Python operator,
+so a cycle stays within its microsecond budget.
+
+``Z3Ops`` (in :mod:`ark.verify.z3_ops`, also importable from here; z3 is loaded only then) builds z3
+real terms. ``Z3Ops.real(name)`` and ``Z3Ops.boolean(name)`` make free variables.
+``sqrt(a)`` returns a *fresh* real ``s`` and records the side condition ``s >= 0 and s * s == a`` in
+``side_conditions``; a prover must assert ``z3ops.assumptions()`` (all side conditions) together with
+its hypotheses, otherwise ``s`` is unconstrained. Use one ``Z3Ops`` per query so the side conditions
+belong to that query alone. A Python ``if`` (or ``and``/``or``/``not``/``min``/``max``) on a symbolic
+boolean raises ``z3.Z3Exception`` ("Symbolic expressions cannot be cast to concrete Boolean values"):
+a transition that branches in Python instead of through ``ops`` fails loudly rather than silently
+specialising the formula.
+
+``evaluate(term, model)`` turns a z3 term back into a Python ``float``/``bool`` under a model (used by
+the test that checks the two interpretations agree).
+"""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+from typing import Any, Protocol, TypeVar
+
+__all__ = ["FLOAT", "FloatOps", "Number", "Ops"]
+
+R = TypeVar("R")
+B = TypeVar("B")
+
+Number = int | float | Fraction
+
+
+class Ops(Protocol[R, B]):
+    """An interpretation of the arithmetic the reactive layer is written in (see the module docstring)."""
+
+    symbolic: bool
+    true: B
+    false: B
+
+    def const(self, x: Number) -> R:
+        """Lift a Python number."""
+        ...
+
+    def add(self, a: R | float, b: R | float) -> R:
+        """``a + b``."""
+        ...
+
+    def sub(self, a: R | float, b: R | float) -> R:
+        """``a - b``."""
+        ...
+
+    def mul(self, a: R | float, b: R | float) -> R:
+        """``a * b``."""
+        ...
+
+    def neg(self, a: R | float) -> R:
+        """``-a``."""
+        ...
+
+    def div_const(self, a: R | float, c: float) -> R:
+        """``a / c`` for a positive Python constant ``c``."""
+        ...
+
+    def lt(self, a: R | float, b: R | float) -> B:
+        """``a < b``."""
+        ...
+
+    def le(self, a: R | float, b: R | float) -> B:
+        """``a <= b``."""
+        ...
+
+    def gt(self, a: R | float, b: R | float) -> B:
+        """``a > b``."""
+        ...
+
+    def ge(self, a: R | float, b: R | float) -> B:
+        """``a >= b``."""
+        ...
+
+    def eq(self, a: R | float, b: R | float) -> B:
+        """``a == b``."""
+        ...
+
+    def min(self, a: R | float, b: R | float) -> R:
+        """The smaller of ``a`` and ``b``."""
+        ...
+
+    def max(self, a: R | float, b: R | float) -> R:
+        """The larger of ``a`` and ``b``."""
+        ...
+
+    def abs(self, a: R | float) -> R:
+        """``|a|``."""
+        ...
+
+    def ite(self, c: B, a: R | float, b: R | float) -> R:
+        """``a`` if ``c`` else ``b`` (reals)."""
+        ...
+
+    def ite_bool(self, c: B, a: B, b: B) -> B:
+        """``a`` if ``c`` else ``b`` (booleans)."""
+        ...
+
+    def and_(self, *args: B) -> B:
+        """Conjunction (``true`` for no arguments)."""
+        ...
+
+    def or_(self, *args: B) -> B:
+        """Disjunction (``false`` for no arguments)."""
+        ...
+
+    def not_(self, a: B) -> B:
+        """Negation."""
+        ...
+
+    def sqrt(self, a: R | float) -> R:
+        """The non-negative square root of ``a >= 0``."""
+        ...
+
+
+class FloatOps:
+    """The executed interpretation: Python floats and bools, every method a plain operator."""
+
+    symbolic = False
+    true = True
+    false = False
+
+    def const(self, x: Number) -> float:
+        """Lift a Python number to ``float``."""
+        return float(x)
+
+    def add(self, a: float, b: float) -> float:
+        """``a + b``."""
+        return a + b
+
+    def sub(self, a: float, b: float) -> float:
+        """``a - b``."""
+        return a - b
+
+    def mul(self, a: float, b: float) -> float:
+        """``a * b``."""
+        return a * b
+
+    def neg(self, a: float) -> float:
+        """``-a``."""
+        return -a
+
+    def div_const(self, a: float, c: float) -> float:
+        """``a / c``."""
+        return a / c
+
+    def lt(self, a: float, b: float) -> bool:
+        """``a < b``."""
+        return a < b
+
+    def le(self, a: float, b: float) -> bool:
+        """``a <= b``."""
+        return a <= b
+
+    def gt(self, a: float, b: float) -> bool:
+        """``a > b``."""
+        return a > b
+
+    def ge(self, a: float, b: float) -> bool:
+        """``a >= b``."""
+        return a >= b
+
+    def eq(self, a: float, b: float) -> bool:
+        """``a == b``."""
+        return a == b
+
+    def min(self, a: float, b: float) -> float:
+        """The smaller (the first on ties, like the z3 side's ``ite(a <= b, a, b)``)."""
+        return a if a <= b else b
+
+    def max(self, a: float, b: float) -> float:
+        """The larger (the first on ties)."""
+        return a if a >= b else b
+
+    def abs(self, a: float) -> float:
+        """``|a|``."""
+        return a if a >= 0.0 else -a
+
+    def ite(self, c: bool, a: float, b: float) -> float:
+        """``a`` if ``c`` else ``b``; the chosen value is returned unchanged (a mode stays an enum member)."""
+        return a if c else b
+
+    def ite_bool(self, c: bool, a: bool, b: bool) -> bool:
+        """``a`` if ``c`` else ``b``."""
+        return a if c else b
+
+    def and_(self, *args: bool) -> bool:
+        """Conjunction."""
+        return all(args)
+
+    def or_(self, *args: bool) -> bool:
+        """Disjunction."""
+        return any(args)
+
+    def not_(self, a: bool) -> bool:
+        """Negation."""
+        return not a
+
+    def sqrt(self, a: float) -> float:
+        """``math.sqrt``; a tiny negative argument from rounding is read as zero."""
+        return math.sqrt(a) if a > 0.0 else 0.0
+
+
+FLOAT = FloatOps()
+
+
+def __getattr__(name: str) -> Any:
+    # the z3 interpretation is loaded on first use, so executing on floats never imports z3
+    if name in ("Z3Ops", "evaluate"):
+        from ark.verify import z3_ops
+
+        return getattr(z3_ops, name)
+    raise AttributeError(f"module 'ark.verify.ops' has no attribute {name!r}")

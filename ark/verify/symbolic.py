@@ -1,0 +1,95 @@
+"""Shared building blocks for proofs: the robot's parameters, symbolic percepts and inputs, enclosures.
+
+Everything here looks the shipped code up through its module at call time (``common.derive``,
+``arbiter.arbitrate``, ...), so a mutant that patches a module attribute is what the next proof sees.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Any
+
+import z3
+
+from ark import params as params_mod
+from ark.behaviours import common
+from ark.params import RobotParams
+from ark.verify.ops import Z3Ops
+
+__all__ = ["Symbolic", "enclose", "fresh", "robot"]
+
+_ROBOT: list[RobotParams] = []
+
+
+def robot() -> RobotParams:
+    """The bundled robot's parameters (loaded once)."""
+    if not _ROBOT:
+        _ROBOT.append(params_mod.load())
+    return _ROBOT[0]
+
+
+def enclose(value: float, width: float = 1e-12) -> tuple[Fraction, Fraction]:
+    """A rational interval around a float result of ``math`` (e.g. a cosine): sound for errors below ``width``."""
+    f = Fraction(value)
+    w = Fraction(width)
+    return f - w, f + w
+
+
+@dataclass
+class Symbolic:
+    """One query's z3 interpretation, derived constants and hypotheses (``hyps`` grows as parts are made)."""
+
+    ops: Z3Ops
+    d: Any
+    p: RobotParams
+    hyps: list[Any]
+
+    def ranges(self, prefix: str = "r") -> tuple[Any, ...]:
+        """Twelve free sonar ranges within the sensor's [min, max] range."""
+        rs = tuple(z3.Real(f"{prefix}{i}") for i in range(self.p.sonar_count))
+        for r in rs:
+            self.hyps += [r >= self.d.params.exact("sonar.min_range"), r <= self.d.max_range]
+        return rs
+
+    def real(self, name: str, lo: Any = None, hi: Any = None) -> Any:
+        """A free real, optionally bounded (bounds are hypotheses)."""
+        x = z3.Real(name)
+        if lo is not None:
+            self.hyps.append(x >= lo)
+        if hi is not None:
+            self.hyps.append(x <= hi)
+        return x
+
+    def boolean(self, name: str) -> Any:
+        """A free boolean."""
+        return z3.Bool(name)
+
+    def inputs(self, ranges: tuple[Any, ...], prefix: str = "in_") -> Any:
+        """A behaviour ``Inputs`` with every field free (the goal's bearing within [-pi, pi])."""
+        pi_hi = enclose(math.pi)[1]
+        return common.Inputs(
+            ranges=ranges,
+            x=self.real(prefix + "x"),
+            y=self.real(prefix + "y"),
+            v=self.real(prefix + "v"),
+            stamp=self.real(prefix + "stamp", lo=0),
+            goal_dx=self.real(prefix + "goal_dx"),
+            goal_dy=self.real(prefix + "goal_dy"),
+            goal_bearing=self.real(prefix + "goal_bearing", lo=-pi_hi, hi=pi_hi),
+            goal_dtheta=self.real(prefix + "goal_dtheta", lo=-pi_hi, hi=pi_hi),
+            has_goal=self.boolean(prefix + "has_goal"),
+            align_goal=self.boolean(prefix + "align_goal"),
+        )
+
+    def all_hyps(self) -> list[Any]:
+        """The hypotheses plus the interpretation's side conditions (square roots)."""
+        return [*self.hyps, self.ops.assumptions()]
+
+
+def fresh(prefix: str = "ark", p: RobotParams | None = None) -> Symbolic:
+    """A fresh z3 interpretation with the (possibly mutated) shipped ``derive`` applied to the robot."""
+    ops = Z3Ops(prefix)
+    rp = p or robot()
+    return Symbolic(ops, common.derive(rp, ops), rp, [])

@@ -1,0 +1,218 @@
+"""Safety of the governor (SAFE-1, SAFE-2, SAFE-3, SAFE-5): z3 over the reals, on the shipped functions.
+
+The cycle model (Mitsch et al.'s static and passive safety, with epsilon = the reaction latency tau):
+at the start of a cycle the sonars give ``free = free_distance(ranges)``, a lower bound on the true free
+distance ``D`` along the swept corridor (SAFE-4 proves the bound from the beam geometry). If the current
+speed passes the governor's test (``stop_distance(v) <= free``) the base may do anything with
+acceleration at most ``A`` for up to ``tau``; otherwise the command is below the current speed (the
+governor's speed is the largest that passes, proved in SAFE-1/root) and the base brakes at ``b``. The
+plant is over-approximated by the solved bounds ``x <= v t + A t^2 / 2`` and ``v' <= v + A t``.
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+from typing import Any
+
+import z3
+
+from ark.arbiter import governor
+from ark.behaviours import common
+from ark.verify.obligation import Obligation, Query, from_queries
+from ark.verify.rounding import BinaryOps, RoundingOps
+from ark.verify.symbolic import Symbolic, fresh, robot
+
+
+def _consts(s: Symbolic) -> tuple[Fraction, Fraction, Fraction, Fraction, Fraction]:
+    p = s.p
+    return (p.exact("motion.max_accel"), p.exact("motion.max_brake"), p.exact("timing.reaction_latency"),
+            p.exact("safety.governor_margin"), p.exact("safety.person_speed"))
+
+
+def _mitsch(v: Any, a: Fraction, b: Fraction, tau: Fraction, big_v: Fraction = Fraction(0)) -> Any:
+    """Mitsch et al.'s safety distance (big_v = 0: static; big_v = V: passive), the reference formula."""
+    return v * v / (2 * b) + big_v * v / b + (a / b + 1) * (a * tau * tau / 2 + tau * (v + big_v))
+
+
+def _rss_still_front(v: Any, a: Fraction, b: Fraction, rho: Fraction) -> Any:
+    """RSS's longitudinal safe distance with response time rho and a front vehicle at rest."""
+    return v * rho + a * rho * rho / 2 + (v + rho * a) * (v + rho * a) / (2 * b)
+
+
+def _bound_queries() -> list[Query]:
+    s = fresh("bound")
+    a, b, tau, m, _ = _consts(s)
+    v = s.real("v", lo=0)
+    stop = governor.stop_distance(v, s.d, s.ops)
+    return [
+        Query.valid("stop_distance = Mitsch + margin", s.all_hyps(), stop == _mitsch(v, a, b, tau) + m),
+        Query.valid("Mitsch = RSS (still front)", s.all_hyps(), _mitsch(v, a, b, tau) == _rss_still_front(v, a, b, tau)),
+    ]
+
+
+def _root_queries(passive: bool) -> list[Query]:
+    s = fresh("root")
+    free = s.real("free", lo=0, hi=s.d.max_range)
+    w = s.real("w", lo=0)
+    speed = governor.max_safe_speed(free, s.d, s.ops, passive=passive)
+    stop_s = governor.stop_distance(speed, s.d, s.ops, passive=passive)
+    stop_w = governor.stop_distance(w, s.d, s.ops, passive=passive)
+    return [
+        Query.valid("max_safe_speed >= 0", s.all_hyps(), speed >= 0),
+        Query.valid("sound: stop_distance(max_safe_speed(free)) <= free when any speed fits",
+                    [*s.all_hyps(), governor.stop_distance(0, s.d, s.ops, passive=passive) <= free], stop_s <= free),
+        Query.valid("largest: every faster speed overshoots", [*s.all_hyps(), w > speed], stop_w > free),
+    ]
+
+
+def _cycle(s: Symbolic, v: Any, dist: Any, safe: Any, obstacle: Any, tau: Fraction, a: Fraction,
+           b: Fraction) -> tuple[list[Any], Any, Any]:
+    """The plant over one cycle of length t <= tau: (constraints, distance after, speed after)."""
+    t = s.real(f"{s.ops.prefix}_t", lo=0, hi=tau)
+    x, v2 = z3.Real(f"{s.ops.prefix}_x"), z3.Real(f"{s.ops.prefix}_v2")
+    accelerate = z3.And(v2 >= 0, v2 <= v + a * t, x <= v * t + a * t * t / 2)
+    brake = z3.If(v >= b * t, z3.And(v2 == v - b * t, x == v * t - b * t * t / 2),
+                  z3.And(v2 == 0, x == v * v / (2 * b)))
+    return [z3.If(safe, accelerate, brake)], dist - x - obstacle, v2
+
+
+def _static_queries(backwards: bool) -> list[Query]:
+    s = fresh("rev" if backwards else "fwd")
+    a, b, tau, m, _ = _consts(s)
+    ranges = s.ranges()
+    terms = s.d.behind_terms if backwards else s.d.ahead_terms
+    free = common.free_distance(ranges, terms, s.d, s.ops)
+    speed = s.real("speed", lo=0)  # the speed along the direction of travel
+    dist = s.real("D")  # the true free distance along the corridor
+
+    def inv(d_: Any, v_: Any) -> Any:
+        return z3.And(v_ >= 0, d_ >= v_ * v_ / (2 * b) + m)
+
+    safe = governor.stop_distance(speed, s.d, s.ops) <= free
+    plant, dist2, speed2 = _cycle(s, speed, dist, safe, 0, tau, a, b)
+    hyps = [*s.all_hyps(), dist >= free]
+    side = "behind" if backwards else "ahead"
+    return [
+        Query.valid(f"Init => Inv ({side})", [*hyps, speed == 0, dist >= m], inv(dist, speed)),
+        Query.valid(f"Inv and cycle => Inv' ({side})", [*hyps, inv(dist, speed), *plant], inv(dist2, speed2)),
+        Query.valid(f"Inv => separation > 0 ({side})", [*hyps, inv(dist, speed)], dist > 0),
+    ]
+
+
+def _passive_queries() -> list[Query]:
+    s = fresh("pas")
+    a, b, tau, m, big_v = _consts(s)
+    ranges = s.ranges()
+    free = common.free_distance(ranges, s.d.ahead_terms, s.d, s.ops)
+    speed = s.real("speed", lo=0)
+    dist = s.real("D")
+    approach = s.real("approach", lo=0)  # how far the obstacle moves towards the robot in the cycle
+
+    def inv(d_: Any, v_: Any) -> Any:
+        return z3.And(v_ >= 0, z3.Or(v_ == 0, d_ >= v_ * v_ / (2 * b) + big_v * v_ / b + m))
+
+    safe = governor.stop_distance(speed, s.d, s.ops, passive=True) <= free
+    plant, dist2, speed2 = _cycle(s, speed, dist, safe, approach, tau, a, b)
+    t = z3.Real("pas_t")
+    hyps = [*s.all_hyps(), dist >= free, approach <= big_v * t]
+    stop = governor.stop_distance(speed, s.d, s.ops, passive=True)
+    return [
+        Query.valid("passive stop_distance = Mitsch passive + margin", s.all_hyps(),
+                    stop == _mitsch(speed, a, b, tau, big_v) + m),
+        Query.valid("Init => Inv", [*hyps, speed == 0], inv(dist, speed)),
+        Query.valid("Inv and cycle (obstacle speed <= V) => Inv'", [*hyps, inv(dist, speed), *plant],
+                    inv(dist2, speed2)),
+        Query.valid("Inv and contact => stopped", [*s.all_hyps(), inv(dist, speed), dist <= 0], speed == 0),
+    ]
+
+
+def _top_speed_queries() -> list[Query]:
+    s = fresh("top")
+    a, b, tau, m, _ = _consts(s)
+    p = s.p
+    room = p.exact("behaviour.escape_distance") - p.exact("sonar.min_range")
+    v_max = governor.max_safe_speed(s.ops.const(room), s.d, s.ops)
+    v = s.real("v", lo=0)
+    delta = s.real("delta")
+    worst_travel = v * tau + a * tau * tau / 2 + (v + a * tau) * (v + a * tau) / (2 * b)
+    return [
+        Query.valid("every speed up to v_max stops before the minimum range",
+                    [*s.all_hyps(), v <= v_max], worst_travel + m <= room),
+        Query.valid("the configured top speed is at most v_max", s.all_hyps(),
+                    s.ops.const(p.exact("motion.max_speed")) <= v_max),
+        Query.valid("any speed above v_max by delta > 0 overshoots",
+                    [*s.all_hyps(), delta > 0, v == v_max + delta], worst_travel + m > room),
+        Query.witness("counterexample at v_max + 1/100 (accelerate A for tau, then brake b)",
+                      [*s.all_hyps(), delta == Fraction(1, 100), v == v_max + delta],
+                      z3.And(worst_travel + m > room, z3.Real("travel") == worst_travel + m,
+                             z3.Real("v_max") == v_max)),
+    ]
+
+
+_EPS_FREE = Fraction(1, 10**12)
+_EPS_SPEED = Fraction(1, 10**9)
+
+
+def _float_queries() -> list[Query]:
+    p = robot()
+    real, flt = BinaryOps("re"), RoundingOps("fl")
+    d_r, d_f = common.derive(p, real), common.derive(p, flt)
+    lo, hi = p.exact("sonar.min_range"), p.exact("sonar.max_range")
+    queries = []
+    for side, terms_r, terms_f in (("ahead", d_r.ahead_terms, d_f.ahead_terms),
+                                   ("behind", d_r.behind_terms, d_f.behind_terms)):
+        rs = tuple(z3.Real(f"r{i}") for i in range(p.sonar_count))
+        hyps = [z3.And(r >= lo, r <= hi) for r in rs]
+        free_r = common.free_distance(rs, terms_r, d_r, real)
+        free_f = common.free_distance(rs, terms_f, d_f, flt)
+        queries.append(Query.valid(f"float free distance {side} <= real + 1e-12",
+                                   [*hyps, real.assumptions(), flt.assumptions()], free_f <= free_r + _EPS_FREE))
+    f_f, f_r = z3.Reals("free_f free_r")
+    for limit_r, limit_f, name in ((d_r.max_speed, d_f.max_speed, "forward"),
+                                   (d_r.max_reverse_speed, d_f.max_reverse_speed, "reverse")):
+        real2, flt2 = BinaryOps(f"re_{name}"), RoundingOps(f"fl_{name}")
+        dr2, df2 = common.derive(p, real2), common.derive(p, flt2)
+        v_r = real2.min(limit_r, governor.max_safe_speed(f_r, dr2, real2))
+        v_f = flt2.min(limit_f, governor.max_safe_speed(f_f, df2, flt2))
+        hyps = [f_f >= -1, f_r <= hi, f_f <= f_r + _EPS_FREE, real2.assumptions(), flt2.assumptions()]
+        queries.append(Query.valid(f"float {name} speed bound <= real + 1e-9 m/s", hyps, v_f <= v_r + _EPS_SPEED))
+    return queries
+
+
+def obligations() -> list[Obligation]:
+    """SAFE-1, SAFE-2, SAFE-3, SAFE-5."""
+    static = "obstacles stationary; sensed obstacles only (free <= true corridor distance, SAFE-4); cycle <= tau"
+    return [
+        from_queries("SAFE-1/bound", ["SAFE-1"],
+                     "the governor's stop distance is Mitsch's v^2/(2b) + (A/b+1)(A tau^2/2 + tau v) plus the margin, "
+                     "and equals RSS's safe distance with a still front",
+                     "v >= 0; A, b, tau, margin from robot.toml (exact)", _bound_queries),
+        from_queries("SAFE-1/root", ["SAFE-1"],
+                     "max_safe_speed(free) is the largest speed whose stop distance fits in free",
+                     "0 <= free <= sonar max range", lambda: _root_queries(False)),
+        from_queries("SAFE-1/forward", ["SAFE-1"],
+                     "static safety ahead: Init => Inv, Inv and one control cycle => Inv', Inv => separation > 0",
+                     static + "; accel <= A while the governor passes the speed, else braking b",
+                     lambda: _static_queries(False)),
+        from_queries("SAFE-1/reverse", ["SAFE-1"],
+                     "static safety behind (reverse, rear sonars): the same inductive invariant",
+                     static + "; accel <= A while the governor passes the speed, else braking b",
+                     lambda: _static_queries(True)),
+        from_queries("SAFE-2/root", ["SAFE-2"],
+                     "the passive max_safe_speed is the largest speed whose passive stop distance fits",
+                     "0 <= free <= sonar max range", lambda: _root_queries(True)),
+        from_queries("SAFE-2/passive", ["SAFE-2"],
+                     "passive safety with obstacles of speed <= V: if contact happens the robot is stopped",
+                     "obstacles move at most V = person_speed towards the robot; sensed obstacles only; cycle <= tau",
+                     _passive_queries),
+        from_queries("SAFE-3/top-speed", ["SAFE-3"],
+                     "latency sets a top speed: v_max = max_safe_speed(escape - min range) stops before the sonar's "
+                     "minimum range, max_speed <= v_max, and every speed above v_max has a counterexample",
+                     "obstacle first sensed at the escape distance; tau = 1/15 s; accel A during tau, then brake b",
+                     _top_speed_queries),
+        from_queries("SAFE-5/float", ["SAFE-5"],
+                     "the float governor is at most 1e-12 m (free distance) and 1e-9 m/s (speed bound) less "
+                     "conservative than the real one, far inside the governor margin",
+                     "IEEE-754 binary64 round-to-nearest, standard error model (|e| <= 2^-53); no overflow",
+                     _float_queries, slow=True),
+    ]

@@ -1,0 +1,227 @@
+"""End to end: the editor page in a real headless Chromium, driven with the mouse and keyboard.
+
+The test installs what it needs (Debian's ``chromium`` with apt-get when running as root, the
+``playwright`` Python package with pip) and skips, saying why, only when no browser can be had.
+Playwright drives the system Chromium (``executable_path``); it never downloads a browser of its own.
+The whole module shares one browser and takes a few seconds; deselect it with ``-k "not browser"``.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from ark.editor.api import MapDocument
+from ark.editor.server import start_server
+from ark.world.model import Cylinder, Door, Landmark, Place, Region, Wall, World
+from ark.world.parser import load_world
+from ark.world.printer import print_world
+
+CHROMIUM = "/usr/bin/chromium"
+FLAGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+
+SMALL = World(
+    landscape="small",
+    x_range=(0.0, 10.0),
+    y_range=(0.0, 8.0),
+    places=(Place("Start", 1.0, 1.0),),
+    obstacles=(Wall("w1", (0.0, 4.0), (6.0, 4.0)), Cylinder("p1", (8.0, 2.0), 0.5)),
+    landmarks=(Landmark("dial1", "dial", (5.0, 6.0)),),
+    regions=(Region("tray", "rough", ((2.0, 5.0), (4.0, 5.0), (4.0, 7.0)), 2.0),),
+    doors=(Door("d1", (6.0, 4.0), (7.0, 4.0), "closed"),),
+)
+
+
+def _ensure_chromium() -> str | None:
+    """The Chromium binary, installing Debian's package first when missing and allowed; None if impossible."""
+    if os.path.exists(CHROMIUM):
+        return CHROMIUM
+    if hasattr(os, "geteuid") and os.geteuid() == 0 and shutil.which("apt-get"):
+        env = {**os.environ, "DEBIAN_FRONTEND": "noninteractive"}
+        subprocess.run(["apt-get", "update", "-q"], env=env, capture_output=True, timeout=900, check=False)
+        subprocess.run(["apt-get", "install", "-y", "-q", "chromium"], env=env, capture_output=True, timeout=1800, check=False)
+    return CHROMIUM if os.path.exists(CHROMIUM) else None
+
+
+def _ensure_playwright() -> Any:
+    """The ``playwright.sync_api`` module, pip-installing the package into this interpreter when missing."""
+    try:
+        return importlib.import_module("playwright.sync_api")
+    except ImportError:
+        subprocess.run(
+            [sys.executable, "-m", "pip", "install", "--quiet", "playwright"], capture_output=True, timeout=900, check=False
+        )
+        importlib.invalidate_caches()
+        try:
+            return importlib.import_module("playwright.sync_api")
+        except ImportError:
+            return None
+
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator[Any]:
+    chromium = _ensure_chromium()
+    if chromium is None:
+        pytest.skip("no Chromium: /usr/bin/chromium is missing and apt-get could not install it (not root?)")
+    sync_api = _ensure_playwright()
+    if sync_api is None:
+        pytest.skip("the playwright package is missing and pip could not install it")
+    with tempfile.TemporaryDirectory(prefix="ark-edit-chromium-") as profile, sync_api.sync_playwright() as p:
+        context = p.chromium.launch_persistent_context(
+            profile, executable_path=chromium, args=FLAGS, headless=True, viewport={"width": 1300, "height": 800}
+        )
+        try:
+            yield context
+        finally:
+            context.close()
+
+
+@pytest.fixture
+def editor(browser: Any, tmp_path: Path) -> Iterator[tuple[Any, Path, list[str]]]:
+    """A page showing the small map, its file, and the JavaScript errors seen (must stay empty)."""
+    path = tmp_path / "small.ark"
+    path.write_text(print_world(SMALL), encoding="utf-8")
+    server, thread = start_server(MapDocument(path, planner=None))
+    page = browser.new_page()
+    errors: list[str] = []
+    page.on("pageerror", lambda err: errors.append(str(err)))
+    try:
+        page.goto(server.url)
+        page.wait_for_function("() => window.arkEditor && window.arkEditor.isReady()", timeout=15000)
+        yield page, path, errors
+    finally:
+        page.close()
+        server.shutdown()
+        server.server_close()
+        thread.join(5)
+
+
+def _at(page: Any, x: float, y: float) -> tuple[float, float]:
+    point = page.evaluate("([x, y]) => window.arkEditor.worldToClient(x, y)", [x, y])
+    return point["x"], point["y"]
+
+
+def _drag(page: Any, a: tuple[float, float], b: tuple[float, float]) -> None:
+    page.mouse.move(*_at(page, *a))
+    page.mouse.down()
+    page.mouse.move(*_at(page, *b), steps=8)
+    page.mouse.up()
+
+
+def _save(page: Any, expect: str) -> None:
+    page.click("#save")
+    page.wait_for_function("(w) => document.getElementById('message').textContent.includes(w)", arg=expect, timeout=15000)
+
+
+def test_editor_browser_draw_wall_and_save(editor: tuple[Any, Path, list[str]]) -> None:
+    """EDIT-9: drawing a wall with the mouse and saving writes a file that parses to the expected world."""
+    page, path, errors = editor
+    original = path.read_bytes()
+    page.click("#tool-wall")
+    _drag(page, (1.0, 6.5), (3.5, 6.5))
+    _save(page, "saved small.ark")
+    expected = World(
+        **{**_fields(SMALL), "obstacles": (*SMALL.obstacles, Wall("Wall1", (1.0, 6.5), (3.5, 6.5)))}
+    )
+    assert load_world(path) == expected
+    assert path.with_name("small.ark.bak").read_bytes() == original
+    assert errors == []
+
+
+def _fields(world: World) -> dict[str, Any]:
+    return {name: getattr(world, name) for name in world.__dataclass_fields__}
+
+
+def test_editor_browser_invalid_edit_shown_and_not_written(editor: tuple[Any, Path, list[str]]) -> None:
+    """EDIT-9: an invalid edit in the side panel is shown next to the item on the map and nothing is written."""
+    page, path, errors = editor
+    before = path.read_bytes()
+    page.mouse.click(*_at(page, 8.0, 2.0))  # select the cylinder p1
+    page.wait_for_selector("#item-form [data-field=radius]")
+    page.fill("#item-form [data-field=radius]", "-1")
+    page.press("#item-form [data-field=radius]", "Enter")
+    _save(page, "not saved")
+    label = page.text_content(".problem-label")
+    assert label is not None and "radius" in label
+    assert "radius" in (page.text_content("#item-form .item-error") or "")
+    assert path.read_bytes() == before and not path.with_name("small.ark.bak").exists()
+    # undo brings the radius back, redo reapplies it
+    page.mouse.click(*_at(page, 9.5, 7.5))  # focus the canvas (empty spot)
+    page.keyboard.press("Control+z")
+    assert _cylinder_radius(page) == 0.5
+    page.keyboard.press("Control+Shift+z")
+    assert _cylinder_radius(page) == -1
+    assert errors == []
+
+
+def _cylinder_radius(page: Any) -> float:
+    radius: float = page.evaluate("window.arkEditor.world().obstacles.find((o) => o.name === 'p1').radius")
+    return radius
+
+
+def test_editor_browser_move_resize_delete_undo_zoom(editor: tuple[Any, Path, list[str]]) -> None:
+    """EDIT-9: move a place, resize a wall by its end handle, delete and undo, zoom with the wheel, then save."""
+    page, path, errors = editor
+    _drag(page, (1.0, 1.0), (2.0, 3.0))  # select tool: drag the place Start
+    page.mouse.click(*_at(page, 3.0, 4.0))  # select the wall w1
+    _drag(page, (6.0, 4.0), (6.0, 2.0))  # drag its end handle
+    page.mouse.click(*_at(page, 6.5, 4.0))  # select the door
+    page.keyboard.press("Delete")
+    assert [d["name"] for d in page.evaluate("window.arkEditor.world().doors")] == []
+    page.keyboard.press("Control+z")
+    assert [d["name"] for d in page.evaluate("window.arkEditor.world().doors")] == ["d1"]
+    page.mouse.click(*_at(page, 5.0, 6.0))  # the landmark
+    page.keyboard.press("Delete")
+    # wheel zoom keeps the point under the cursor in place
+    scale = page.evaluate("window.arkEditor.view().s")
+    cx, cy = _at(page, 5.0, 2.0)
+    page.mouse.move(cx, cy)
+    page.mouse.wheel(0, -300)
+    page.wait_for_function("(s) => window.arkEditor.view().s > s * 1.2", arg=scale)
+    nx, ny = _at(page, 5.0, 2.0)
+    assert abs(nx - cx) < 1.5 and abs(ny - cy) < 1.5
+    _save(page, "saved small.ark")
+    expected = World(
+        **{
+            **_fields(SMALL),
+            "places": (Place("Start", 2.0, 3.0),),
+            "obstacles": (Wall("w1", (0.0, 4.0), (6.0, 2.0)), SMALL.obstacles[1]),
+            "landmarks": (),
+        }
+    )
+    assert load_world(path) == expected
+    assert errors == []
+
+
+def test_editor_browser_draw_region_and_cylinder(editor: tuple[Any, Path, list[str]]) -> None:
+    """EDIT-9: a region drawn corner by corner and a cylinder dragged out from its centre are saved."""
+    page, path, errors = editor
+    page.click("#tool-region")
+    for corner in ((6.0, 5.0), (9.0, 5.0), (9.0, 7.0)):
+        page.mouse.click(*_at(page, *corner))
+    page.keyboard.press("Enter")
+    page.click("#tool-cylinder")
+    _drag(page, (2.0, 2.0), (2.0, 2.5))
+    _save(page, "saved small.ark")
+    world = load_world(path)
+    assert world.regions[-1] == Region("Region1", "rough", ((6.0, 5.0), (9.0, 5.0), (9.0, 7.0)), 2.0)
+    assert world.obstacles[-1] == Cylinder("Pillar1", (2.0, 2.0), 0.5)
+    assert errors == []
