@@ -15,6 +15,8 @@ if TYPE_CHECKING:
     from ark.behaviours.common import Behaviour, Inputs, Proposal
     from ark.errors import ArkError, InvalidArgument, MapError, ParamError
     from ark.params import RobotParams
+    from ark.planner.api import PlanResult, plan
+    from ark.planner.grid import Grid
     from ark.sim.runner import SimResult, simulate
     from ark.sim.scenario import Scenario, load_scenario
     from ark.types import Command, Decision, Percept, Pose, Status
@@ -30,6 +32,9 @@ _LAZY: dict[str, str] = {
     "MapError": "ark.errors",
     "ParamError": "ark.errors",
     "RobotParams": "ark.params",
+    "plan": "ark.planner.api",
+    "PlanResult": "ark.planner.api",
+    "Grid": "ark.planner.grid",
     "Scenario": "ark.sim.scenario",
     "SimResult": "ark.sim.runner",
     "load_scenario": "ark.sim.scenario",

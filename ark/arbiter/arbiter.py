@@ -13,8 +13,7 @@ inserts another one (e.g. a door-transit behaviour between avoid and move).
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
-from typing import Any, Generic, TypeVar
+from typing import Any, Generic, NamedTuple, TypeVar
 
 from ark.arbiter.governor import Governed, govern
 from ark.behaviours.avoid import AVOID
@@ -32,8 +31,7 @@ B = TypeVar("B")
 DEFAULT_BEHAVIOURS: tuple[Behaviour, ...] = (ESCAPE, AVOID, MOVE)
 
 
-@dataclass(frozen=True, slots=True)
-class Arbitration(Generic[R, B]):
+class Arbitration(NamedTuple, Generic[R, B]):
     """One cycle's arbitration: every proposal, the winner's index, the winning proposal, the governed command."""
 
     proposals: tuple[Proposal[R, B], ...]

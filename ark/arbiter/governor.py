@@ -15,8 +15,7 @@ speed likewise with ``d_behind``, where ``d_ahead`` / ``d_behind`` are the free 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Any, Generic, TypeVar
+from typing import Any, Generic, NamedTuple, TypeVar
 
 from ark.behaviours.common import Derived, clamp, free_distance
 from ark.verify.ops import Ops
@@ -40,13 +39,12 @@ def max_safe_speed(free: R, d: Derived[R], ops: Ops[R, Any], *, passive: bool = 
     where ``1 / (2 qa) = b``; the radicand is floored at 0 (then the root is below ``qb`` and the speed 0).
     """
     qb, qc = (d.qb_passive, d.qc_passive) if passive else (d.qb, d.qc)
-    radicand = ops.add(ops.mul(qb, qb), ops.mul(ops.mul(ops.const(4), d.qa), ops.sub(free, qc)))
-    root = ops.sqrt(ops.max(ops.const(0), radicand))
-    return ops.max(ops.const(0), ops.mul(ops.sub(root, qb), d.max_brake))
+    radicand = ops.add(ops.mul(qb, qb), ops.mul(d.four_qa, ops.sub(free, qc)))
+    root = ops.sqrt(ops.max(d.zero, radicand))
+    return ops.max(d.zero, ops.mul(ops.sub(root, qb), d.max_brake))
 
 
-@dataclass(frozen=True, slots=True)
-class Governed(Generic[R, B]):
+class Governed(NamedTuple, Generic[R, B]):
     """The governor's output: the command, whether it differs from the proposal, and the speed limits used."""
 
     v: R

@@ -20,8 +20,7 @@ So with stamps advancing by at least ``dt > 0`` a cycle and no progress, BLOCKED
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Generic, TypeVar
+from typing import Generic, NamedTuple, TypeVar
 
 from ark.behaviours.common import Derived
 from ark.verify.ops import Ops
@@ -32,8 +31,7 @@ R = TypeVar("R")
 B = TypeVar("B")
 
 
-@dataclass(frozen=True, slots=True)
-class ProgressState(Generic[R, B]):
+class ProgressState(NamedTuple, Generic[R, B]):
     """The BLOCKED rule's counters (see the module docstring)."""
 
     ref: R
@@ -49,7 +47,7 @@ def init(stamp: R, ops: Ops[R, B]) -> ProgressState[R, B]:
 
 def boxed_in(ranges: tuple[R, ...], d: Derived[R], ops: Ops[R, B]) -> B:
     """No direction has room: every sonar reads below the escape distance."""
-    return ops.and_(*(ops.lt(r, d.escape_distance) for r in ranges))
+    return ops.lt(ops.max_n(ranges), d.escape_distance)  # all below it iff the largest is
 
 
 def step(state: ProgressState[R, B], *, dist: R, stamp: R, has_goal: B, goal_changed: B, escape_started: B,
@@ -59,8 +57,7 @@ def step(state: ProgressState[R, B], *, dist: R, stamp: R, has_goal: B, goal_cha
     reset = ops.or_(ops.not_(has_goal), goal_changed, progress)
     ref = ops.ite(reset, dist, state.ref)
     start = ops.ite(reset, stamp, state.start)
-    escapes = ops.add(ops.ite(reset, ops.const(0), state.escapes), ops.ite(escape_started, ops.const(1),
-                                                                            ops.const(0)))
+    escapes = ops.add(ops.ite(reset, d.zero, state.escapes), ops.ite(escape_started, d.one, d.zero))
     fires = ops.and_(has_goal, ops.or_(ops.ge(escapes, d.max_escapes),
                                        ops.ge(ops.sub(stamp, start), d.blocked_window), no_room))
     blocked = ops.or_(fires, ops.and_(state.blocked, ops.not_(reset)))

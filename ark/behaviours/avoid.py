@@ -16,8 +16,7 @@ Avoid never proposes a forward speed.
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass
-from typing import Any, Generic, TypeVar
+from typing import Any, Generic, NamedTuple, TypeVar
 
 from ark.behaviours.common import Behaviour, Derived, Inputs, Proposal, min_of
 from ark.verify.ops import Ops
@@ -35,8 +34,7 @@ class AvoidMode(enum.IntEnum):
     TURNING = 1
 
 
-@dataclass(frozen=True, slots=True)
-class AvoidState(Generic[R]):
+class AvoidState(NamedTuple, Generic[R]):
     """Mode and turn direction (+1 left, -1 right)."""
 
     mode: R
@@ -61,9 +59,9 @@ def step(state: AvoidState[R], inputs: Inputs[R, B], d: Derived[R],
     start = ops.and_(ops.eq(state.mode, AvoidMode.IDLE), seen)
     left = min_of(tuple(ranges[i] for i in d.forward_left), ops) if d.forward_left else d.max_range
     right = min_of(tuple(ranges[i] for i in d.forward_right), ops) if d.forward_right else d.max_range
-    direction = ops.ite(start, ops.ite(ops.ge(left, right), ops.const(1), ops.const(-1)), state.direction)
+    direction = ops.ite(start, ops.ite(ops.ge(left, right), d.one, d.minus_one), state.direction)
     new_state = AvoidState(ops.ite(seen, AvoidMode.TURNING, AvoidMode.IDLE), direction)
-    proposal = Proposal(active=seen, v=ops.const(0), omega=ops.mul(direction, d.max_turn_rate))
+    proposal = Proposal(active=seen, v=d.zero, omega=ops.mul(direction, d.max_turn_rate))
     return new_state, proposal
 
 

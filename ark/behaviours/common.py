@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Generic, TypeVar
+from typing import Any, Generic, NamedTuple, TypeVar
 
 from ark.params import RobotParams
 from ark.verify.ops import Ops
@@ -45,8 +45,7 @@ B = TypeVar("B")
 DRIVE_CONE = math.pi / 4.0
 
 
-@dataclass(frozen=True, slots=True)
-class Inputs(Generic[R, B]):
+class Inputs(NamedTuple, Generic[R, B]):
     """One cycle's inputs to every behaviour (see the module docstring for the frame conventions)."""
 
     ranges: tuple[R, ...]
@@ -62,8 +61,7 @@ class Inputs(Generic[R, B]):
     align_goal: B
 
 
-@dataclass(frozen=True, slots=True)
-class Proposal(Generic[R, B]):
+class Proposal(NamedTuple, Generic[R, B]):
     """A behaviour's output: ``active`` says whether it wants control; ``v``/``omega`` its command."""
 
     active: B
@@ -77,7 +75,7 @@ def idle_proposal(ops: Ops[R, B]) -> Proposal[R, B]:
 
 
 @dataclass(frozen=True, slots=True)
-class SonarTerm:
+class SonarTerm(Generic[R]):
     """How one sonar bounds the free distance along the swept corridor (forward or backward).
 
     An echo at range ``r`` (from the rim) in a beam of half-width ``w/2`` about bearing ``b`` means no
@@ -85,16 +83,17 @@ class SonarTerm:
     ``offset + gain * r`` along the direction of travel beyond the robot's front (``offset =
     R cos b' - R``, ``gain = cos(|b'| + w/2)``, ``b'`` the bearing from the direction of travel), and
     beyond range ``cut`` the whole beam lies outside the corridor of half-width ``R`` (``cut =
-    R (1 - sin|b'|) / sin(|b'| - w/2)``, infinite when the beam straddles the direction of travel).
+    R (1 - sin|b'|) / sin(|b'| - w/2)``; ``None`` when the beam straddles the direction of travel).
+    Constants are in the ops' number type.
     """
 
     index: int
-    offset: float
-    gain: float
-    cut: float
+    offset: R
+    gain: R
+    cut: R | None
 
 
-def _sonar_terms(p: RobotParams, backwards: bool) -> tuple[SonarTerm, ...]:
+def _sonar_terms(p: RobotParams, backwards: bool, ops: Ops[R, Any]) -> tuple[SonarTerm[R], ...]:
     radius, half = p.radius, p.sonar_beam_width / 2.0
     terms = []
     for i, bearing in enumerate(p.sonar_bearings):
@@ -104,7 +103,8 @@ def _sonar_terms(p: RobotParams, backwards: bool) -> tuple[SonarTerm, ...]:
         if rel >= math.pi / 2.0 or cut <= 0.0:
             continue  # this beam never sees into the corridor on this side
         gain = math.cos(min(rel + half, math.pi / 2.0))
-        terms.append(SonarTerm(i, radius * math.cos(rel) - radius, gain, cut))
+        terms.append(SonarTerm(i, ops.const(radius * math.cos(rel) - radius), ops.const(gain),
+                               None if math.isinf(cut) else ops.const(cut)))
     return tuple(terms)
 
 
@@ -118,8 +118,14 @@ class Derived(Generic[R]):
     forward_left: tuple[int, ...]
     forward_right: tuple[int, ...]
     avoid_threshold: tuple[R, ...]  # per forward sonar: avoid_distance * cos(bearing)
-    ahead_terms: tuple[SonarTerm, ...]
-    behind_terms: tuple[SonarTerm, ...]
+    ahead_terms: tuple[SonarTerm[R], ...]
+    behind_terms: tuple[SonarTerm[R], ...]
+    zero: R
+    one: R
+    minus_one: R
+    bearing_values: tuple[R, ...]  # each sonar's bearing as a constant
+    turn_candidates: tuple[int, ...]  # sonars escape may turn towards: all but the front ones
+    seconds_per_radian: R  # 1 / max_turn_rate
     tau: R
     max_speed: R
     max_reverse_speed: R
@@ -143,6 +149,7 @@ class Derived(Generic[R]):
     bearings: tuple[float, ...]
     # the governor's quadratic stop_distance(v) + margin = qa v^2 + qb v + qc (static; passive adds V terms)
     qa: R
+    four_qa: R
     qb: R
     qc: R
     qb_passive: R
@@ -171,8 +178,14 @@ def derive(p: RobotParams, ops: Ops[R, B]) -> Derived[R]:
         forward_left=tuple(i for i in forward if bearings[i] > 1e-12),
         forward_right=tuple(i for i in forward if bearings[i] < -1e-12),
         avoid_threshold=tuple(ops.const(p.avoid_distance * math.cos(bearings[i])) for i in forward),
-        ahead_terms=_sonar_terms(p, backwards=False),
-        behind_terms=_sonar_terms(p, backwards=True),
+        ahead_terms=_sonar_terms(p, False, ops),
+        behind_terms=_sonar_terms(p, True, ops),
+        zero=ops.const(0),
+        one=ops.const(1),
+        minus_one=ops.const(-1),
+        bearing_values=tuple(ops.const(b) for b in bearings),
+        turn_candidates=tuple(i for i in range(len(bearings)) if i not in front),
+        seconds_per_radian=ops.const(1 / p.exact("motion.max_turn_rate")),
         tau=ex("timing.reaction_latency"),
         max_speed=ex("motion.max_speed"),
         max_reverse_speed=ex("motion.max_reverse_speed"),
@@ -195,6 +208,7 @@ def derive(p: RobotParams, ops: Ops[R, B]) -> Derived[R]:
         max_escapes=ops.const(p.max_escapes),
         bearings=bearings,
         qa=ops.const(1 / (2 * b)),
+        four_qa=ops.const(2 / b),
         qb=ops.const(qb),
         qc=ops.const(qc),
         qb_passive=ops.const(qb + big_v / b),
@@ -203,14 +217,11 @@ def derive(p: RobotParams, ops: Ops[R, B]) -> Derived[R]:
 
 
 def min_of(values: tuple[R, ...], ops: Ops[R, Any]) -> R:
-    """The minimum of a non-empty tuple, folded left to right."""
-    result = values[0]
-    for value in values[1:]:
-        result = ops.min(result, value)
-    return result
+    """The minimum of a non-empty tuple (``ops.min_n``: a left fold, the first on ties)."""
+    return ops.min_n(values)
 
 
-def free_distance(ranges: tuple[R, ...], terms: tuple[SonarTerm, ...], d: Derived[R], ops: Ops[R, B]) -> R:
+def free_distance(ranges: tuple[R, ...], terms: tuple[SonarTerm[R], ...], d: Derived[R], ops: Ops[R, B]) -> R:
     """A lower bound on how far the robot's swept corridor is free of sensed obstacles (see :class:`SonarTerm`).
 
     Starts from the sonar's maximum range (nothing sensed) and takes, for each sonar that can see into
@@ -218,11 +229,10 @@ def free_distance(ranges: tuple[R, ...], terms: tuple[SonarTerm, ...], d: Derive
     """
     result = d.max_range
     for t in terms:
-        bound = ops.add(ops.const(t.offset), ops.mul(ops.const(t.gain), ranges[t.index]))
-        if math.isinf(t.cut):
-            result = ops.min(result, bound)
-        else:
-            result = ops.ite(ops.le(ranges[t.index], ops.const(t.cut)), ops.min(result, bound), result)
+        r = ranges[t.index]
+        bound = ops.add(t.offset, ops.mul(t.gain, r))
+        lower = ops.min(result, bound)
+        result = lower if t.cut is None else ops.ite(ops.le(r, t.cut), lower, result)
     return result
 
 

@@ -14,9 +14,11 @@ enters the zone at top speed can still stop before its front sonar reads ``avoid
 Modes (an explicit state machine), active only in a zone and with a goal not yet reached:
 
 * ``IDLE``: outside every zone (or no goal): inactive, move drives.
-* ``WAITING``: the nearest front-sonar range (``|bearing| <= front_half_angle``) is below the wait
-  distance ``W = avoid_distance + stop(v_door) + governor_margin``: the door (or whatever fills the doorway)
-  is closed: speed 0, turn 0. The robot stays put at a safe distance, outside avoid's threshold, so it
+* ``WAITING``: the nearest front-sonar range ``f`` (``|bearing| <= front_half_angle``) is below the wait
+  distance ``W = avoid_distance + stop(v_door) + governor_margin``, the echo comes from the door's line
+  (``f <= n / cos(front_half_angle) - radius + governor_margin``, ``n`` the centre's distance from that
+  line: a jamb or wall seen obliquely is farther) and the goal lies ahead (its bearing within move's
+  drive cone, pi/4): the door (or whatever fills the doorway) is closed: speed 0, turn 0. The robot stays put at a safe distance, outside avoid's threshold, so it
   neither turns away nor escapes; it resumes when the doorway clears. If it stays closed the controller's
   BLOCKED rule (no progress for ``blocked_window`` seconds) fires: that is the stated waiting time, after
   which the supervisor replans without the door.
@@ -45,7 +47,7 @@ from ark.params import RobotParams
 from ark.verify.ops import FLOAT, Ops
 from ark.world.model import Door
 
-__all__ = ["DoorGeometry", "DoorMode", "DoorState", "door_geometry", "door_transit", "in_zone"]
+__all__ = ["DoorGeometry", "DoorMode", "DoorState", "door_frame", "door_geometry", "door_transit", "in_zone"]
 
 R = TypeVar("R")
 B = TypeVar("B")
@@ -109,12 +111,18 @@ def door_geometry(doors: Sequence[Door], params: RobotParams) -> tuple[DoorGeome
     return tuple(result)
 
 
-def in_zone(g: DoorGeometry, x: R, y: R, ops: Ops[R, B]) -> B:
-    """Whether position ``(x, y)`` is in door ``g``'s zone."""
+def door_frame(g: DoorGeometry, x: R, y: R, ops: Ops[R, B]) -> tuple[R, R]:
+    """Position ``(x, y)`` in door ``g``'s frame: (offset along the door from its midpoint, distance from its line)."""
     rx, ry = ops.sub(x, ops.const(g.mx)), ops.sub(y, ops.const(g.my))
     along = ops.add(ops.mul(ops.const(g.ux), rx), ops.mul(ops.const(g.uy), ry))
     normal = ops.sub(ops.mul(ops.const(g.ux), ry), ops.mul(ops.const(g.uy), rx))
-    return ops.and_(ops.le(ops.abs(along), ops.const(g.half_width)), ops.le(ops.abs(normal), ops.const(g.zone_depth)))
+    return along, ops.abs(normal)
+
+
+def in_zone(g: DoorGeometry, x: R, y: R, ops: Ops[R, B]) -> B:
+    """Whether position ``(x, y)`` is in door ``g``'s zone."""
+    along, normal = door_frame(g, x, y, ops)
+    return ops.and_(ops.le(ops.abs(along), ops.const(g.half_width)), ops.le(normal, ops.const(g.zone_depth)))
 
 
 def _side_index(bearings: tuple[float, ...], target: float) -> int:
@@ -127,6 +135,10 @@ def door_transit(doors: Sequence[Door], params: RobotParams, *, name: str = "doo
     if not geometry:
         raise InvalidArgument("door_transit needs at least one door the robot fits through")
     left_i = _side_index(params.sonar_bearings, math.pi / 2)
+    # an echo from the door's own line, seen by a robot at most front_half_angle off its normal, is no farther
+    # than n / cos(front_half_angle) - radius (n: centre to door line), give or take the governor margin
+    echo_gain = 1.0 / math.cos(params.front_half_angle)
+    echo_offset = params.governor_margin - params.radius
     right_i = _side_index(params.sonar_bearings, -math.pi / 2)
 
     def init(d: Derived[R], ops: Ops[R, Any]) -> DoorState[R]:
@@ -135,23 +147,27 @@ def door_transit(doors: Sequence[Door], params: RobotParams, *, name: str = "doo
     def step(state: DoorState[R], inputs: Inputs[R, B], d: Derived[R],
              ops: Ops[R, B]) -> tuple[DoorState[R], Proposal[R, B]]:
         zero = ops.const(0)
-        zoned = [in_zone(g, inputs.x, inputs.y, ops) for g in geometry]
-        # the door whose zone the robot is in sets the speed, wait distance and width (first match wins)
-        speed, wait, width = zero, zero, zero
-        for g, z in reversed(list(zip(geometry, zoned, strict=True))):
+        frames = [door_frame(g, inputs.x, inputs.y, ops) for g in geometry]
+        zoned = [ops.and_(ops.le(ops.abs(a), ops.const(g.half_width)), ops.le(n, ops.const(g.zone_depth)))
+                 for g, (a, n) in zip(geometry, frames, strict=True)]
+        # the door whose zone the robot is in sets speed, wait distance, width and echo bound (first match wins)
+        speed, wait, width, echo = zero, zero, zero, zero
+        for g, (_, n), z in reversed(list(zip(geometry, frames, zoned, strict=True))):
             speed = ops.ite(z, ops.const(g.speed), speed)
             wait = ops.ite(z, ops.const(g.wait_distance), wait)
             width = ops.ite(z, ops.const(g.width), width)
+            echo = ops.ite(z, ops.add(ops.mul(n, ops.const(echo_gain)), ops.const(echo_offset)), echo)
         inside = ops.or_(*zoned)
         dist_sq = ops.add(ops.mul(inputs.goal_dx, inputs.goal_dx), ops.mul(inputs.goal_dy, inputs.goal_dy))
         wants = ops.and_(inside, inputs.has_goal, ops.gt(dist_sq, d.goal_tol_sq))
         front = min_of(tuple(inputs.ranges[i] for i in d.front), ops)
-        closed = ops.lt(front, wait)
+        cone_fraction = ops.div_const(inputs.goal_bearing, DRIVE_CONE)
+        # closed: the doorway ahead is filled and the goal lies ahead, beyond it (not behind the robot)
+        closed = ops.and_(ops.lt(front, wait), ops.le(front, echo), ops.le(ops.abs(cone_fraction), ops.const(1)))
         mode = ops.ite(wants, ops.ite(closed, DoorMode.WAITING, DoorMode.PASSING), DoorMode.IDLE)
         since = ops.ite(ops.eq(mode, state.mode), state.since, inputs.stamp)
         passing = ops.eq(mode, DoorMode.PASSING)
 
-        cone_fraction = ops.div_const(inputs.goal_bearing, DRIVE_CONE)
         v = ops.mul(speed, ops.max(zero, ops.sub(ops.const(1), ops.abs(cone_fraction))))
         left, right = inputs.ranges[left_i], inputs.ranges[right_i]
         between = ops.and_(ops.lt(left, width), ops.lt(right, width))

@@ -17,8 +17,7 @@ It gets the robot out of the corners where avoid alone deadlocks.
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass
-from typing import Any, Generic, TypeVar
+from typing import Any, Generic, NamedTuple, TypeVar
 
 from ark.behaviours.common import Behaviour, Derived, Inputs, Proposal, free_distance, min_of
 from ark.verify.ops import Ops
@@ -37,8 +36,7 @@ class EscapeMode(enum.IntEnum):
     TURNING = 2
 
 
-@dataclass(frozen=True, slots=True)
-class EscapeState(Generic[R]):
+class EscapeState(NamedTuple, Generic[R]):
     """Mode, where backing started (``x0``, ``y0``), and the turn: start stamp, direction (+1 left), duration."""
 
     mode: R
@@ -60,15 +58,15 @@ def most_open(ranges: tuple[R, ...], d: Derived[R], ops: Ops[R, Any]) -> tuple[R
 
     Ties go to the lower sonar index; ``direction`` is +1 (left) for bearings in (0, pi], else -1.
     """
-    candidates = [i for i in range(len(ranges)) if i not in d.front]
+    candidates = d.turn_candidates
     best_range = ranges[candidates[0]]
-    best_bearing = ops.const(d.bearings[candidates[0]])
+    best_bearing = d.bearing_values[candidates[0]]
     for i in candidates[1:]:
         better = ops.gt(ranges[i], best_range)
         best_range = ops.ite(better, ranges[i], best_range)
-        best_bearing = ops.ite(better, ops.const(d.bearings[i]), best_bearing)
-    direction = ops.ite(ops.gt(best_bearing, ops.const(0)), ops.const(1), ops.const(-1))
-    duration = ops.mul(ops.abs(best_bearing), ops.const(1 / d.params.max_turn_rate))
+        best_bearing = ops.ite(better, d.bearing_values[i], best_bearing)
+    direction = ops.ite(ops.gt(best_bearing, d.zero), d.one, d.minus_one)
+    duration = ops.mul(ops.abs(best_bearing), d.seconds_per_radian)
     return direction, duration
 
 
@@ -106,8 +104,8 @@ def step(state: EscapeState[R], inputs: Inputs[R, B], d: Derived[R],
     is_turning = ops.eq(mode, EscapeMode.TURNING)
     proposal = Proposal(
         active=ops.or_(is_backing, is_turning),
-        v=ops.ite(is_backing, ops.neg(d.max_reverse_speed), ops.const(0)),
-        omega=ops.ite(is_turning, ops.mul(new_state.direction, d.max_turn_rate), ops.const(0)),
+        v=ops.ite(is_backing, ops.neg(d.max_reverse_speed), d.zero),
+        omega=ops.ite(is_turning, ops.mul(new_state.direction, d.max_turn_rate), d.zero),
     )
     return new_state, proposal
 

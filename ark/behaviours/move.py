@@ -16,8 +16,7 @@ The controller pops the goal when move reports it reached; move itself keeps no 
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass
-from typing import Any, Generic, TypeVar
+from typing import Any, Generic, NamedTuple, TypeVar
 
 from ark.behaviours.common import DRIVE_CONE, Behaviour, Derived, Inputs, Proposal, clamp
 from ark.verify.ops import Ops
@@ -37,8 +36,7 @@ class MoveMode(enum.IntEnum):
     ALIGNING = 3
 
 
-@dataclass(frozen=True, slots=True)
-class MoveState(Generic[R]):
+class MoveState(NamedTuple, Generic[R]):
     """Move's mode."""
 
     mode: R
@@ -82,15 +80,14 @@ def step(state: MoveState[R], inputs: Inputs[R, B], d: Derived[R],
     distance = ops.sqrt(ops.add(ops.mul(inputs.goal_dx, inputs.goal_dx), ops.mul(inputs.goal_dy, inputs.goal_dy)))
     cone_fraction = ops.div_const(bearing, DRIVE_CONE)
     speed = ops.mul(ops.min(d.max_speed, ops.mul(d.approach_gain, distance)),
-                    ops.max(ops.const(0), ops.sub(ops.const(1), ops.abs(cone_fraction))))
+                    ops.max(d.zero, ops.sub(d.one, ops.abs(cone_fraction))))
     steer = clamp(ops.mul(d.max_turn_rate, cone_fraction), ops.neg(d.max_turn_rate), d.max_turn_rate, ops)
-    turn_bearing = ops.ite(ops.ge(bearing, ops.const(0)), d.max_turn_rate, ops.neg(d.max_turn_rate))
-    turn_theta = ops.ite(ops.ge(inputs.goal_dtheta, ops.const(0)), d.max_turn_rate, ops.neg(d.max_turn_rate))
+    turn_bearing = ops.ite(ops.ge(bearing, d.zero), d.max_turn_rate, ops.neg(d.max_turn_rate))
+    turn_theta = ops.ite(ops.ge(inputs.goal_dtheta, d.zero), d.max_turn_rate, ops.neg(d.max_turn_rate))
     proposal = Proposal(
         active=ops.or_(is_driving, is_turning, is_aligning),
-        v=ops.ite(is_driving, speed, ops.const(0)),
-        omega=ops.ite(is_driving, steer, ops.ite(is_turning, turn_bearing, ops.ite(is_aligning, turn_theta,
-                                                                                   ops.const(0)))),
+        v=ops.ite(is_driving, speed, d.zero),
+        omega=ops.ite(is_driving, steer, ops.ite(is_turning, turn_bearing, ops.ite(is_aligning, turn_theta, d.zero))),
     )
     return MoveState(mode), proposal
 

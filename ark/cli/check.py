@@ -55,12 +55,16 @@ def format_error(err: MapError) -> str:
     return f"{head}\n{shown}\n{pad}^"
 
 
+def _count(n: int, noun: str) -> str:
+    return f"{n} {noun}" if n == 1 else f"{n} {noun}s"
+
+
 def _world_summary(path: str, w: World) -> str:
-    walls, cylinders = len(w.walls), len(w.cylinders)
     return (
-        f"{path}: ok: landscape {w.landscape}, {w.width!r} m x {w.height!r} m, {len(w.places)} places, "
-        f"{len(w.obstacles)} obstacles ({walls} walls, {cylinders} cylinders), {len(w.landmarks)} landmarks, "
-        f"{len(w.regions)} regions, {len(w.doors)} doors"
+        f"{path}: ok: landscape {w.landscape}, {w.width!r} m x {w.height!r} m, {_count(len(w.places), 'place')}, "
+        f"{_count(len(w.obstacles), 'obstacle')} ({_count(len(w.walls), 'wall')}, "
+        f"{_count(len(w.cylinders), 'cylinder')}), {_count(len(w.landmarks), 'landmark')}, "
+        f"{_count(len(w.regions), 'region')}, {_count(len(w.doors), 'door')}"
     )
 
 

@@ -32,7 +32,17 @@ from ark.world.parser import parse_world
 from ark.world.printer import print_world
 from ark.world.validate import problems
 
-__all__ = ["Checked", "MapDocument", "Reply", "blank_world", "check_world", "digest", "find_planner", "item_at_line", "planner_metrics"]
+__all__ = [
+    "Checked",
+    "MapDocument",
+    "Reply",
+    "blank_world",
+    "check_world",
+    "digest",
+    "find_planner",
+    "item_at_line",
+    "planner_metrics",
+]
 
 JSON = dict[str, Any]
 
@@ -181,13 +191,15 @@ Planner = Callable[..., Any]
 
 
 def find_planner() -> Planner | None:
-    """The library's ``ark.plan`` when a planner is installed, else None."""
-    try:
-        module = importlib.import_module("ark")
-        planner = getattr(module, "plan", None)
-    except ImportError:
-        return None
-    return planner if callable(planner) else None
+    """The library's planner (``ark.plan``, else ``ark.planner.plan``) when one is installed, else None."""
+    for module_name in ("ark", "ark.planner"):
+        try:
+            planner = getattr(importlib.import_module(module_name), "plan", None)
+        except ImportError:
+            continue
+        if callable(planner):
+            return planner
+    return None
 
 
 def _number(value: object) -> float | None:

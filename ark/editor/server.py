@@ -179,7 +179,13 @@ class _Handler(BaseHTTPRequestHandler):
         except (UnicodeDecodeError, ValueError, RecursionError):
             self._error(HTTPStatus.BAD_REQUEST, "the body is not JSON")
             return
-        self._reply(action(body))
+        try:
+            reply = action(body)
+        except Exception as err:  # a bug below must still give the page an answer, not a dropped connection
+            self.log_error("internal error in %s: %r", self.path, err)
+            self._error(HTTPStatus.INTERNAL_SERVER_ERROR, f"internal error: {type(err).__name__}: {err}")
+            return
+        self._reply(reply)
 
     def _refuse_method(self) -> None:
         self._error(HTTPStatus.METHOD_NOT_ALLOWED, f"{self.command} is not supported")

@@ -25,12 +25,13 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Protocol
 
 import numpy as np
 import numpy.typing as npt
 
+from ark.executor.doorways import through_doors
 from ark.params import RobotParams
 from ark.planner.api import Endpoint, PlanResult, plan
 from ark.planner.grid import Grid
@@ -145,7 +146,17 @@ class GridRoutePlanner:
                 nearest = self._nearest_free(start)
                 if nearest is not None:
                     result = plan(self.grid, nearest, self.goal, metric=self.metric)
-        return route_from_result(result, (time.perf_counter() - t0) * 1e3)
+        route = route_from_result(result, (time.perf_counter() - t0) * 1e3)
+        if not route.ok:
+            return route
+        doors = [d for d in self.doors if d.name not in self.blocked]
+        subgoals = through_doors(route.subgoals, route.poses, doors, self.params, self.is_free)
+        return replace(route, subgoals=subgoals)
+
+    def is_free(self, x: float, y: float) -> bool:
+        """Whether the cell at ``(x, y)`` is free for some heading."""
+        cell = self.grid.cell_of(x, y)
+        return cell is not None and bool(self.grid.free[:, cell[0], cell[1]].any())
 
     def _nearest_free(self, pose: Pose) -> tuple[float, float] | None:
         cell = self.grid.cell_of(pose.x, pose.y)

@@ -234,7 +234,10 @@ class Supervisor:
             if status is Status.GOAL and self._at_goal(pose, route):
                 self.log.emit("status", self._t, status=status.value, pose=pose)
                 return Outcome.SUCCESS, "at the goal"
-            self._advance(progress, pose)
+            if self._advance(progress, pose):
+                # hand the reactive layer the remaining list afresh: its no-progress window then measures
+                # progress towards the new current subgoal from this moment
+                link.setgoal(list(progress.route.subgoals[progress.index :]))
             timed_out = self._t > progress.deadline
             if status is not Status.BLOCKED and not timed_out:
                 if pool is not None:
@@ -287,8 +290,8 @@ class Supervisor:
         target = goals[min(progress.index, len(goals) - 1)]
         progress.deadline = self._t + self._allowance(pose, target)
 
-    def _advance(self, progress: _Progress, pose: Pose) -> None:
-        """Move the segment index past every subgoal the robot has reached or passed."""
+    def _advance(self, progress: _Progress, pose: Pose) -> bool:
+        """Move the segment index past every subgoal the robot has reached or passed; True if it moved."""
         goals = progress.route.subgoals
         reach = self.params.goal_tolerance * 1.5  # a little beyond the controller's own tolerance
         moved = False
@@ -306,6 +309,7 @@ class Supervisor:
         if moved:
             self.log.emit("subgoal", self._t, index=progress.index, pose=pose)
             self._set_deadline(progress, pose)
+        return moved
 
     def _at_goal(self, pose: Pose, route: Route) -> bool:
         goal = route.subgoals[-1]

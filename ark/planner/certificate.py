@@ -44,6 +44,7 @@ __all__ = ["Certificate", "Verdict", "check"]
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
 BoolArray = npt.NDArray[np.bool_]
+CodeArray = npt.NDArray[np.int8]
 
 _MESSAGES = {
     1: "a labelled state is not free",
@@ -120,7 +121,7 @@ def _check_labels(  # pragma: no cover
     swept_n: IntArray,
     is_start: BoolArray,
     labels: FloatArray,
-    pred: IntArray,
+    pred: CodeArray,
     dstar: float,
     tol: float,
     hscale: float,
@@ -145,12 +146,22 @@ def _check_labels(  # pragma: no cover
                     if d != 0.0:
                         return 2, s
                 else:
-                    p = pred[s]
-                    if p < 0 or p >= labels.size or labels[p] == np.inf:
+                    move = pred[s]  # 0: turned from k - 1, 1: from k + 1, 2: forward from one vector behind
+                    kp, rp, cp = k, r, c
+                    if move == 0:
+                        kp = k - 1 if k > 0 else K - 1
+                    elif move == 1:
+                        kp = k + 1 if k + 1 < K else 0
+                    elif move == 2:
+                        rp = r - vectors[k, 1]
+                        cp = c - vectors[k, 0]
+                    else:
                         return 3, s
-                    kp = p // HW
-                    rp = (p - kp * HW) // W
-                    cp = p - kp * HW - rp * W
+                    if not (0 <= rp < H and 0 <= cp < W):
+                        return 3, s
+                    p = (kp * H + rp) * W + cp
+                    if labels[p] == np.inf:
+                        return 3, s
                     cost = _move_cost(free, weight, step_cost, turn_cost, vectors, swept, swept_n, kp, rp, cp, k, r, c)
                     if cost < 0.0:
                         return 3, s
@@ -207,8 +218,9 @@ def _check_closed(  # pragma: no cover
 class Certificate:
     """Evidence for a planning answer; ``kind`` is ``optimal``, ``unreachable`` or ``endpoint``.
 
-    States are numbered ``(k * rows + row) * cols + col``. ``labels`` (``inf`` = unlabelled) and ``pred``
-    certify an optimal ``path``; ``reached`` certifies unreachability; ``below`` (uncertainty metric) is the set
+    States are numbered ``(k * rows + row) * cols + col``. ``labels`` (``inf`` = unlabelled) and ``pred`` (the
+    move that reached each labelled state: 0 a turn from heading k - 1, 1 from k + 1, 2 a forward move; -1 a
+    start) certify an optimal ``path``; ``reached`` certifies unreachability; ``below`` (uncertainty metric) is the set
     reached through cells with ``u < bottleneck``. For ``endpoint``, ``which`` is ``start`` or ``goal`` and
     ``cell`` the (row, col) that is blocked or outside the grid.
     """
@@ -219,7 +231,7 @@ class Certificate:
     goal_k: int
     cost: float = float("nan")
     labels: FloatArray | None = None
-    pred: IntArray | None = None
+    pred: CodeArray | None = None
     path: IntArray | None = None
     reached: BoolArray | None = None
     bottleneck: float | None = None

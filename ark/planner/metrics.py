@@ -10,9 +10,9 @@ rotation step costs ``turn_cost``; the metrics differ only in ``step_cost``, ``w
 - ``clearance``: as ``shortest`` with ``w = region_cost * (1 + alpha * exp(-beta * max(0, d - radius)))``
   where ``d`` is the distance field: Nav2's exponential inflation decay (its ``cost_scaling_factor`` is
   ``beta``) added to the length, so a path trades ``alpha`` metres of length per metre near a wall.
-- ``uncertainty``: position-uncertainty minimisation. A *fix cell* is a cell from whose centre some landmark
-  lies within ``fix_range`` (default: the sonar's maximum range) with an unobstructed line of sight over the
-  occupied cells; the start cell is a fix too (its pose is given). Odometry uncertainty grows linearly with the
+- ``uncertainty``: position-uncertainty minimisation. A *fix cell* is a cell that some landmark sees: within
+  ``fix_range`` (default: the sonar's maximum range) and reached by a ray from the landmark before any occupied
+  cell (rays half a cell apart at full range, quarter-cell steps); the start cell is a fix too (its pose is given). Odometry uncertainty grows linearly with the
   distance travelled since the last fix, so the field ``u(c)`` = Euclidean distance (m) from c to the nearest
   fix cell is a lower bound, in metres of dead reckoning, on the uncertainty any path has at c (sigma is
   ``u`` times the odometry drift rate, a constant factor that does not change the optimum). The planner
@@ -48,32 +48,30 @@ BoolArray = npt.NDArray[np.bool_]
 
 @numba.njit(cache=True)
 def _visible_from(occupied: BoolArray, lr: float, lc: float, reach: float, out: BoolArray) -> None:  # pragma: no cover
-    """Mark cells within ``reach`` cells of (lr, lc) whose centre sees it: samples every quarter cell."""
+    """Mark the cells within ``reach`` cells of (lr, lc) that a ray from it reaches before any occupied cell.
+
+    Rays leave every ``0.5 / reach`` radians (half a cell apart at full reach) and step a quarter cell. The
+    landmark's own cell may be occupied (a dial on a wall): rays start outside it.
+    """
     rows, cols = occupied.shape
-    r0 = max(0, int(math.floor(lr - reach)))
-    r1 = min(rows - 1, int(math.ceil(lr + reach)))
-    c0 = max(0, int(math.floor(lc - reach)))
-    c1 = min(cols - 1, int(math.ceil(lc + reach)))
-    for r in range(r0, r1 + 1):
-        for c in range(c0, c1 + 1):
-            dr = lr - r
-            dc = lc - c
-            length = math.sqrt(dr * dr + dc * dc)
-            if length > reach or occupied[r, c]:
-                continue
-            n = int(math.ceil(length * 4.0)) + 1
-            seen = True
-            for i in range(1, n + 1):
-                t = i / n
-                rr = int(math.floor(r + t * dr + 0.5))
-                cc = int(math.floor(c + t * dc + 0.5))
-                if 0 <= rr < rows and 0 <= cc < cols and occupied[rr, cc]:
-                    # the landmark's own cell may be occupied (a dial on a wall): stop just before it
-                    if not (i == n or (rr == int(math.floor(lr + 0.5)) and cc == int(math.floor(lc + 0.5)))):
-                        seen = False
-                        break
-            if seen:
-                out[r, c] = True
+    n_rays = int(math.ceil(2.0 * math.pi * reach / 0.5)) + 1
+    n_steps = int(math.ceil(reach * 4.0))
+    home_r = int(math.floor(lr + 0.5))
+    home_c = int(math.floor(lc + 0.5))
+    for i in range(n_rays):
+        a = 2.0 * math.pi * i / n_rays
+        dr = math.sin(a) * 0.25
+        dc = math.cos(a) * 0.25
+        for j in range(n_steps + 1):
+            r = int(math.floor(lr + j * dr + 0.5))
+            c = int(math.floor(lc + j * dc + 0.5))
+            if r < 0 or r >= rows or c < 0 or c >= cols:
+                break
+            if occupied[r, c]:
+                if r == home_r and c == home_c:
+                    continue
+                break
+            out[r, c] = True
 
 
 def fix_cells(grid: Grid, fix_range: float | None = None) -> BoolArray:

@@ -16,13 +16,17 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
-from ark.planner.lattice import LatticeSpec
+from ark.planner.lattice import LatticeSpec, state_index, state_parts
 
 __all__ = ["SearchOutput", "bottleneck", "shortest", "uncertainty"]
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
 BoolArray = npt.NDArray[np.bool_]
+CodeArray = npt.NDArray[np.int8]
+
+# How each settled state was reached (the certificate's predecessor, one byte per state).
+FROM_START, FROM_LOWER, FROM_HIGHER, FROM_BEHIND = -1, 0, 1, 2
 
 
 @numba.njit(cache=True, inline="always")
@@ -79,7 +83,7 @@ def _dijkstra(  # pragma: no cover
     mode: int,
     hscale: float,
     dist: FloatArray,
-    pred: IntArray,
+    pred: CodeArray,
     settled: BoolArray,
 ) -> tuple[int, int]:
     """Settle states until a goal is settled; returns (goal state or -1, number settled).
@@ -100,7 +104,7 @@ def _dijkstra(  # pragma: no cover
         key = cellval[(s % HW) // W, s % W] if mode == 1 else 0.0
         if pos[s] == -1:
             dist[s] = key
-            pred[s] = -1
+            pred[s] = FROM_START
             hk[n] = key
             hs[n] = s
             pos[s] = n
@@ -126,11 +130,13 @@ def _dijkstra(  # pragma: no cover
         if cell == goal_cell and (goal_k < 0 or k == goal_k):
             return s, count
         for m in range(3):
-            if m < 2:  # rotations: k - 1 and k + 1
-                k2 = (k + K - 1) % K if m == 0 else (k + 1) % K
+            if m < 2:  # rotations: m 0 turns to k - 1 (reached "from k + 1", code 1), m 1 to k + 1 (code 0)
+                k2 = (k - 1 if k > 0 else K - 1) if m == 0 else (k + 1 if k + 1 < K else 0)
                 if not free[k2, r, c]:
                     continue
-                t = (k2 * H + r) * W + c
+                r2 = r
+                c2 = c
+                code = 1 - m
                 nd = d + turn_cost if mode == 0 else d
             else:  # forward
                 ok = True
@@ -145,23 +151,24 @@ def _dijkstra(  # pragma: no cover
                         umax = cellval[rr, cc]
                 if not ok:
                     continue
+                k2 = k
                 r2 = r + vectors[k, 1]
                 c2 = c + vectors[k, 0]
-                t = (k * H + r2) * W + c2
+                code = 2
                 if mode == 0:
                     nd = d + step_cost[k] * (weight[r, c] + weight[r2, c2]) * 0.5
                 else:
                     nd = umax
+            t = (k2 * H + r2) * W + c2
             p = pos[t]
             if p == -2:
                 continue
             if p == -1:
                 dist[t] = nd
-                pred[t] = s
+                pred[t] = code
                 if hscale > 0.0:
-                    tr = t % HW
-                    dr = tr // W - gr
-                    dc = tr % W - gc
+                    dr = r2 - gr
+                    dc = c2 - gc
                     hk[n] = nd + hscale * np.sqrt(dr * dr + dc * dc)
                 else:
                     hk[n] = nd
@@ -172,17 +179,24 @@ def _dijkstra(  # pragma: no cover
             elif nd < dist[t]:
                 hk[p] -= dist[t] - nd  # same h: lower the key by the improvement
                 dist[t] = nd
-                pred[t] = s
+                pred[t] = code
                 _sift_up(hk, hs, pos, p)
     return -1, count
 
 
 class SearchOutput:
-    """What a search leaves behind: labels (``inf`` where not settled), predecessors, the goal reached."""
+    """What a search leaves behind: labels (``inf`` where not settled), predecessor moves, the goal reached.
 
-    __slots__ = ("goal", "labels", "n_settled", "pred", "settled")
+    ``pred[s]`` says how s was reached: -1 a start, 0 by turning from heading k - 1, 1 from k + 1,
+    2 by a forward move from the cell one vector behind.
+    """
 
-    def __init__(self, labels: FloatArray, pred: IntArray, settled: BoolArray, goal: int, n_settled: int) -> None:
+    __slots__ = ("goal", "labels", "lattice", "n_settled", "pred", "settled")
+
+    def __init__(
+        self, lattice: LatticeSpec, labels: FloatArray, pred: CodeArray, settled: BoolArray, goal: int, n_settled: int
+    ) -> None:
+        self.lattice = lattice
         self.labels = labels
         self.pred = pred
         self.settled = settled
@@ -193,16 +207,26 @@ class SearchOutput:
         """The states from a start to the goal (empty when no goal was reached)."""
         if self.goal < 0:
             return np.zeros(0, dtype=np.int64)
+        K = self.lattice.headings
+        shape = self.lattice.shape
         out = [self.goal]
         while self.pred[out[-1]] >= 0:
-            out.append(int(self.pred[out[-1]]))
+            code = int(self.pred[out[-1]])
+            k, r, c = state_parts(out[-1], shape)
+            if code == FROM_LOWER:
+                k = (k - 1) % K
+            elif code == FROM_HIGHER:
+                k = (k + 1) % K
+            else:
+                c, r = c - int(self.lattice.vectors[k, 0]), r - int(self.lattice.vectors[k, 1])
+            out.append(state_index(k, r, c, shape))
         return np.array(out[::-1], dtype=np.int64)
 
 
 def _run(lattice: LatticeSpec, starts: IntArray, goal_cell: int, goal_k: int, mode: int) -> SearchOutput:
     n = lattice.n_states
     dist = np.full(n, np.inf)
-    pred = np.full(n, -1, dtype=np.int64)
+    pred = np.full(n, FROM_START, dtype=np.int8)
     settled = np.zeros(n, dtype=bool)
     cellval = lattice.bottleneck if lattice.bottleneck is not None else lattice.weight
     goal, count = _dijkstra(
@@ -224,7 +248,7 @@ def _run(lattice: LatticeSpec, starts: IntArray, goal_cell: int, goal_k: int, mo
         settled,
     )
     dist[~settled] = np.inf  # labels are certified only where settled
-    return SearchOutput(dist, pred, settled, int(goal), int(count))
+    return SearchOutput(lattice, dist, pred, settled, int(goal), int(count))
 
 
 def shortest(lattice: LatticeSpec, starts: IntArray, goal_cell: int, goal_k: int = -1) -> SearchOutput:

@@ -4,7 +4,8 @@
 * ``moving-contact``: with people, a contact happens only while the robot is stopped (not translating);
 * ``governor``: every commanded forward speed lies within the governor's bound for the percept it came from
   (computed by :func:`ark.arbiter.governor.govern` itself, static or passive as the controller ran);
-* ``liveness``: GETSTAT reaches GOAL or BLOCKED within :func:`time_bound` of the path length.
+* ``liveness``: GETSTAT reaches GOAL or BLOCKED within :func:`time_bound` of the path length (the bound the
+  BLOCKED rule implies: every window without progress ends in BLOCKED).
 """
 
 from __future__ import annotations
@@ -46,12 +47,14 @@ def path_length(result: SimResult) -> float:
 def time_bound(length: float, goals: int, p: RobotParams) -> float:
     """Time by which GETSTAT must say GOAL or BLOCKED for a path of ``length`` through ``goals`` goals.
 
-    Twice the time at top speed (acceleration, slowing near each goal, detours), plus per goal a half turn
-    and the time to accelerate to and brake from top speed twice, plus one blocked window (when the robot
-    gets stuck, BLOCKED is due within the window).
+    Derived from the BLOCKED rule (:mod:`ark.arbiter.progress`): while a goal is current, each window of
+    ``blocked_window`` (plus one cycle) ends in BLOCKED unless the distance reference dropped by
+    ``progress_epsilon``; a goal's reference starts at most its leg of the path plus the goal tolerance
+    away, so goal ``i`` takes at most ``(leg_i + tol) / eps + 2`` windows, and summing over the legs gives
+    ``((length + goals * tol) / eps + 2 * goals) * (window + period)``.
     """
-    per_goal = math.pi / p.max_turn_rate + 2.0 * (p.max_speed / p.max_accel + p.max_speed / p.max_brake)
-    return 2.0 * length / p.max_speed + goals * per_goal + p.blocked_window
+    windows = (length + goals * p.goal_tolerance) / p.progress_epsilon + 2 * goals
+    return windows * (p.blocked_window + p.control_period)
 
 
 def governor_violations(result: SimResult) -> list[int]:

@@ -77,6 +77,9 @@ class SimRobot:
         self.substeps = substeps
         self.distance = 0.0
         self.first_sensed: dict[int, float] = {}
+        # per obstacle, the (first, last) times of each unbroken run of rings in which it gave an echo
+        self.streaks: dict[int, list[tuple[float, float]]] = {}
+        self._last_fire = -1.0
         # (time, obstacle id, base speed, commanded speed, true pose) whenever a contact begins
         self.contact_log: list[tuple[float, int, float, float, Pose]] = []
         self._delay = sonar_delay
@@ -149,15 +152,28 @@ class SimRobot:
         self.distance += float((self.body.position - before).length)
         o = self.odo
         v_odo, w_odo = self.v * (1.0 + self.drift[0]), self.omega * (1.0 + self.drift[1])
-        mid = o.theta + 0.5 * w_odo * dt
-        self.odo = Pose(o.x + v_odo * dt * math.cos(mid), o.y + v_odo * dt * math.sin(mid), o.theta + w_odo * dt)
+        # the same explicit step the physics takes, so odometry without drift tracks the true pose in free space
+        self.odo = Pose(o.x + v_odo * dt * math.cos(o.theta), o.y + v_odo * dt * math.sin(o.theta), o.theta + w_odo * dt)
+
+    def sensed_throughout(self, ident: int, start: float, end: float) -> bool:
+        """Whether obstacle ``ident`` gave an echo in every ring fired from ``start`` to ``end``."""
+        slack = 0.5 * self.params.control_period
+        return any(a <= max(start, 0.0) + slack and b >= end - slack for a, b in self.streaks.get(ident, ()))
 
     def _fire(self) -> None:
         x, y = self.body.position
+        now = self.sim.time
         true = self.sonar.true_ranges(x, y, self.body.angle, *self.sim.sonar_arrays())
-        for ident in true.obstacle:
-            if ident >= 0 and int(ident) not in self.first_sensed:
-                self.first_sensed[int(ident)] = self.sim.time
+        for ident in set(true.obstacle.tolist()):
+            if ident < 0:
+                continue
+            self.first_sensed.setdefault(ident, now)
+            runs = self.streaks.setdefault(ident, [])
+            if runs and runs[-1][1] == self._last_fire:
+                runs[-1] = (runs[-1][0], now)  # the streak of rings echoing this obstacle goes on
+            else:
+                runs.append((now, now))
+        self._last_fire = now
         self._rings.append(Ring(true, self.sonar.measure(true, self.rng), self.sim.time))
         if len(self._rings) > self._delay + 1:
             self._rings.pop(0)

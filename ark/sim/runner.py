@@ -4,9 +4,11 @@ Timing: the controller runs every ``params.control_period`` through :class:`ark.
 over a :class:`~ark.sim.robot.SimRobot`, and sees a sonar ring whose age is exactly one period (the worst
 case), so an event is reacted to at most ``age + period = 2 * control_period <= reaction_latency`` later.
 
-A contact is *sensed* when the obstacle gave an echo in some ring fired at least ``reaction_latency``
-before the contact (the controller had the latency bound to react to it), *unsensed* otherwise; contacts
-with people are *moving*, whatever was sensed.
+A contact at time ``t`` is *sensed* when the obstacle gave an echo (was the nearest echo of some beam,
+within range) in every ring fired from ``t - tau - H`` to ``t - tau``, where ``tau`` is the reaction
+latency and ``H = max_speed / max_brake + tau`` the longest time the robot needs to stop: the controller
+had it in view for a whole stopping time, and the latency bound to react. Otherwise the contact is
+*unsensed* (never seen, lost to specular reflection, or seen too late); contacts with people are *moving*.
 """
 
 from __future__ import annotations
@@ -29,11 +31,14 @@ from ark.sim.world import SimWorld
 from ark.types import Command, Decision, Percept, Pose, Status
 from ark.world.model import World
 
-__all__ = ["Contact", "ControllerFactory", "SimResult", "default_controller", "resolve_goals", "simulate"]
+__all__ = ["Contact", "ControllerFactory", "SimResult", "default_controller", "resolve_goals", "simulate", "stopping_time"]
 
 ControllerFactory = Callable[[RobotParams], Controller]
-# floats: a ring fired exactly tau before the contact counts as sensed in time
-_TIME_SLACK = 1e-9
+
+
+def stopping_time(p: RobotParams) -> float:
+    """The longest time the robot needs to stop once it reacts: braking from top speed, plus the latency."""
+    return p.max_speed / p.max_brake + p.reaction_latency
 
 
 @dataclass(frozen=True, slots=True)
@@ -131,8 +136,14 @@ def simulate(
     controller: ControllerFactory | None = None,
     duration: float | None = None,
     observe: Callable[[SimRobot, Percept, Command, Decision | None], None] | None = None,
+    stop_on_status: bool = True,
 ) -> SimResult:
-    """Run ``scenario`` until GETSTAT says GOAL or BLOCKED, or its duration runs out."""
+    """Run ``scenario`` until GETSTAT says GOAL or BLOCKED (``stop_on_status``), or its duration runs out.
+
+    ``controller`` builds the controller from the parameters (default: the shipped one, passive when the
+    scenario has people); ``observe`` is called after every cycle. Without ``stop_on_status`` the run
+    lasts the whole duration and the outcome is the last status seen (a robot holding its goal, say).
+    """
     p = params if params is not None else load_params()
     world = scenario.resolve_world()
     start = _pose(world, scenario.start, "start", scenario.source)
@@ -167,7 +178,10 @@ def simulate(
         status = ctl.getstat()
         if status in (Status.GOAL, Status.BLOCKED):
             outcome = status.value
-            break
+            if stop_on_status:
+                break
+        else:
+            outcome = "timeout"
     contacts = [_classify(sim, robot, p, *entry) for entry in robot.contact_log]
     return SimResult(scenario, outcome, sim.time, robot.distance, contacts, trace, start, goals, planned,
                      sim.obstacles, world, p, passive=bool(getattr(ctl, "passive", False)))
@@ -177,9 +191,10 @@ def _classify(sim: SimWorld, robot: SimRobot, p: RobotParams, t: float, ident: i
               pose: Pose) -> Contact:
     info = sim.obstacles[ident]
     first = robot.first_sensed.get(ident)
+    seen_until = t - p.reaction_latency
     if info.moving:
         cls = "moving"
-    elif first is not None and first <= t - p.reaction_latency + _TIME_SLACK:
+    elif seen_until >= 0 and robot.sensed_throughout(ident, seen_until - stopping_time(p), seen_until):
         cls = "sensed"
     else:
         cls = "unsensed"

@@ -105,6 +105,18 @@ def _cone_kernel(apex: FloatArray, dirs: FloatArray, half: float, max_range: flo
                  segments: FloatArray, circles: FloatArray, segment_ids: IntArray, circle_ids: IntArray,
                  cos_spec: float, out_range: FloatArray, out_id: IntArray) -> None:  # pragma: no cover
     c, s = math.cos(half), math.sin(half)
+    # bounding circles of the primitives: a cheap test skips those that cannot beat the best echo so far,
+    # or that lie wholly behind the sensor (every point of a wedge narrower than 180 degrees is ahead of it)
+    n_seg, n_circ = segments.shape[0], circles.shape[0]
+    bx = np.empty(n_seg + n_circ)
+    by = np.empty(n_seg + n_circ)
+    br = np.empty(n_seg + n_circ)
+    for j in range(n_seg):
+        bx[j] = 0.5 * (segments[j, 0] + segments[j, 2])
+        by[j] = 0.5 * (segments[j, 1] + segments[j, 3])
+        br[j] = 0.5 * math.hypot(segments[j, 2] - segments[j, 0], segments[j, 3] - segments[j, 1])
+    for j in range(n_circ):
+        bx[n_seg + j], by[n_seg + j], br[n_seg + j] = circles[j, 0], circles[j, 1], circles[j, 2]
     for i in range(apex.shape[0]):
         dx, dy = dirs[i, 0], dirs[i, 1]
         left = (dx * c - dy * s, dx * s + dy * c)
@@ -112,17 +124,22 @@ def _cone_kernel(apex: FloatArray, dirs: FloatArray, half: float, max_range: flo
         nl = (left[1], -left[0])  # inward normal: right of the left boundary ray
         nr = (-right[1], right[0])  # inward normal: left of the right boundary ray
         ax, ay = apex[i, 0], apex[i, 1]
-        best, who = np.inf, -1
-        for j in range(segments.shape[0]):
-            d = _segment_distance(ax, ay, nl, nr, segments[j, 0], segments[j, 1], segments[j, 2], segments[j, 3],
-                                  cos_spec)
-            if d < best:
-                best, who = d, segment_ids[j]
-        for j in range(circles.shape[0]):
-            d = _circle_distance(ax, ay, (left, right), nl, nr, circles[j, 0], circles[j, 1], circles[j, 2],
-                                 cos_spec)
-            if d < best:
-                best, who = d, circle_ids[j]
+        best, who = max_range, -1
+        for j in range(n_seg + n_circ):
+            ox, oy = bx[j] - ax, by[j] - ay
+            if ox * dx + oy * dy < -br[j] or math.sqrt(ox * ox + oy * oy) - br[j] > best:
+                continue
+            if j < n_seg:
+                d = _segment_distance(ax, ay, nl, nr, segments[j, 0], segments[j, 1], segments[j, 2],
+                                      segments[j, 3], cos_spec)
+                ident = segment_ids[j]
+            else:
+                k = j - n_seg
+                d = _circle_distance(ax, ay, (left, right), nl, nr, circles[k, 0], circles[k, 1], circles[k, 2],
+                                     cos_spec)
+                ident = circle_ids[k]
+            if d < best or (d == best and who < 0):
+                best, who = d, ident
         if best <= max_range:
             out_range[i], out_id[i] = best, who
         else:

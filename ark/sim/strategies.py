@@ -148,13 +148,14 @@ def _box_clear(point: tuple[float, float], box: Box, extra: float) -> bool:
 
 
 def scenarios(*, worlds_: st.SearchStrategy[World] | None = None, max_goals: int = 2, unmodelled: bool = True,
-              moving: bool = True, specular: bool = False, max_duration: float = 60.0,
+              moving: bool = True, specular: bool = False, max_duration: float = 3600.0,
               params: RobotParams | None = None) -> st.SearchStrategy[Scenario]:
     """Whole scenarios: a world, a clear start, one or more clear goals, unmodelled obstacles and people.
 
     Obstacles that would overlap the start (or a goal) are dropped, not rejected, so shrinking stays
     smooth. ``specular`` turns specular loss on (a 60 degree threshold). The duration is the liveness
-    bound of the straight-line path, capped at ``max_duration``.
+    bound of the straight-line path (:func:`ark.sim.properties.time_bound`), capped at ``max_duration``; runs
+    end at GOAL or BLOCKED, so few last long.
     """
     _check(max_goals >= 1, f"max_goals must be at least 1, got {max_goals}")
     _check(max_duration > 0, "max_duration must be positive")

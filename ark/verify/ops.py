@@ -14,6 +14,7 @@ API
 ``div_const(a, c)``    ``a / c`` for a *positive Python constant* ``c`` (keeps z3 terms polynomial)
 ``lt le gt ge eq``     comparisons, returning ``B``
 ``min max abs``        ``min(a, b)``, ``max(a, b)``, ``|a|`` (built from ``ite`` on the z3 side)
+``min_n max_n``        minimum / maximum of a non-empty sequence (a left fold of ``min``/``max``)
 ``ite(c, a, b)``       if-then-else on reals: ``a`` if ``c`` else ``b``
 ``ite_bool(c, a, b)``  if-then-else on booleans
 ``and_ or_ not_``      boolean connectives (``and_``/``or_`` take any number of arguments)
@@ -46,7 +47,9 @@ the test that checks the two interpretations agree).
 from __future__ import annotations
 
 import math
+import operator
 from fractions import Fraction
+from collections.abc import Sequence
 from typing import Any, Protocol, TypeVar
 
 __all__ = ["FLOAT", "FloatOps", "Number", "Ops"]
@@ -116,6 +119,14 @@ class Ops(Protocol[R, B]):
         """The larger of ``a`` and ``b``."""
         ...
 
+    def min_n(self, values: Sequence[R | float]) -> R:
+        """The minimum of a non-empty sequence (the first on ties)."""
+        ...
+
+    def max_n(self, values: Sequence[R | float]) -> R:
+        """The maximum of a non-empty sequence (the first on ties)."""
+        ...
+
     def abs(self, a: R | float) -> R:
         """``|a|``."""
         ...
@@ -146,89 +157,65 @@ class Ops(Protocol[R, B]):
 
 
 class FloatOps:
-    """The executed interpretation: Python floats and bools, every method a plain operator."""
+    """The executed interpretation: Python floats and bools.
+
+    The arithmetic and comparisons are the C-level functions of :mod:`operator` and the builtins
+    themselves (no Python frame per call): a cycle makes a few hundred of these calls. ``min``/``max``
+    return their first argument on ties, like the z3 side's ``If(a <= b, a, b)``.
+    """
 
     symbolic = False
     true = True
     false = False
 
-    def const(self, x: Number) -> float:
-        """Lift a Python number to ``float``."""
-        return float(x)
+    const = staticmethod(float)
+    add = staticmethod(operator.add)
+    sub = staticmethod(operator.sub)
+    mul = staticmethod(operator.mul)
+    neg = staticmethod(operator.neg)
+    div_const = staticmethod(operator.truediv)
+    lt = staticmethod(operator.lt)
+    le = staticmethod(operator.le)
+    gt = staticmethod(operator.gt)
+    ge = staticmethod(operator.ge)
+    eq = staticmethod(operator.eq)
+    min = staticmethod(min)
+    max = staticmethod(max)
+    abs = staticmethod(abs)
+    not_ = staticmethod(operator.not_)
 
-    def add(self, a: float, b: float) -> float:
-        """``a + b``."""
-        return a + b
-
-    def sub(self, a: float, b: float) -> float:
-        """``a - b``."""
-        return a - b
-
-    def mul(self, a: float, b: float) -> float:
-        """``a * b``."""
-        return a * b
-
-    def neg(self, a: float) -> float:
-        """``-a``."""
-        return -a
-
-    def div_const(self, a: float, c: float) -> float:
-        """``a / c``."""
-        return a / c
-
-    def lt(self, a: float, b: float) -> bool:
-        """``a < b``."""
-        return a < b
-
-    def le(self, a: float, b: float) -> bool:
-        """``a <= b``."""
-        return a <= b
-
-    def gt(self, a: float, b: float) -> bool:
-        """``a > b``."""
-        return a > b
-
-    def ge(self, a: float, b: float) -> bool:
-        """``a >= b``."""
-        return a >= b
-
-    def eq(self, a: float, b: float) -> bool:
-        """``a == b``."""
-        return a == b
-
-    def min(self, a: float, b: float) -> float:
-        """The smaller (the first on ties, like the z3 side's ``ite(a <= b, a, b)``)."""
-        return a if a <= b else b
-
-    def max(self, a: float, b: float) -> float:
-        """The larger (the first on ties)."""
-        return a if a >= b else b
-
-    def abs(self, a: float) -> float:
-        """``|a|``."""
-        return a if a >= 0.0 else -a
-
-    def ite(self, c: bool, a: float, b: float) -> float:
+    @staticmethod
+    def ite(c: bool, a: float, b: float) -> float:
         """``a`` if ``c`` else ``b``; the chosen value is returned unchanged (a mode stays an enum member)."""
         return a if c else b
 
-    def ite_bool(self, c: bool, a: bool, b: bool) -> bool:
+    @staticmethod
+    def ite_bool(c: bool, a: bool, b: bool) -> bool:
         """``a`` if ``c`` else ``b``."""
         return a if c else b
 
-    def and_(self, *args: bool) -> bool:
+    @staticmethod
+    def min_n(values: Sequence[float]) -> float:
+        """The minimum of a non-empty sequence: one builtin call for the whole fold."""
+        return min(values)
+
+    @staticmethod
+    def max_n(values: Sequence[float]) -> float:
+        """The maximum of a non-empty sequence."""
+        return max(values)
+
+    @staticmethod
+    def and_(*args: bool) -> bool:
         """Conjunction."""
         return all(args)
 
-    def or_(self, *args: bool) -> bool:
+    @staticmethod
+    def or_(*args: bool) -> bool:
         """Disjunction."""
         return any(args)
 
-    def not_(self, a: bool) -> bool:
-        """Negation."""
-        return not a
-
-    def sqrt(self, a: float) -> float:
+    @staticmethod
+    def sqrt(a: float) -> float:
         """``math.sqrt``; a tiny negative argument from rounding is read as zero."""
         return math.sqrt(a) if a > 0.0 else 0.0
 

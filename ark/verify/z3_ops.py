@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Sequence
 from fractions import Fraction
 from typing import Any
 
@@ -117,6 +118,20 @@ class Z3Ops:
         la, lb = _lift(a), _lift(b)
         return z3.If(la >= lb, la, lb)
 
+    def min_n(self, values: Sequence[Any]) -> Any:
+        """The minimum of a non-empty sequence: a left fold of :meth:`min`."""
+        result = _lift(values[0])
+        for value in values[1:]:
+            result = self.min(result, value)
+        return result
+
+    def max_n(self, values: Sequence[Any]) -> Any:
+        """The maximum of a non-empty sequence: a left fold of :meth:`max`."""
+        result = _lift(values[0])
+        for value in values[1:]:
+            result = self.max(result, value)
+        return result
+
     def abs(self, a: Any) -> Any:
         """``ite(a >= 0, a, -a)``."""
         la = _lift(a)
@@ -168,8 +183,12 @@ def evaluate(term: Any, model: Any) -> float | bool:
     raise ValueError(f"term does not evaluate to a constant under the model: {value}")
 
 
+def _is_named_tuple(value: Any) -> bool:
+    return isinstance(value, tuple) and hasattr(value, "_fields")
+
+
 def fresh_like(value: Any, ops: Z3Ops, name: str) -> Any:
-    """A structure shaped like ``value`` (dataclasses, tuples, numbers, bools) with a fresh z3 variable per leaf.
+    """A structure shaped like ``value`` (dataclasses, named tuples, tuples, numbers, bools), a fresh variable a leaf.
 
     Numbers (including ``IntEnum`` modes) become reals, bools become booleans; leaves are named
     ``name.field[i]``. Use it to get a fully symbolic behaviour state or :class:`Inputs` for a query.
@@ -177,6 +196,8 @@ def fresh_like(value: Any, ops: Z3Ops, name: str) -> Any:
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
         return dataclasses.replace(value, **{f.name: fresh_like(getattr(value, f.name), ops, f"{name}.{f.name}")
                                              for f in dataclasses.fields(value) if f.init})
+    if _is_named_tuple(value):
+        return type(value)(*(fresh_like(getattr(value, f), ops, f"{name}.{f}") for f in value._fields))
     if isinstance(value, tuple):
         return tuple(fresh_like(v, ops, f"{name}[{i}]") for i, v in enumerate(value))
     if isinstance(value, bool):
@@ -203,6 +224,8 @@ def evaluate_like(symbolic: Any, model: Any) -> Any:
     if dataclasses.is_dataclass(symbolic) and not isinstance(symbolic, type):
         return dataclasses.replace(symbolic, **{f.name: evaluate_like(getattr(symbolic, f.name), model)
                                                 for f in dataclasses.fields(symbolic) if f.init})
+    if _is_named_tuple(symbolic):
+        return type(symbolic)(*(evaluate_like(s, model) for s in symbolic))
     if isinstance(symbolic, tuple):
         return tuple(evaluate_like(s, model) for s in symbolic)
     return evaluate(symbolic, model)

@@ -21,10 +21,11 @@ from ark.errors import MapError
 from ark.world.model import UNITS, Cylinder, Door, DoorState, Landmark, Place, Point, Region, Wall, World
 from ark.world.validate import located_problems
 
-__all__ = ["MAX_CHARS", "load_world", "parse_world"]
+__all__ = ["MAX_CHARS", "decode", "load_world", "parse_world"]
 
-# Larger inputs are refused up front: no map needs them and the parser would take minutes.
-MAX_CHARS = 32 * 1024 * 1024
+# Larger inputs are refused up front: 8 Mi characters hold some 100 000 walls, far more than any
+# building needs, while the parse tree of a bigger file would take minutes and gigabytes.
+MAX_CHARS = 8 * 1024 * 1024
 
 _GRAMMAR = Path(__file__).with_name("grammar.lark")
 _STRING = re.compile(r'"[^"\r\n]*"')
@@ -91,6 +92,9 @@ _CONTEXT: dict[str, str] = {
     "_DOOR": "the door",
     "_STATE": "the door state",
 }
+
+
+_ITEM_RULES = ("place", "obstacle", "landmark", "region", "door")
 
 
 @functools.cache
@@ -239,7 +243,8 @@ class _Builder:
         landscape = str(children[0])
         headers = [c for c in children if isinstance(c, Tree) and c.data in ("unit", "width", "height", "elevation")]
         begin = next(c for c in children if isinstance(c, Token) and c.type == "BEGIN")
-        items = [c for c in children if isinstance(c, Tree) and c not in headers]
+        items = [c for c in children if isinstance(c, Tree) and c.data in _ITEM_RULES]
+        self.header["landscape"] = _pos(children[0])
         for h in headers:
             if h.data in self.header:
                 first = self.header[str(h.data)]

@@ -12,8 +12,10 @@ simulated runs) can draw on top of a map::
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -30,20 +32,34 @@ from ark.world.raster import OccupancyRaster
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-__all__ = ["DOOR_STYLES", "FORMATS", "draw_grid", "draw_raster", "draw_world", "make_figure", "render_map",
-           "save_figure"]
+__all__ = ["DOOR_STYLES", "FORMATS", "WALL_STYLE", "LineStyle", "draw_grid", "draw_raster", "draw_world",
+           "make_figure", "render_map", "save_figure"]
 
 FORMATS = (".png", ".svg")
 
+@dataclass(frozen=True, slots=True)
+class LineStyle:
+    """How a kind of line (a wall, a door in some state) is drawn."""
+
+    color: str
+    linestyle: Literal["-", "--", ":"] | tuple[float, tuple[float, ...]]
+    linewidth: float
+
+    def line(self, xs: Sequence[float], ys: Sequence[float], *, label: str | None = None, zorder: float = 3) -> Line2D:
+        """A ``Line2D`` in this style (not yet on any axes)."""
+        return Line2D(xs, ys, color=self.color, linestyle=self.linestyle, linewidth=self.linewidth, label=label,
+                      solid_capstyle="round", zorder=zorder)
+
+
 # One line style per door state, so open, closed and unknown doors read apart even in greyscale.
-DOOR_STYLES: dict[DoorState, dict[str, object]] = {
-    "open": {"color": "#2e8b3d", "linestyle": (0, (2, 2)), "linewidth": 2.0},
-    "closed": {"color": "#c0392b", "linestyle": "-", "linewidth": 4.0},
-    "unknown": {"color": "#e08e0b", "linestyle": (0, (1, 1.5)), "linewidth": 3.0},
+DOOR_STYLES: dict[DoorState, LineStyle] = {
+    "open": LineStyle("#2e8b3d", (0, (2, 2)), 2.0),
+    "closed": LineStyle("#c0392b", "-", 4.0),
+    "unknown": LineStyle("#e08e0b", (0, (1, 1.5)), 3.0),
 }
+WALL_STYLE = LineStyle("black", "-", 1.6)
 _REGION_FACE = {"ramp": "#f4d03f", "rough": "#a0a0a0"}
 _REGION_HATCH = {"ramp": "//", "rough": "xx"}
-_WALL = {"color": "black", "linewidth": 1.6, "solid_capstyle": "round"}
 
 
 def _grid_steps(span: float) -> tuple[float, float]:
@@ -88,13 +104,12 @@ def draw_world(ax: Axes, world: World, *, labels: bool = True) -> None:
                     color="#5b4a00", zorder=5)
 
     for wall in world.walls:
-        ax.add_line(Line2D([wall.start[0], wall.end[0]], [wall.start[1], wall.end[1]], zorder=3, **_WALL))
+        ax.add_line(WALL_STYLE.line([wall.start[0], wall.end[0]], [wall.start[1], wall.end[1]]))
     for cyl in world.cylinders:
         ax.add_patch(Circle(cyl.center, cyl.radius, facecolor="#555555", edgecolor="black", linewidth=0.8, zorder=3))
 
     for door in world.doors:
-        ax.add_line(Line2D([door.start[0], door.end[0]], [door.start[1], door.end[1]], zorder=4,
-                           **DOOR_STYLES[door.state]))  # type: ignore[arg-type]  # style dicts hold Line2D kwargs
+        ax.add_line(DOOR_STYLES[door.state].line([door.start[0], door.end[0]], [door.start[1], door.end[1]], zorder=4))
 
     for mark in world.landmarks:
         ax.plot(*mark.position, marker="*", markersize=8, color="#8e44ad", markeredgecolor="black",
@@ -109,11 +124,19 @@ def draw_world(ax: Axes, world: World, *, labels: bool = True) -> None:
             ax.annotate(place.name, (place.x, place.y), xytext=(4, 3), textcoords="offset points", fontsize=font,
                         color="#1f4e9e", weight="bold", zorder=7)
 
-    handles: list[Line2D | Patch] = [Line2D([], [], label="wall", **_WALL)]  # type: ignore[arg-type]
-    handles += [Line2D([], [], label=f"door ({state})", **style)  # type: ignore[arg-type]
+    handles: list[Line2D | Patch] = [WALL_STYLE.line([], [], label="wall")]
+    handles += [style.line([], [], label=f"door ({state})")
                 for state, style in DOOR_STYLES.items() if any(d.state == state for d in world.doors)]
     handles += [Patch(facecolor=_REGION_FACE.get(k, "#d7bde2"), hatch=_REGION_HATCH.get(k, ".."), alpha=0.55,
                       label=k) for k in dict.fromkeys(r.kind for r in world.regions)]
+    if world.cylinders:
+        handles.append(Line2D([], [], linestyle="", marker="o", markersize=8, color="#555555",
+                              markeredgecolor="black", label="cylinder"))
+    if world.landmarks:
+        handles.append(Line2D([], [], linestyle="", marker="*", markersize=8, color="#8e44ad",
+                              markeredgecolor="black", markeredgewidth=0.4, label="landmark"))
+    if world.places:
+        handles.append(Line2D([], [], linestyle="", marker="o", markersize=4, color="#1f4e9e", label="place"))
     ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
 
 

@@ -90,8 +90,9 @@ def _strip_comment(line: str) -> str:
 def _split(text: str, path: str) -> dict[str, _Value]:
     """Split the file into ``key -> value`` with positions; rejects anything but flat ``key: value`` lines."""
     values: dict[str, _Value] = {}
-    for number, raw in enumerate(text.splitlines(), start=1):
-        line = _strip_comment(raw).rstrip()
+    # Split on "\n" only, so line numbers agree with the source line an error report quotes.
+    for number, raw in enumerate(text.split("\n"), start=1):
+        line = _strip_comment(raw.rstrip("\r")).rstrip()
         if not line.strip() or (number == 1 and line.strip() == "---"):
             continue
         if line[0] in " \t":
@@ -153,6 +154,8 @@ def _origin(v: _Value, path: str) -> tuple[float, float, float]:
         lead = len(part) - len(part.lstrip())
         numbers.append(_number(part.strip(), v, "origin", path, column=v.column + offset + lead))
         offset += len(part) + 1
+    if not all(math.isfinite(n) for n in numbers):
+        raise MapError("origin: numbers must be finite", path=path, line=v.line, column=v.column)
     x, y, yaw = numbers
     return x, y, yaw
 
@@ -195,7 +198,7 @@ def parse_yaml(text: str, path: str = "<yaml>") -> MapYaml:
         if name not in MODES:
             raise MapError(f"mode must be one of {', '.join(MODES)}, got {name!r}", path=path, line=mv.line,
                            column=mv.column)
-        mode = name  # type: ignore[assignment]  # checked against MODES just above
+        mode = name
 
     image = Path(image_text)
     if not image.is_absolute():
@@ -207,6 +210,8 @@ def parse_yaml(text: str, path: str = "<yaml>") -> MapYaml:
 def _pgm(data: bytes, path: str) -> npt.NDArray[np.float64]:
     """Grey values of a P5 or P2 PGM, scaled to 0..255, first row = top of the image."""
     magic = data[:2]
+    if not (data[2:3].isspace() or data[2:3] == b"#"):
+        raise MapError("PGM header: expected whitespace after the magic number", path=path)
     pos = 2
     tokens: list[int] = []
     # Header: three integers separated by whitespace, with '#' comments running to the end of a line.

@@ -59,7 +59,9 @@ class Client:
         self.port = server.port
         self.host = f"127.0.0.1:{server.port}"
 
-    def request(self, method: str, path: str, body: bytes | None = None, headers: dict[str, str] | None = None) -> Answer:
+    def request(
+        self, method: str, path: str, body: bytes | None = None, headers: dict[str, str] | None = None
+    ) -> Answer:
         conn = http.client.HTTPConnection("127.0.0.1", self.port, timeout=30)
         try:
             conn.putrequest(method, path, skip_host=True, skip_accept_encoding=True)
@@ -181,7 +183,9 @@ def test_edit_save_writes_canonical_text_and_keeps_backup(served: tuple[Client, 
     client, document = served
     original = document.path.read_bytes()
     loaded = client.get("/api/world").json()
-    answer = client.post("/api/save", {"world": _with_wall(loaded["world"], "w2", [1, 6], [3, 6]), "base": loaded["base"]})
+    answer = client.post(
+        "/api/save", {"world": _with_wall(loaded["world"], "w2", [1, 6], [3, 6]), "base": loaded["base"]}
+    )
     assert answer.status == 200, answer.body
     expected = World(**{**_fields(SMALL), "obstacles": (*SMALL.obstacles, Wall("w2", (1.0, 6.0), (3.0, 6.0)))})
     text = document.path.read_text(encoding="utf-8")
@@ -259,10 +263,14 @@ def test_edit_save_with_stale_base_is_refused(served: tuple[Client, MapDocument]
     """EDIT-5: a save based on an older version than the file's is refused (409) and writes nothing."""
     client, document = served
     loaded = client.get("/api/world").json()
-    first = client.post("/api/save", {"world": _with_wall(loaded["world"], "a", [1, 6], [2, 6]), "base": loaded["base"]})
+    first = client.post(
+        "/api/save", {"world": _with_wall(loaded["world"], "a", [1, 6], [2, 6]), "base": loaded["base"]}
+    )
     assert first.status == 200
     after_first = document.path.read_bytes()
-    second = client.post("/api/save", {"world": _with_wall(loaded["world"], "b", [1, 7], [2, 7]), "base": loaded["base"]})
+    second = client.post(
+        "/api/save", {"world": _with_wall(loaded["world"], "b", [1, 7], [2, 7]), "base": loaded["base"]}
+    )
     assert second.status == 409
     assert document.path.read_bytes() == after_first
 
@@ -463,12 +471,18 @@ def test_edit_plan_calls_planner_with_edited_world(small_map: Path) -> None:
         loaded = client.get("/api/world").json()
         assert loaded["planner"] is True and loaded["metrics"] == ["shortest", "uncertainty"]
         world = _with_wall(loaded["world"], "w2", [1, 6], [3, 6])
-        answer = client.post("/api/plan", {"world": world, "start": [1, 1, 0.5], "goal": [9, 7], "metric": "uncertainty"})
+        answer = client.post(
+            "/api/plan", {"world": world, "start": [1, 1, 0.5], "goal": [9, 7], "metric": "uncertainty"}
+        )
         assert answer.status == 200
         assert answer.json() == {
-            "ok": True, "reason": "", "cost": 12.5, "length_m": 11.0, "poses": [[1, 1, 0.5], [5, 6, 0], [9, 7, 1]]
+            "ok": True,
+            "reason": "",
+            "cost": 12.5,
+            "length_m": 11.0,
+            "poses": [[1, 1, 0.5], [5, 6, 0], [9, 7, 1]],
         }
-        (got_world, start, goal, metric), = calls
+        ((got_world, start, goal, metric),) = calls
         assert Wall("w2", (1.0, 6.0), (3.0, 6.0)) in got_world.walls
         # a heading is passed as a Pose (radians); no heading means any heading: a bare (x, y)
         assert (start, goal, metric) == (Pose(1.0, 1.0, 0.5), (9.0, 7.0), "uncertainty")
@@ -546,7 +560,9 @@ def test_edit_cli_serves_and_reports_bad_input(small_map: Path, tmp_path: Path) 
     from ark.cli import main
 
     broken = tmp_path / "broken.ark"
-    broken.write_text("landscape b;\nwidth 0 to 5;\nheight 0 to 5;\nbegin\n  obstacle w: wall;\nend.\n", encoding="utf-8")
+    broken.write_text(
+        "landscape b;\nwidth 0 to 5;\nheight 0 to 5;\nbegin\n  obstacle w: wall;\nend.\n", encoding="utf-8"
+    )
     assert main(["edit", str(broken), "--port", "0"]) == 2
     assert main(["edit", str(tmp_path / "map.yaml"), "--port", "0"]) == 2
     assert main(["edit", str(small_map), "--port", "70000"]) == 2

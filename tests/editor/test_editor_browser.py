@@ -20,13 +20,14 @@ from typing import Any
 
 import pytest
 
-from ark.editor.api import MapDocument
+from ark.editor.api import MapDocument, find_planner
 from ark.editor.server import start_server
 from ark.world.model import Cylinder, Door, Landmark, Place, Region, Wall, World
 from ark.world.parser import load_world
 from ark.world.printer import print_world
 
 CHROMIUM = "/usr/bin/chromium"
+YORK = Path(__file__).resolve().parents[2] / "maps" / "york-lab.ark"
 FLAGS = [
     "--headless",
     "--no-sandbox",
@@ -57,7 +58,9 @@ def _ensure_chromium() -> str | None:
     if hasattr(os, "geteuid") and os.geteuid() == 0 and shutil.which("apt-get"):
         env = {**os.environ, "DEBIAN_FRONTEND": "noninteractive"}
         subprocess.run(["apt-get", "update", "-q"], env=env, capture_output=True, timeout=900, check=False)
-        subprocess.run(["apt-get", "install", "-y", "-q", "chromium"], env=env, capture_output=True, timeout=1800, check=False)
+        subprocess.run(
+            ["apt-get", "install", "-y", "-q", "chromium"], env=env, capture_output=True, timeout=1800, check=False
+        )
     return CHROMIUM if os.path.exists(CHROMIUM) else None
 
 
@@ -67,7 +70,10 @@ def _ensure_playwright() -> Any:
         return importlib.import_module("playwright.sync_api")
     except ImportError:
         subprocess.run(
-            [sys.executable, "-m", "pip", "install", "--quiet", "playwright"], capture_output=True, timeout=900, check=False
+            [sys.executable, "-m", "pip", "install", "--quiet", "playwright"],
+            capture_output=True,
+            timeout=900,
+            check=False,
         )
         importlib.invalidate_caches()
         try:
@@ -99,7 +105,12 @@ def editor(browser: Any, tmp_path: Path) -> Iterator[tuple[Any, Path, list[str]]
     """A page showing the small map, its file, and the JavaScript errors seen (must stay empty)."""
     path = tmp_path / "small.ark"
     path.write_text(print_world(SMALL), encoding="utf-8")
-    server, thread = start_server(MapDocument(path, planner=None))
+    yield from _open(browser, MapDocument(path, planner=None))
+
+
+def _open(browser: Any, document: MapDocument) -> Iterator[tuple[Any, Path, list[str]]]:
+    path = document.path
+    server, thread = start_server(document)
     page = browser.new_page()
     errors: list[str] = []
     page.on("pageerror", lambda err: errors.append(str(err)))
@@ -128,7 +139,9 @@ def _drag(page: Any, a: tuple[float, float], b: tuple[float, float]) -> None:
 
 def _save(page: Any, expect: str) -> None:
     page.click("#save")
-    page.wait_for_function("(w) => document.getElementById('message').textContent.includes(w)", arg=expect, timeout=15000)
+    page.wait_for_function(
+        "(w) => document.getElementById('message').textContent.includes(w)", arg=expect, timeout=15000
+    )
 
 
 def test_editor_browser_draw_wall_and_save(editor: tuple[Any, Path, list[str]]) -> None:
@@ -138,9 +151,7 @@ def test_editor_browser_draw_wall_and_save(editor: tuple[Any, Path, list[str]]) 
     page.click("#tool-wall")
     _drag(page, (1.0, 6.5), (3.5, 6.5))
     _save(page, "saved small.ark")
-    expected = World(
-        **{**_fields(SMALL), "obstacles": (*SMALL.obstacles, Wall("Wall1", (1.0, 6.5), (3.5, 6.5)))}
-    )
+    expected = World(**{**_fields(SMALL), "obstacles": (*SMALL.obstacles, Wall("Wall1", (1.0, 6.5), (3.5, 6.5)))})
     assert load_world(path) == expected
     assert path.with_name("small.ark.bak").read_bytes() == original
     assert errors == []
@@ -211,8 +222,8 @@ def test_editor_browser_move_resize_delete_undo_zoom(editor: tuple[Any, Path, li
     assert errors == []
 
 
-def test_editor_browser_draw_region_and_cylinder(editor: tuple[Any, Path, list[str]]) -> None:
-    """EDIT-9: a region drawn corner by corner and a cylinder dragged out from its centre are saved."""
+def test_editor_browser_add_every_kind(editor: tuple[Any, Path, list[str]]) -> None:
+    """EDIT-9: a region drawn corner by corner, a cylinder dragged out, a door, a landmark and a place are saved."""
     page, path, errors = editor
     page.click("#tool-region")
     for corner in ((6.0, 5.0), (9.0, 5.0), (9.0, 7.0)):
@@ -220,8 +231,73 @@ def test_editor_browser_draw_region_and_cylinder(editor: tuple[Any, Path, list[s
     page.keyboard.press("Enter")
     page.click("#tool-cylinder")
     _drag(page, (2.0, 2.0), (2.0, 2.5))
+    page.keyboard.press("d")
+    _drag(page, (0.0, 6.0), (1.0, 6.0))
+    page.select_option("#item-form [data-field=state]", "open")  # the new door is selected
+    page.click("#tool-landmark")
+    page.mouse.click(*_at(page, 3.0, 1.0))
+    page.fill("#item-form [data-field=kind]", "sign")
+    page.press("#item-form [data-field=kind]", "Enter")
+    page.fill("#item-form [data-field=position\\.0]", "3.5")  # typed, then left by a click on the map
+    page.mouse.click(*_at(page, 9.9, 0.1))
+    page.keyboard.press("p")
+    page.mouse.click(*_at(page, 9.0, 3.5))
+    page.fill("#item-form [data-field=name]", "Dock")
+    page.press("#item-form [data-field=name]", "Enter")
     _save(page, "saved small.ark")
     world = load_world(path)
     assert world.regions[-1] == Region("Region1", "rough", ((6.0, 5.0), (9.0, 5.0), (9.0, 7.0)), 2.0)
     assert world.obstacles[-1] == Cylinder("Pillar1", (2.0, 2.0), 0.5)
+    assert world.doors[-1] == Door("Door1", (0.0, 6.0), (1.0, 6.0), "open")
+    assert world.landmarks[-1] == Landmark("Landmark1", "sign", (3.5, 1.0))
+    assert world.places[-1] == Place("Dock", 9.0, 3.5)
     assert errors == []
+
+
+def test_editor_browser_pan_with_space_and_fit(editor: tuple[Any, Path, list[str]]) -> None:
+    """EDIT-9: Space + drag pans the view (whatever the tool) without editing; F fits the map again."""
+    page, _, errors = editor
+    page.keyboard.press("w")
+    before = page.evaluate("window.arkEditor.view()")
+    page.keyboard.down(" ")
+    _drag(page, (2.0, 2.0), (4.0, 3.0))
+    page.keyboard.up(" ")
+    after = page.evaluate("window.arkEditor.view()")
+    assert after["tx"] > before["tx"] and after["ty"] < before["ty"] and after["s"] == before["s"]
+    assert page.evaluate("window.arkEditor.world()")["obstacles"] == _json_obstacles()
+    page.mouse.click(*_at(page, 9.9, 7.9))  # a click, not a drag: draws nothing
+    page.keyboard.press("f")
+    page.wait_for_function("(tx) => window.arkEditor.view().tx !== tx", arg=after["tx"])
+    assert page.evaluate("window.arkEditor.world()")["obstacles"] == _json_obstacles()
+    assert errors == []
+
+
+def _json_obstacles() -> list[dict[str, Any]]:
+    from ark.world.jsonio import world_to_json
+
+    obstacles: list[dict[str, Any]] = world_to_json(SMALL)["obstacles"]
+    return obstacles
+
+
+def test_editor_browser_plan_from_here_to_there(browser: Any, tmp_path: Path) -> None:
+    """EDIT-8: with the planner installed, two clicks with the Plan tool draw the plan and its cost on the page."""
+    if find_planner() is None:
+        pytest.skip("no planner in this build")
+    path = tmp_path / "york.ark"
+    path.write_bytes(YORK.read_bytes())
+    york = load_world(YORK)
+    start, goal = york.place("RoboticsLab"), york.place("Jenkin")
+    for page, _, errors in _open(browser, MapDocument(path)):
+        page.uncheck("#snap")  # click exactly on the places
+        page.click("#tool-plan")
+        page.mouse.click(*_at(page, start.x, start.y))
+        page.mouse.click(*_at(page, goal.x, goal.y))
+        page.wait_for_function(
+            "() => /cost|no plan/.test(document.getElementById('plan-result').textContent)", timeout=60000
+        )
+        assert page.text_content("#plan-result").startswith("cost ")
+        points = page.get_attribute(".plan-path", "points")
+        assert points is not None and len(points.split()) >= 2
+        assert "cost" in (page.text_content(".plan-label") or "")
+        assert errors == []
+        assert path.read_bytes() == YORK.read_bytes()  # planning writes nothing

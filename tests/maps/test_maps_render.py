@@ -80,7 +80,7 @@ def test_rend2_world_contents_drawn() -> None:
 
 def test_rend2_door_states_distinct() -> None:
     """REND-2: open, closed and unknown doors are drawn in three distinct styles, one line per door."""
-    styles = {s: (to_hex(str(v["color"])), str(v["linestyle"]), v["linewidth"]) for s, v in render.DOOR_STYLES.items()}
+    styles = {s: (to_hex(v.color), str(v.linestyle), v.linewidth) for s, v in render.DOOR_STYLES.items()}
     assert len(set(styles.values())) == 3
     w = load_world(MAPS / "york-lab.ark")
     _, ax = _axes()

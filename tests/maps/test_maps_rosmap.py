@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from ark.errors import MapError
 from ark.world import rosmap
@@ -201,6 +203,7 @@ GOOD = "image: m.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nnegate: 0\noccupied_th
         (GOOD.replace("[0, 0, 0]", "[0, 0]"), 3, 9, "3 numbers"),
         (GOOD.replace("[0, 0, 0]", "[0, x, 0]"), 3, 13, "expected a number"),
         (GOOD.replace("[0, 0, 0]", "0 0 0"), 3, 9, "[x, y, yaw]"),
+        (GOOD.replace("[0, 0, 0]", "[1e400, 0, 0]"), 3, 9, "finite"),
         (GOOD.replace("negate: 0", "negate: 2"), 4, 9, "negate must be 0 or 1"),
         (GOOD.replace("0.65", "1.5"), 5, 18, "[0, 1]"),
         (GOOD.replace("0.2\n", "0.7\n"), 6, 14, "above occupied_thresh"),
@@ -220,11 +223,13 @@ def test_ros7_yaml_errors_positioned(tmp_path: Path, text: str, line: int, colum
 
 
 def test_ros7_comments_and_quotes_accepted(tmp_path: Path) -> None:
-    """ROS-7: '#' comments, blank lines, a leading '---' and a quoted image name are fine."""
+    """ROS-7: '#' comments, blank lines, a leading '---', CRLF line ends and a quoted image name are fine."""
     (tmp_path / "a b.pgm").write_bytes(_pgm_p5(PIXELS))
     text = "---\n# a map\nimage: 'a b.pgm'   # quoted\n\n" + GOOD.split("\n", 1)[1]
     y = tmp_path / "ok.yaml"
     y.write_text(text)
+    assert rosmap.load(y).shape == (2, 3)
+    y.write_bytes(text.replace("\n", "\r\n").encode())
     assert rosmap.load(y).shape == (2, 3)
 
 
@@ -236,6 +241,7 @@ def test_ros7_comments_and_quotes_accepted(tmp_path: Path) -> None:
         (b"GIF89a", "magic"),
         (b"", "magic"),
         (b"P5\n3\n", "expected the height"),
+        (b"P53 2\n255\n" + bytes(6), "whitespace after the magic"),
         (b"P5\n0 2\n255\n", "bad size"),
         (b"P5\n3 2\n70000\n" + bytes(12), "maxval"),
         (b"P2\n3 2\n255\n1 2 3 4 5\n", "truncated PGM"),
@@ -259,3 +265,43 @@ def test_ros8_unreadable_yaml(tmp_path: Path) -> None:
     y.write_bytes(b"\xff\xfe\x00image")
     with pytest.raises(MapError, match="not UTF-8"):
         rosmap.load(y)
+
+
+# --- fuzzing: whatever the bytes, only MapError ---------------------------------------------------------------
+
+
+_LINES = st.sampled_from([
+    "image: m.pgm", "resolution: 0.05", "origin: [0, 0, 0]", "negate: 0", "occupied_thresh: 0.65",
+    "free_thresh: 0.2", "mode: raw", "mode: scale", "origin: [1e400, 0, 0]", "resolution: 1e400", "  x: 1",
+    "image:", "# c", "", "---", "image: 'm.pgm", "origin: [,,]", "negate: true", "free_thresh: -0",
+])
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(lines=st.lists(st.one_of(_LINES, st.text(max_size=30)), max_size=10))
+def test_ros7_fuzz_yaml_only_map_errors(tmp_path: Path, lines: list[str]) -> None:
+    """ROS-7: any YAML text either loads or raises MapError with a line inside the file."""
+    (tmp_path / "m.pgm").write_bytes(_pgm_p5(PIXELS))
+    y = tmp_path / "f.yaml"
+    text = "\n".join(lines)
+    y.write_bytes(text.encode("utf-8", errors="replace"))
+    try:
+        rosmap.load(y)
+    except MapError as e:
+        assert 0 <= e.line <= text.count("\n") + 1
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(head=st.sampled_from([b"P5", b"P2", b"\x89PNG\r\n\x1a\n", b""]), body=st.binary(max_size=64),
+       header=st.sampled_from([b"", b"\n3 2\n255\n", b" 2 2 65535 ", b"\n# c\n1 1\n1\n", b"\n99999 99999 255\n"]))
+def test_ros8_fuzz_images_only_map_errors(tmp_path: Path, head: bytes, header: bytes, body: bytes) -> None:
+    """ROS-8: any image bytes either load or raise MapError naming the image."""
+    (tmp_path / "m.pgm").write_bytes(head + header + body)
+    y = tmp_path / "f.yaml"
+    y.write_text(GOOD)
+    try:
+        r = rosmap.load(y)
+    except MapError as e:
+        assert e.path.endswith("m.pgm")
+    else:
+        assert r.occupied.shape == r.unknown.shape

@@ -159,7 +159,7 @@ def test_york_robot_reaches_places_by_door_state(robot_radius: float) -> None:
 
 
 def test_york_fire_door_has_a_longer_detour(robot_radius: float) -> None:
-    """MAPS-4: the shortest lab-to-Jenkin route uses hall_fire_door; closing it leaves a longer route via the common room."""
+    """MAPS-4: the shortest lab-to-Jenkin route uses hall_fire_door; closed, a longer one via the common room."""
     world = _world(YORK)
     assert world.door("hall_fire_door").state == "unknown"
     via_door = Grid(world, robot_radius).distance("RoboticsLab", "Jenkin")
@@ -171,7 +171,7 @@ def test_york_fire_door_has_a_longer_detour(robot_radius: float) -> None:
 
 
 def test_york_corridors_are_wide() -> None:
-    """MAPS-5: the hallway, the ramp corridor, the west cross corridor and the north corridor are at least 1.5 m wide."""
+    """MAPS-5: the hallway, ramp corridor, west cross corridor and north corridor are at least 1.5 m wide."""
     # every door closed but the fire door, which spans the hallway's full width
     g = Grid(_world(YORK), 0.74, closed={d.name for d in _world(YORK).doors} - {"hall_fire_door"})
     points = [(38.45, 17.5), (35.0, 20.5), (26.0, 20.5), (23.8, 23.5), (30.0, 26.2), (38.5, 26.2), (42.0, 20.5)]
@@ -180,7 +180,7 @@ def test_york_corridors_are_wide() -> None:
 
 
 def test_york_keeps_figure1() -> None:
-    """MAPS-5: Figure 1's bounds, elevation, walls boundary2 and boundary6, and places Elevator and RoboticsLab are kept."""
+    """MAPS-5: Figure 1's bounds, elevation, walls boundary2/boundary6 and places Elevator/RoboticsLab are kept."""
     world = _world(YORK)
     fig1 = load_world(MAPS / "figure1.ark") if (MAPS / "figure1.ark").exists() else None
     assert world.x_range == (22.5, 45.5) and world.y_range == (12.0, 28.5) and world.elevation == (0.0, 2.2)
@@ -211,7 +211,7 @@ def test_york_doors_and_names() -> None:
 
 @pytest.mark.parametrize("name", ["york-lab.ark", "uoft-ai-lab.ark", "industrial-bay.ark", "maze.ark"])
 def test_maps_sealed_and_places_connected(name: str, robot_radius: float) -> None:
-    """MAPS-2: every bundled map is sealed (no place leaks to the map's edge) and, doors open, the robot reaches every place."""
+    """MAPS-2: every bundled map is sealed (no place leaks to its edge); doors open, the robot reaches every place."""
     world = _world(name)
     thin = Grid(world, THIN, all_doors_open=True)
     edge = thin.labels[[0, -1], :].ravel().tolist() + thin.labels[:, [0, -1]].ravel().tolist()

@@ -203,3 +203,17 @@ def test_reactive_user_behaviour_between_avoid_and_move() -> None:
         with_behaviour(order, door, after="avoid")
     with pytest.raises(InvalidArgument):
         ReactiveController(behaviours=())
+
+
+def _count(state: int, inputs: object, d: object, ops: object) -> tuple[int, Proposal[float, bool]]:
+    return state + 1, Proposal(False, 0.0, 0.0)
+
+
+def test_reactive_cycle_steps_every_behaviour_once() -> None:
+    """CTL-1: each percept is one cycle that steps every behaviour once, in priority order, within tau."""
+    counters = tuple(Behaviour(f"count{i}", lambda d, ops: 0, _count) for i in range(3))  # type: ignore[arg-type]
+    c = ReactiveController(behaviours=(*counters, *DEFAULT_BEHAVIOURS))
+    for k in range(5):
+        c.step(percept(Pose(0, 0), k * DT))
+    assert c.state.behaviour_states[:3] == (5, 5, 5)
+    assert PARAMS.control_period <= PARAMS.reaction_latency

@@ -142,3 +142,22 @@ def test_reactive_avoid_never_moves_forward(state: AvoidState[float], inp: Input
     _, p = avoid.step(state, inp, D, FLOAT)
     assert p.v == 0.0
     assert p.active == avoid.threat(inp.ranges, D, FLOAT)
+
+
+@SETTINGS
+@given(st.floats(-5, 5), ranges_st)
+def test_reactive_passive_governor_allows_for_moving_obstacles(v: float, ranges: tuple[float, ...]) -> None:
+    """SAFE-2: the passive bound adds V v / b + (A/b + 1) tau V, and its limit never exceeds the static one."""
+    g = govern(v, 0.0, ranges, D, FLOAT, passive=True)
+    static = govern(v, 0.0, ranges, D, FLOAT)
+    ahead = free_distance(ranges, D.ahead_terms, D, FLOAT)
+    p = PARAMS
+    if g.v > 0:
+        ab1 = p.max_accel / p.max_brake + 1
+        by_hand = (g.v**2 / (2 * p.max_brake) + ab1 * (p.max_accel * p.reaction_latency**2 / 2
+                   + p.reaction_latency * g.v) + p.person_speed * g.v / p.max_brake
+                   + ab1 * p.reaction_latency * p.person_speed + p.governor_margin)
+        assert by_hand <= ahead + 1e-9
+        assert by_hand == stop_distance(g.v, D, FLOAT, passive=True) or \
+            math.isclose(by_hand, stop_distance(g.v, D, FLOAT, passive=True), rel_tol=1e-12)
+    assert g.v_ahead <= static.v_ahead and g.v_behind <= static.v_behind

@@ -244,3 +244,27 @@ def test_world_public_entry_points() -> None:
 
     assert ark.parse_world is parse_world
     assert ark.load_world is load_world
+
+
+def test_world_readme_example_parses() -> None:
+    """WORLD-2: the README's example (in feet) parses, converted to metres."""
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    start = readme.index("landscape lab;")
+    w = parse_world(readme[start : readme.index("end.\n", start) + 4])
+    assert w.x_range == (0.0, 40 * 0.3048) and w.source_unit == "foot"
+    assert [type(o).__name__ for o in w.obstacles] == ["Cylinder", "Wall"]
+    assert w.regions[0].cost == 2.5 and w.doors[0].state == "open"
+
+
+def test_world_package_exports_lazily() -> None:
+    """The world package re-exports the parser, printer, JSON and validation entry points."""
+    import ark.world
+
+    assert ark.world.parse_world is parse_world
+    assert ark.world.print_world(ark.world.load_world(ROOT / "maps" / "figure1.ark")).startswith("landscape newworld;")
+    assert (
+        ark.world.problems(
+            ark.world.world_from_json(ark.world.world_to_json(load_world(ROOT / "maps" / "figure1.ark")))
+        )
+        == []
+    )

@@ -113,9 +113,9 @@ CASES = [
 ]
 
 
-@pytest.mark.parametrize(("rule", "text", "where", "fragment"), CASES)
+@pytest.mark.parametrize(("rule", "text", "where", "fragment"), CASES, ids=[f"{c[0]}-{i}" for i, c in enumerate(CASES)])
 def test_rule_reported_at_item(rule: str, text: str, where: tuple[int, int], fragment: str) -> None:
-    """WORLD-4..WORLD-8: each semantic rule is a MapError at the offending item's position (rule ID in the case)."""
+    """WORLD-4, WORLD-5, WORLD-6, WORLD-7, WORLD-8: each rule is a MapError at the offending item's position."""
     err = error_of(text)
     assert fragment in err.message, (rule, err)
     assert (err.line, err.column) == where, (rule, err)

@@ -45,11 +45,15 @@ def _range(low: float, high: float) -> st.SearchStrategy[tuple[float, float]]:
     return st.tuples(st.floats(low, high), st.floats(low, high)).map(lambda t: (min(t), max(t)))
 
 
+def worlds(*, max_items: int = 4) -> st.SearchStrategy[World]:
+    """Valid ``World`` values (``problems(w) == []``) with up to ``max_items`` items of each kind."""
+    if not isinstance(max_items, int) or max_items < 0:
+        raise ValueError(f"max_items must be an int >= 0, got {max_items!r}")
+    return _worlds(max_items)
+
+
 @st.composite
-def worlds(draw: st.DrawFn, *, max_items: int = 4) -> World:
-    """A valid ``World`` (``problems(w) == []``) with up to ``max_items`` items of each kind."""
-    if max_items < 0:
-        raise ValueError("max_items must be >= 0")
+def _worlds(draw: st.DrawFn, max_items: int) -> World:
     x0 = draw(st.floats(-1e4, 1e4))
     y0 = draw(st.floats(-1e4, 1e4))
     x1 = x0 + draw(st.floats(0.5, 1e4))

@@ -12,6 +12,7 @@
   const IDENT_COLLECTIONS = ["obstacles", "landmarks", "regions", "doors"];
   const NEW_CYLINDER_RADIUS = 0.25; // metres, for a click without a drag
   const UNDO_LIMIT = 300;
+  const MAX_MAP_LABELS = 8; // problem messages written on the map before only the selected one is
 
   const $ = (id) => document.getElementById(id);
   const svg = $("canvas");
@@ -373,13 +374,17 @@
 
   function drawOverlay() {
     const o = layers.overlay;
-    // problems, next to the item at fault
+    // Problems, next to the item at fault. Every one is outlined; with many, only the selected item's
+    // message is written on the map (the panel lists them all) so the map stays readable.
+    const selected = itemAt(state.selection);
+    const many = state.problems.length > MAX_MAP_LABELS;
     for (const problem of state.problems) {
       const sel = findByName(problem.item);
       const item = itemAt(sel);
       if (!item) continue;
       const points = itemPoints(sel.col, item);
       outline(points, 8, "problem-mark");
+      if (many && item !== selected) continue;
       const [, , c, d] = bbox(points);
       const t = el("text", { x: sx(c) + 12, y: sy(d) - 10, class: "problem-label", "data-problem": problem.item }, o);
       t.textContent = problem.message;
@@ -459,6 +464,10 @@
 
   function onPointerDown(event) {
     if (!state.world) return;
+    // Leaving a panel field commits it (its change event) and gives the keys back to the map.
+    if (document.activeElement instanceof HTMLElement && document.activeElement !== document.body) {
+      document.activeElement.blur();
+    }
     const p = toWorld(event.clientX, event.clientY);
     svg.setPointerCapture(event.pointerId);
     if (event.button === 1 || event.button === 2 || (event.button === 0 && spaceDown)) {
@@ -688,7 +697,7 @@
     wrap.className = "row";
     wrap.append(labelText);
     wrap.appendChild(content);
-    if (field) wrap.dataset.field = field;
+    if (field) wrap.dataset.row = field;
     form.appendChild(wrap);
   }
 
@@ -798,7 +807,7 @@
       const value = item[field];
       if (field === "polygon") node.value = value.map((p) => `${p[0]}, ${p[1]}`).join("\n");
       else if (index !== undefined) node.value = value ? value[Number(index)] : "";
-      else if (node.tagName !== "LABEL") node.value = value;
+      else node.value = value;
     }
   }
 
@@ -895,6 +904,7 @@
       option.value = option.textContent = m;
       metricSelect.appendChild(option);
     }
+    if ((data.metrics || []).includes("shortest")) metricSelect.value = "shortest";
     fit();
     refreshPanel();
     showProblems([]);
@@ -1070,6 +1080,7 @@
     world: () => clone(state.world),
     problems: () => clone(state.problems),
     view: () => clone(state.view),
+    history: () => ({ undo: state.undo.length, redo: state.redo.length }),
   };
 
   init();

@@ -1,0 +1,153 @@
+"""``ark plan MAP --from A --to B``: plan on a world (.ark) or a ROS map_server .yaml, with a checked certificate.
+
+Places are names from the map or ``x,y`` / ``x,y,theta_deg`` (metres, degrees). Exit 0 with a plan, 1 when
+there is no path (the reason and its certificate are reported), 2 on bad input. ``--json`` prints the result
+document; ``--plot out.png`` draws the plan over the map; ``--export-grid grid.npz`` writes the lattice
+(``free`` as (K, H, W) booleans, ``resolution``, ``origin`` = (x, y) of cell (0, 0)'s centre, ``headings``,
+``vectors``, the swept cells, the metric's weights and the plan's states) so anyone can re-check the plan.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ark.errors import InvalidArgument, MapError
+from ark.planner.api import Endpoint, PlanResult, plan
+from ark.planner.lattice import HEADING_COUNTS
+from ark.planner.metrics import METRICS
+from ark.world.loading import load_map
+from ark.world.model import World
+from ark.world.raster import OccupancyRaster
+
+__all__ = ["add_arguments", "parse_endpoint", "run"]
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The verb's options."""
+    parser.add_argument("map", metavar="MAP", help="a world-language file (.ark) or a ROS map_server .yaml")
+    parser.add_argument("--from", dest="start", required=True, metavar="A", help="a place name, x,y or x,y,theta_deg")
+    parser.add_argument("--to", dest="goal", required=True, metavar="B", help="a place name, x,y or x,y,theta_deg")
+    parser.add_argument("--metric", choices=METRICS, default="shortest", help="what to minimise (default shortest)")
+    parser.add_argument("--resolution", type=float, default=None, metavar="R",
+                        help="cell size in metres (default 0.05 for a world, the raster's own for a ROS map)")
+    parser.add_argument("--headings", type=int, choices=HEADING_COUNTS, default=16, metavar="K",
+                        help="headings: 4, 8 or 16 (default 16)")
+    parser.add_argument("--margin", type=float, default=0.0, help="safety margin around the footprint, metres")
+    parser.add_argument("--closed-door", action="append", default=[], metavar="NAME",
+                        help="treat this door as closed (repeatable)")
+    parser.add_argument("--through-unknown", action="store_true",
+                        help="ROS maps: plan through unknown cells (default: they count as occupied)")
+    parser.add_argument("--json", action="store_true", help="print the result as JSON")
+    parser.add_argument("--plot", metavar="OUT", help="draw the plan over the map (.png or .svg)")
+    parser.add_argument("--export-grid", metavar="NPZ", help="write the lattice and the plan as a .npz file")
+
+
+def parse_endpoint(text: str) -> Endpoint:
+    """``x,y`` or ``x,y,theta_deg`` as numbers; anything else is a place name."""
+    parts = [p.strip() for p in text.split(",")]
+    if len(parts) in (2, 3):
+        try:
+            values = [float(p) for p in parts]
+        except ValueError:
+            return text
+        if not all(math.isfinite(v) for v in values):
+            raise InvalidArgument(f"{text!r}: coordinates must be finite numbers")
+        return tuple(values)
+    return text
+
+
+def _summary(result: PlanResult, start: str, goal: str) -> str:
+    cert = result.certificate
+    check = "checked" if result.checked else "NOT checked"
+    if not result.ok:
+        return (f"no path from {start} to {goal}: {result.reason} (certificate: {cert.kind}, "
+                f"{cert.labelled_states} states, {check})")
+    lines = [
+        f"plan from {start} to {goal} ({result.metric}): cost {result.cost:.4f}, {result.length_m:.2f} m, "
+        f"{len(result.poses)} poses, {len(result.segments)} segments, {len(result.subgoals())} subgoals",
+        f"certificate: {cert.kind}, {cert.labelled_states} labelled states, {check}",
+    ]
+    if result.bottleneck is not None:
+        lines.append(f"largest distance from a landmark fix on the path: {result.bottleneck:.2f} m")
+    lines.append("timings (ms): " + ", ".join(f"{k} {v:.1f}" for k, v in result.timings_ms.items()))
+    lines += [f"  SETGOAL {p.x:.3f} {p.y:.3f} {p.theta_deg:.1f}" for p in result.subgoals()]
+    return "\n".join(lines)
+
+
+def _plot(map_: World | OccupancyRaster, result: PlanResult, out: str, title: str) -> None:
+    from ark.world.render import make_figure, save_figure  # matplotlib only when asked for
+
+    fig, ax = make_figure(map_, title=title)
+    if result.poses:
+        ax.plot([p.x for p in result.poses], [p.y for p in result.poses], color="#d62728", linewidth=1.6, zorder=5,
+                label="plan")
+        goals = result.subgoals()
+        ax.plot([p.x for p in goals], [p.y for p in goals], linestyle="", marker="o", markersize=3.5,
+                color="#d62728", markeredgecolor="black", markeredgewidth=0.4, zorder=6)
+        ax.plot([result.poses[0].x], [result.poses[0].y], marker="s", color="#2ca02c", markersize=7, zorder=7)
+        ax.plot([result.poses[-1].x], [result.poses[-1].y], marker="*", color="#ff7f0e", markersize=11, zorder=7)
+    save_figure(fig, out)
+
+
+def _export(result: PlanResult, out: str) -> None:
+    grid, lat = result.grid, result.lattice
+    data: dict[str, Any] = {
+        "free": grid.free,
+        "resolution": np.float64(grid.resolution),
+        "origin": np.array(grid.origin),
+        "headings": np.int64(grid.headings),
+        "vectors": lat.vectors if lat is not None else np.zeros((0, 2), dtype=np.int64),
+        "states": result.states,
+    }
+    if lat is not None:
+        data.update(swept=lat.swept, swept_n=lat.swept_n, weight=lat.weight, step_cost=lat.step_cost,
+                    turn_cost=np.float64(lat.turn_cost))
+    np.savez_compressed(out, **data)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Plan; 0 with a plan, 1 when there is no path, 2 on bad input."""
+    path = str(args.map)
+    try:
+        map_ = load_map(path)
+    except MapError as err:
+        from ark.cli.check import format_error
+
+        print(format_error(err), file=sys.stderr)
+        return 2
+    except OSError as err:
+        print(f"{path}: error: {err.strerror or err}", file=sys.stderr)
+        return 2
+    try:
+        result = plan(
+            map_,
+            parse_endpoint(args.start),
+            parse_endpoint(args.goal),
+            metric=args.metric,
+            resolution=args.resolution,
+            headings=args.headings,
+            margin=args.margin,
+            closed_doors=tuple(args.closed_door),
+            unknown_as_occupied=not args.through_unknown,
+        )
+    except InvalidArgument as err:
+        print(f"ark plan: error: {err}", file=sys.stderr)
+        return 2
+    print(json.dumps(result.to_json(), indent=2) if args.json else _summary(result, args.start, args.goal))
+    try:
+        if args.plot:
+            title = f"{Path(path).stem}: {args.start} to {args.goal} ({args.metric})"
+            _plot(map_, result, args.plot, title)
+        if args.export_grid:
+            _export(result, args.export_grid)
+    except (OSError, ValueError) as err:
+        print(f"ark plan: error: cannot write output: {err}", file=sys.stderr)
+        return 2
+    return 0 if result.ok else 1
