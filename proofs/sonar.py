@@ -4,8 +4,9 @@ Geometry (robot frame turned so the direction of travel is +x): sonar ``i`` sits
 ``P = R (cos beta, sin beta)`` and its beam holds the points ``P + rho (c, s)`` with ``(c, s)`` a unit
 vector within half the beam width of ``beta``. A point ``q`` can be hit by motion along +x iff it lies
 in the *corridor ahead*: ``|q_y| < R`` and ``q_x > 0``; it is then hit after travelling
-``q_x - sqrt(R^2 - q_y^2)``. Sines and cosines of the bearings and of the half-width are free reals in
-rational intervals of width 2e-12 around ``math``'s values (so the theorems hold for the true values).
+``q_x - sqrt(R^2 - q_y^2)``. A sensor's bearing is an exact rational point of the unit circle within
+1e-12 rad of its nominal bearing; the beam's half-width enters through a rational lower bound of its
+cosine (so the directions considered are a superset of the beam's).
 The code's per-sonar constants (:class:`ark.behaviours.common.SonarTerm`) are checked under both
 constant readings: the proofs' decimal one and the executed binary64 one.
 """
@@ -33,13 +34,21 @@ def _within(x: Any, value: float) -> Any:
     return z3.And(x >= lo, x <= hi)
 
 
+
+def _unit_point(angle: float) -> tuple[Fraction, Fraction]:
+    """An exact rational point of the unit circle within 1e-12 rad of ``angle`` (stereographic, t = tan(angle/2))."""
+    t = Fraction(math.tan(angle / 2)).limit_denominator(10**7)
+    return (1 - t * t) / (1 + t * t), 2 * t / (1 + t * t)
+
+
 def _beam_point(p: RobotParams, rel: float, tag: str) -> tuple[list[Any], Any, Any, Any]:
     """Hypotheses and (q_x, q_y, rho) for a point of a beam at relative bearing ``rel``."""
     radius = p.exact("base.diameter") / 2
-    cb, sb, c, s, cw = z3.Reals(f"{tag}_cb {tag}_sb {tag}_c {tag}_s {tag}_cw")
+    cb, sb = _unit_point(rel)
+    c, s = z3.Reals(f"{tag}_c {tag}_s")
+    cw = enclose(math.cos(p.sonar_beam_width / 2))[0]  # a lower bound: the set of directions is a superset
     rho = z3.Real(f"{tag}_rho")
-    hyps = [_within(cb, math.cos(rel)), _within(sb, math.sin(rel)), _within(cw, math.cos(p.sonar_beam_width / 2)),
-            c * c + s * s == 1, c * cb + s * sb >= cw,
+    hyps = [c * c + s * s == 1, c * cb + s * sb >= cw,
             rho >= p.exact("sonar.min_range"), rho <= p.exact("sonar.max_range")]
     return hyps, radius * cb + rho * c, radius * sb + rho * s, rho
 

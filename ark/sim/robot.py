@@ -156,7 +156,7 @@ class SimRobot:
         self.odo = Pose(o.x + v_odo * dt * math.cos(o.theta), o.y + v_odo * dt * math.sin(o.theta), o.theta + w_odo * dt)
 
     def sensed_throughout(self, ident: int, start: float, end: float) -> bool:
-        """Whether obstacle ``ident`` gave an echo in every ring fired from ``start`` to ``end``."""
+        """Whether obstacle ``ident`` gave a faithful echo in every ring fired from ``start`` to ``end``."""
         slack = 0.5 * self.params.control_period
         return any(a <= max(start, 0.0) + slack and b >= end - slack for a, b in self.streaks.get(ident, ()))
 
@@ -164,9 +164,8 @@ class SimRobot:
         x, y = self.body.position
         now = self.sim.time
         true = self.sonar.true_ranges(x, y, self.body.angle, *self.sim.sonar_arrays())
-        for ident in set(true.obstacle.tolist()):
-            if ident < 0:
-                continue
+        faithful = true.faithful if true.faithful is not None else true.obstacle >= 0
+        for ident in set(true.obstacle[faithful].tolist()):
             self.first_sensed.setdefault(ident, now)
             runs = self.streaks.setdefault(ident, [])
             if runs and runs[-1][1] == self._last_fire:

@@ -35,10 +35,15 @@ IntArray = npt.NDArray[np.int64]
 
 @dataclass(frozen=True)
 class ConeReading:
-    """True (noise-free) ranges of every sensor and which obstacle gave each echo (-1: no echo)."""
+    """True (noise-free) ranges of every sensor and which obstacle gave each echo (-1: no echo).
+
+    ``faithful[i]`` says the echo is the nearest surface in the beam: always so without specular loss; with
+    it, False when a nearer surface was lost and the echo comes from farther away (an unsound reading).
+    """
 
     ranges: FloatArray
     obstacle: IntArray
+    faithful: npt.NDArray[np.bool_] | None = None
 
 
 @njit(cache=True)
@@ -227,7 +232,13 @@ class SonarRing:
         out_id = np.empty(n, dtype=np.int64)
         _ring_kernel(x, y, theta, self.bearings, p.radius, p.sonar_beam_width / 2.0, p.sonar_max_range, segments,
                      circles, segment_ids, circle_ids, self._cos_spec, out_range, out_id)
-        return ConeReading(out_range, out_id)
+        if self.specular is None:
+            return ConeReading(out_range, out_id, out_id >= 0)
+        exact_range = np.empty(n, dtype=np.float64)
+        exact_id = np.empty(n, dtype=np.int64)
+        _ring_kernel(x, y, theta, self.bearings, p.radius, p.sonar_beam_width / 2.0, p.sonar_max_range, segments,
+                     circles, segment_ids, circle_ids, -2.0, exact_range, exact_id)
+        return ConeReading(out_range, out_id, (out_id >= 0) & (out_range == exact_range))
 
     def measure(self, reading: ConeReading, rng: np.random.Generator) -> tuple[float, ...]:
         """What the sensors report: about 1 % noise, clamped to [min, max]; no echo reads max range."""

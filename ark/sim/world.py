@@ -172,7 +172,8 @@ class SimWorld:
     def _begin(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: object) -> None:
         for shape in arbiter.shapes:
             ident = self._shape_ids.get(shape)
-            if ident is not None:
+            # one contact per obstacle per step, however many of its shapes the robot touches at once
+            if ident is not None and (self.time, ident) not in self.touches[-4:]:
                 self.touches.append((self.time, ident))
 
     def add_robot(self, shape: pymunk.Shape) -> None:

@@ -238,16 +238,19 @@ def test_editor_browser_add_every_kind(editor: tuple[Any, Path, list[str]]) -> N
     page.mouse.click(*_at(page, 3.0, 1.0))
     page.fill("#item-form [data-field=kind]", "sign")
     page.press("#item-form [data-field=kind]", "Enter")
-    page.fill("#item-form [data-field=position\\.0]", "3.5")  # typed, then left by a click on the map
-    page.mouse.click(*_at(page, 9.9, 0.1))
-    page.keyboard.press("p")
+    page.fill("#item-form [data-field=position\\.0]", "3.5")
+    page.click("#tool-place")  # leaving the field commits it
     page.mouse.click(*_at(page, 9.0, 3.5))
     page.fill("#item-form [data-field=name]", "Dock")
     page.press("#item-form [data-field=name]", "Enter")
+    page.click("#tool-select")
+    page.mouse.click(*_at(page, 2.0, 2.0))  # the new cylinder
+    page.fill("#item-form [data-field=radius]", "0.75")  # typed, then left by a click on empty map
+    page.mouse.click(*_at(page, 9.9, 0.1))
     _save(page, "saved small.ark")
     world = load_world(path)
     assert world.regions[-1] == Region("Region1", "rough", ((6.0, 5.0), (9.0, 5.0), (9.0, 7.0)), 2.0)
-    assert world.obstacles[-1] == Cylinder("Pillar1", (2.0, 2.0), 0.5)
+    assert world.obstacles[-1] == Cylinder("Pillar1", (2.0, 2.0), 0.75)
     assert world.doors[-1] == Door("Door1", (0.0, 6.0), (1.0, 6.0), "open")
     assert world.landmarks[-1] == Landmark("Landmark1", "sign", (3.5, 1.0))
     assert world.places[-1] == Place("Dock", 9.0, 3.5)
