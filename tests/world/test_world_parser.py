@@ -11,7 +11,8 @@ from ark.world.model import UNITS, Cylinder, Wall
 from ark.world.parser import load_world, parse_world
 
 ROOT = Path(__file__).resolve().parents[2]
-PAPER = Path("/work/shared/reference/ark-reactive-low-level-control.txt")
+# CI and developers keep the shared/ folder beside the checkout
+PAPER = ROOT.parent / "shared" / "reference" / "ark-reactive-low-level-control.txt"
 
 HEAD = "landscape l;\nwidth 0 to 100;\nheight 0 to 100;\nbegin\n"
 ITEMS = "expected 'name', 'obstacle', 'landmark', 'region', 'door' or 'end' after 'begin', "
