@@ -15,8 +15,9 @@ if TYPE_CHECKING:
     from ark.behaviours.common import Behaviour, Inputs, Proposal
     from ark.errors import ArkError, InvalidArgument, MapError, ParamError
     from ark.params import RobotParams
-    from ark.planner.api import PlanResult, plan
-    from ark.planner.grid import Grid
+    from ark.planner.api import PlanResult as PlanResult
+    from ark.planner.api import plan as plan
+    from ark.planner.grid import Grid as Grid
     from ark.sim.runner import SimResult, simulate
     from ark.sim.scenario import Scenario, load_scenario
     from ark.types import Command, Decision, Percept, Pose, Status

@@ -149,8 +149,8 @@ def _top_speed_queries() -> list[Query]:
     ]
 
 
-_EPS_FREE = Fraction(1, 10**12)
-_EPS_SPEED = Fraction(1, 10**9)
+_EPS_FREE = Fraction(1, 10**14)
+_EPS_SPEED = Fraction(1, 10**12)
 
 
 def _float_queries() -> list[Query]:
@@ -165,7 +165,7 @@ def _float_queries() -> list[Query]:
         hyps = [z3.And(r >= lo, r <= hi) for r in rs]
         free_r = common.free_distance(rs, terms_r, d_r, real)
         free_f = common.free_distance(rs, terms_f, d_f, flt)
-        queries.append(Query.valid(f"float free distance {side} <= real + 1e-12",
+        queries.append(Query.valid(f"float free distance {side} <= real + 1e-14 m",
                                    [*hyps, real.assumptions(), flt.assumptions()], free_f <= free_r + _EPS_FREE))
     f_f, f_r = z3.Reals("free_f free_r")
     for limit_r, limit_f, name in ((d_r.max_speed, d_f.max_speed, "forward"),
@@ -175,7 +175,7 @@ def _float_queries() -> list[Query]:
         v_r = real2.min(limit_r, governor.max_safe_speed(f_r, dr2, real2))
         v_f = flt2.min(limit_f, governor.max_safe_speed(f_f, df2, flt2))
         hyps = [f_f >= -1, f_r <= hi, f_f <= f_r + _EPS_FREE, real2.assumptions(), flt2.assumptions()]
-        queries.append(Query.valid(f"float {name} speed bound <= real + 1e-9 m/s", hyps, v_f <= v_r + _EPS_SPEED))
+        queries.append(Query.valid(f"float {name} speed bound <= real + 1e-12 m/s (given free distances within 1e-14 m)", hyps, v_f <= v_r + _EPS_SPEED))
     return queries
 
 
@@ -194,7 +194,7 @@ def obligations() -> list[Obligation]:
                      "static safety ahead: Init => Inv, Inv and one control cycle => Inv', Inv => separation > 0",
                      static + "; accel <= A while the governor passes the speed, else braking b",
                      lambda: _static_queries(False)),
-        from_queries("SAFE-1/reverse", ["SAFE-1"],
+        from_queries("SAFE-1/reverse", ["SAFE-1", "SAFE-6"],
                      "static safety behind (reverse, rear sonars): the same inductive invariant",
                      static + "; accel <= A while the governor passes the speed, else braking b",
                      lambda: _static_queries(True)),
@@ -211,7 +211,7 @@ def obligations() -> list[Obligation]:
                      "obstacle first sensed at the escape distance; tau = 1/15 s; accel A during tau, then brake b",
                      _top_speed_queries),
         from_queries("SAFE-5/float", ["SAFE-5"],
-                     "the float governor is at most 1e-12 m (free distance) and 1e-9 m/s (speed bound) less "
+                     "the float governor is at most 1e-14 m (free distance) and 1e-12 m/s (speed bound) less "
                      "conservative than the real one, far inside the governor margin",
                      "IEEE-754 binary64 round-to-nearest, standard error model (|e| <= 2^-53); no overflow",
                      _float_queries, slow=True),

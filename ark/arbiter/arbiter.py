@@ -61,8 +61,8 @@ def arbitrate(behaviours: Sequence[Behaviour], states: Sequence[Any], inputs: In
               ops: Ops[R, B], *, passive: bool = False) -> tuple[tuple[Any, ...], Arbitration[R, B]]:
     """Step every behaviour, pick the highest-priority active proposal (none: stop), then govern it."""
     stepped = [b.step(s, inputs, d, ops) for b, s in zip(behaviours, states, strict=True)]
-    new_states = tuple(s for s, _ in stepped)
-    proposals = tuple(p for _, p in stepped)
+    new_states = tuple([s for s, _ in stepped])
+    proposals = tuple([p for _, p in stepped])
     winner: R = ops.const(len(behaviours))
     v: R = ops.const(0)
     omega: R = ops.const(0)

@@ -20,8 +20,8 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
-from typing import Any
+from dataclasses import dataclass
+from typing import Any, NamedTuple
 
 from ark.arbiter import progress
 from ark.arbiter.arbiter import DEFAULT_BEHAVIOURS, Arbitration, arbitrate, initial_states
@@ -47,9 +47,8 @@ class ControllerConfig:
     passive: bool = False
 
 
-@dataclass(frozen=True)
-class ControllerState:
-    """The frozen controller state (what a trace records)."""
+class ControllerState(NamedTuple):
+    """The frozen controller state (what a trace records); immutable, ``_replace`` makes a changed copy."""
 
     behaviour_states: tuple[Any, ...]
     progress: progress.ProgressState[float, bool] | None
@@ -89,7 +88,7 @@ def _check_percept(percept: Percept, params: RobotParams) -> None:
     if len(percept.ranges) != params.sonar_count:
         raise InvalidArgument(f"percept has {len(percept.ranges)} ranges, the robot has {params.sonar_count} sonars")
     values = (*percept.ranges, percept.pose.x, percept.pose.y, percept.pose.theta, percept.v, percept.stamp)
-    if not all(math.isfinite(x) for x in values):
+    if not all(map(math.isfinite, values)):
         raise InvalidArgument("percept has a non-finite range, pose, speed or stamp")
 
 
@@ -199,7 +198,7 @@ class ReactiveController:
             raise InvalidArgument(f"setpos needs a Pose, got {type(pose).__name__}")
         _check_pose(pose)
         s = self._state
-        self._state = replace(s, anchor=pose, anchor_odometry=s.odometry, estimate=pose, goals=(), hold=pose,
+        self._state = s._replace(anchor=pose, anchor_odometry=s.odometry, estimate=pose, goals=(), hold=pose,
                               goal_changed=True, status=Status.GOAL, progress=None)
 
     def getpos(self) -> Pose:
@@ -215,7 +214,7 @@ class ReactiveController:
             _check_pose(g)
         s = self._state
         hold = s.hold if goals else (s.estimate if s.estimate is not None else s.hold)
-        self._state = replace(s, goals=goals, hold=hold, goal_changed=True, progress=None,
+        self._state = s._replace(goals=goals, hold=hold, goal_changed=True, progress=None,
                               status=Status.MOVING if goals else Status.GOAL)
 
     def getstat(self) -> Status:

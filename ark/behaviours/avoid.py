@@ -18,7 +18,7 @@ from __future__ import annotations
 import enum
 from typing import Any, Generic, NamedTuple, TypeVar
 
-from ark.behaviours.common import Behaviour, Derived, Inputs, Proposal, min_of
+from ark.behaviours.common import Behaviour, Derived, Inputs, Proposal
 from ark.verify.ops import Ops
 
 __all__ = ["AVOID", "AvoidMode", "AvoidState", "init", "step", "threat"]
@@ -41,6 +41,10 @@ class AvoidState(NamedTuple, Generic[R]):
     direction: R
 
 
+# module constants: an enum member lookup costs more than a global one
+_IDLE, _TURNING = AvoidMode.IDLE, AvoidMode.TURNING
+
+
 def init(d: Derived[R], ops: Ops[R, Any]) -> AvoidState[R]:
     """Avoid starts ``IDLE``."""
     return AvoidState(ops.const(AvoidMode.IDLE), ops.const(1))
@@ -48,7 +52,7 @@ def init(d: Derived[R], ops: Ops[R, Any]) -> AvoidState[R]:
 
 def threat(ranges: tuple[R, ...], d: Derived[R], ops: Ops[R, B]) -> B:
     """Whether some forward-facing sonar reads below its avoid threshold."""
-    return ops.or_(*(ops.lt(ranges[i], limit) for i, limit in zip(d.forward, d.avoid_threshold, strict=True)))
+    return ops.or_(*[ops.lt(ranges[i], limit) for i, limit in zip(d.forward, d.avoid_threshold, strict=True)])
 
 
 def step(state: AvoidState[R], inputs: Inputs[R, B], d: Derived[R],
@@ -56,12 +60,12 @@ def step(state: AvoidState[R], inputs: Inputs[R, B], d: Derived[R],
     """One cycle of avoid (see the module docstring for the transitions)."""
     ranges = inputs.ranges
     seen = threat(ranges, d, ops)
-    start = ops.and_(ops.eq(state.mode, AvoidMode.IDLE), seen)
-    left = min_of(tuple(ranges[i] for i in d.forward_left), ops) if d.forward_left else d.max_range
-    right = min_of(tuple(ranges[i] for i in d.forward_right), ops) if d.forward_right else d.max_range
+    start = ops.and_(ops.eq(state.mode, _IDLE), seen)
+    left = ops.min_n([ranges[i] for i in d.forward_left]) if d.forward_left else d.max_range
+    right = ops.min_n([ranges[i] for i in d.forward_right]) if d.forward_right else d.max_range
     direction = ops.ite(start, ops.ite(ops.ge(left, right), d.one, d.minus_one), state.direction)
-    new_state = AvoidState(ops.ite(seen, AvoidMode.TURNING, AvoidMode.IDLE), direction)
-    proposal = Proposal(active=seen, v=d.zero, omega=ops.mul(direction, d.max_turn_rate))
+    new_state = AvoidState(ops.ite(seen, _TURNING, _IDLE), direction)
+    proposal = Proposal(seen, d.zero, ops.mul(direction, d.max_turn_rate))
     return new_state, proposal
 
 

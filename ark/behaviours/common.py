@@ -125,6 +125,7 @@ class Derived(Generic[R]):
     minus_one: R
     bearing_values: tuple[R, ...]  # each sonar's bearing as a constant
     turn_candidates: tuple[int, ...]  # sonars escape may turn towards: all but the front ones
+    turn_bearings: tuple[R, ...]  # their bearings
     seconds_per_radian: R  # 1 / max_turn_rate
     tau: R
     max_speed: R
@@ -185,6 +186,7 @@ def derive(p: RobotParams, ops: Ops[R, B]) -> Derived[R]:
         minus_one=ops.const(-1),
         bearing_values=tuple(ops.const(b) for b in bearings),
         turn_candidates=tuple(i for i in range(len(bearings)) if i not in front),
+        turn_bearings=tuple(ops.const(b) for i, b in enumerate(bearings) if i not in front),
         seconds_per_radian=ops.const(1 / p.exact("motion.max_turn_rate")),
         tau=ex("timing.reaction_latency"),
         max_speed=ex("motion.max_speed"),
@@ -224,16 +226,15 @@ def min_of(values: tuple[R, ...], ops: Ops[R, Any]) -> R:
 def free_distance(ranges: tuple[R, ...], terms: tuple[SonarTerm[R], ...], d: Derived[R], ops: Ops[R, B]) -> R:
     """A lower bound on how far the robot's swept corridor is free of sensed obstacles (see :class:`SonarTerm`).
 
-    Starts from the sonar's maximum range (nothing sensed) and takes, for each sonar that can see into
-    the corridor, ``offset + gain * r`` when its range ``r`` is within its ``cut``.
+    The minimum of the sonar's maximum range (nothing sensed) and, for each sonar that can see into the
+    corridor, ``offset + gain * r`` when its range ``r`` is within its ``cut`` (else ``max_range``).
     """
-    result = d.max_range
+    bounds = [d.max_range]
     for t in terms:
         r = ranges[t.index]
         bound = ops.add(t.offset, ops.mul(t.gain, r))
-        lower = ops.min(result, bound)
-        result = lower if t.cut is None else ops.ite(ops.le(r, t.cut), lower, result)
-    return result
+        bounds.append(bound if t.cut is None else ops.ite(ops.le(r, t.cut), bound, d.max_range))
+    return ops.min_n(bounds)
 
 
 def clamp(x: R, lo: R, hi: R, ops: Ops[R, Any]) -> R:

@@ -18,16 +18,18 @@ Modes (an explicit state machine), active only in a zone and with a goal not yet
   distance ``W = avoid_distance + stop(v_door) + governor_margin``, the echo comes from the door's line
   (``f <= n / cos(front_half_angle) - radius + governor_margin``, ``n`` the centre's distance from that
   line: a jamb or wall seen obliquely is farther) and the goal lies ahead (its bearing within move's
-  drive cone, pi/4): the door (or whatever fills the doorway) is closed: speed 0, turn 0. The robot stays put at a safe distance, outside avoid's threshold, so it
-  neither turns away nor escapes; it resumes when the doorway clears. If it stays closed the controller's
-  BLOCKED rule (no progress for ``blocked_window`` seconds) fires: that is the stated waiting time, after
-  which the supervisor replans without the door.
+  drive cone, pi/4): the door (or whatever fills the doorway) is closed: speed 0, turn 0. The robot
+  stays put at a safe distance, outside avoid's threshold, so it neither turns away nor escapes; it
+  resumes when the doorway clears. If it stays closed the controller's BLOCKED rule (no progress for
+  ``blocked_window`` seconds) fires: that is the stated waiting time, after which the supervisor replans
+  without the door.
 * ``PASSING``: speed ``v_door = max_speed * min(1, c / avoid_distance)`` with ``c = (width - diameter) / 2``
   the side clearance in the doorway (time to reach a jamb stays what it is in open space at full speed),
-  scaled down as the goal's bearing leaves the drive cone like move; turn
-  ``max_turn_rate * bearing / (pi/4)`` towards the goal plus, while both side sonars (bearings nearest
-  +-90 degrees) read less than the door's width, the centring term ``max_turn_rate * (left - right) /
-  avoid_distance``, all clamped to ``max_turn_rate``.
+  scaled by ``max(0, 1 - |bearing| / (2 heading_tolerance))`` so that the robot turns in place until aimed
+  through the doorway; turn ``max_turn_rate * bearing / (pi/4)`` towards the goal plus, while both side
+  sonars (bearings nearest +-90 degrees) read less than half the door's width (the robot is between the
+  jambs), the centring term ``max_turn_rate * (left - right) / avoid_distance``, all clamped to
+  ``max_turn_rate``.
 
 The transition is pure and written only against ``ops``: it runs on floats and yields z3 terms.
 """
@@ -168,9 +170,13 @@ def door_transit(doors: Sequence[Door], params: RobotParams, *, name: str = "doo
         since = ops.ite(ops.eq(mode, state.mode), state.since, inputs.stamp)
         passing = ops.eq(mode, DoorMode.PASSING)
 
-        v = ops.mul(speed, ops.max(zero, ops.sub(ops.const(1), ops.abs(cone_fraction))))
+        # drive only once aimed through the doorway (within twice the heading tolerance), so the robot turns in
+        # place before it, rather than arcing into a jamb
+        aim = ops.div_const(inputs.goal_bearing, 2.0 * params.heading_tolerance)
+        v = ops.mul(speed, ops.max(zero, ops.sub(ops.const(1), ops.abs(aim))))
         left, right = inputs.ranges[left_i], inputs.ranges[right_i]
-        between = ops.and_(ops.lt(left, width), ops.lt(right, width))
+        half = ops.div_const(width, 2.0)
+        between = ops.and_(ops.lt(left, half), ops.lt(right, half))
         centring = ops.ite(between, ops.div_const(ops.mul(d.max_turn_rate, ops.sub(left, right)),
                                                   params.avoid_distance), zero)
         omega = clamp(ops.add(ops.mul(d.max_turn_rate, cone_fraction), centring),

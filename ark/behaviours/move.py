@@ -18,7 +18,7 @@ from __future__ import annotations
 import enum
 from typing import Any, Generic, NamedTuple, TypeVar
 
-from ark.behaviours.common import DRIVE_CONE, Behaviour, Derived, Inputs, Proposal, clamp
+from ark.behaviours.common import DRIVE_CONE, Behaviour, Derived, Inputs, Proposal
 from ark.verify.ops import Ops
 
 __all__ = ["MOVE", "MoveMode", "MoveState", "init", "reached", "step"]
@@ -42,6 +42,10 @@ class MoveState(NamedTuple, Generic[R]):
     mode: R
 
 
+# module constants: an enum member lookup costs more than a global one
+_IDLE, _TURNING, _DRIVING, _ALIGNING = MoveMode.IDLE, MoveMode.TURNING, MoveMode.DRIVING, MoveMode.ALIGNING
+
+
 def init(d: Derived[R], ops: Ops[R, Any]) -> MoveState[R]:
     """Move starts ``IDLE``."""
     return MoveState(ops.const(MoveMode.IDLE))
@@ -53,42 +57,40 @@ def within_tolerance(inputs: Inputs[R, B], d: Derived[R], ops: Ops[R, B]) -> B:
     return ops.le(dist_sq, d.goal_tol_sq)
 
 
+def _reached(near: B, inputs: Inputs[R, B], d: Derived[R], ops: Ops[R, B]) -> B:
+    aligned = ops.le(ops.abs(inputs.goal_dtheta), d.heading_tol)
+    return ops.and_(inputs.has_goal, near, ops.or_(ops.not_(inputs.align_goal), aligned))
+
+
 def reached(inputs: Inputs[R, B], d: Derived[R], ops: Ops[R, B]) -> B:
     """Whether the current goal is reached: within tolerance, and aligned when its theta is honoured."""
-    aligned = ops.le(ops.abs(inputs.goal_dtheta), d.heading_tol)
-    return ops.and_(inputs.has_goal, within_tolerance(inputs, d, ops),
-                    ops.or_(ops.not_(inputs.align_goal), aligned))
+    return _reached(within_tolerance(inputs, d, ops), inputs, d, ops)
 
 
 def step(state: MoveState[R], inputs: Inputs[R, B], d: Derived[R],
          ops: Ops[R, B]) -> tuple[MoveState[R], Proposal[R, B]]:
     """One cycle of move (see the module docstring for the transitions)."""
     bearing = inputs.goal_bearing
-    near = within_tolerance(inputs, d, ops)
-    done = reached(inputs, d, ops)
-    aligning = ops.and_(inputs.has_goal, near, ops.not_(done))
-    was_turning = ops.eq(state.mode, MoveMode.TURNING)
-    turn_limit = ops.ite(was_turning, d.heading_tol, d.drive_cone)  # hysteresis: turn until well aimed
+    dist_sq = ops.add(ops.mul(inputs.goal_dx, inputs.goal_dx), ops.mul(inputs.goal_dy, inputs.goal_dy))
+    near = ops.le(dist_sq, d.goal_tol_sq)
+    idle = ops.or_(ops.not_(inputs.has_goal), _reached(near, inputs, d, ops))
+    # hysteresis: once turning in place, keep turning until within the heading tolerance
+    turn_limit = ops.ite(ops.eq(state.mode, _TURNING), d.heading_tol, d.drive_cone)
     turning = ops.gt(ops.abs(bearing), turn_limit)
-    mode = ops.ite(ops.or_(ops.not_(inputs.has_goal), done), MoveMode.IDLE,
-                   ops.ite(aligning, MoveMode.ALIGNING,
-                           ops.ite(turning, MoveMode.TURNING, MoveMode.DRIVING)))
-    is_driving = ops.eq(mode, MoveMode.DRIVING)
-    is_turning = ops.eq(mode, MoveMode.TURNING)
-    is_aligning = ops.eq(mode, MoveMode.ALIGNING)
+    mode = ops.ite(idle, _IDLE, ops.ite(near, _ALIGNING, ops.ite(turning, _TURNING, _DRIVING)))
+    driving = ops.eq(mode, _DRIVING)
 
-    distance = ops.sqrt(ops.add(ops.mul(inputs.goal_dx, inputs.goal_dx), ops.mul(inputs.goal_dy, inputs.goal_dy)))
+    # only used while DRIVING, where |bearing| <= pi/4: the steering needs no clamp, the speed factor is >= 0
     cone_fraction = ops.div_const(bearing, DRIVE_CONE)
-    speed = ops.mul(ops.min(d.max_speed, ops.mul(d.approach_gain, distance)),
-                    ops.max(d.zero, ops.sub(d.one, ops.abs(cone_fraction))))
-    steer = clamp(ops.mul(d.max_turn_rate, cone_fraction), ops.neg(d.max_turn_rate), d.max_turn_rate, ops)
-    turn_bearing = ops.ite(ops.ge(bearing, d.zero), d.max_turn_rate, ops.neg(d.max_turn_rate))
-    turn_theta = ops.ite(ops.ge(inputs.goal_dtheta, d.zero), d.max_turn_rate, ops.neg(d.max_turn_rate))
-    proposal = Proposal(
-        active=ops.or_(is_driving, is_turning, is_aligning),
-        v=ops.ite(is_driving, speed, d.zero),
-        omega=ops.ite(is_driving, steer, ops.ite(is_turning, turn_bearing, ops.ite(is_aligning, turn_theta, d.zero))),
-    )
+    speed = ops.mul(ops.min(d.max_speed, ops.mul(d.approach_gain, ops.sqrt(dist_sq))),
+                    ops.sub(d.one, ops.abs(cone_fraction)))
+    steer = ops.mul(d.max_turn_rate, cone_fraction)
+    # turning in place: towards the goal's bearing, or (ALIGNING) towards its theta
+    towards = ops.ite(near, inputs.goal_dtheta, bearing)
+    spin = ops.ite(ops.ge(towards, d.zero), d.max_turn_rate, ops.neg(d.max_turn_rate))
+    active = ops.not_(idle)
+    proposal = Proposal(active, ops.ite(driving, speed, d.zero),
+                        ops.ite(driving, steer, ops.ite(active, spin, d.zero)))
     return MoveState(mode), proposal
 
 

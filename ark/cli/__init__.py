@@ -23,6 +23,8 @@ VERBS: dict[str, tuple[str, str]] = {
     "edit": ("ark.cli.edit", "edit a map in the browser: serves a local page on 127.0.0.1 (--port P)"),
     "sim": ("ark.cli.sim", "run a simulated scenario (JSON): --plot out.png, --trace out.csv"),
     "fuzz": ("ark.cli.fuzz", "fuzz the reactive layer with generated scenarios: --examples N --workers W"),
+    "serve": ("ark.cli.serve", "serve the simulated reactive layer over TCP: --port P (--world MAP | --scenario F)"),
+    "run": ("ark.cli.run", "execute a task with replanning: MAP --from A --to B [--connect HOST:PORT]"),
 }
 
 

@@ -63,11 +63,13 @@ def _run_mutants(as_json: bool) -> int:
     if as_json:
         print(json.dumps({
             "mutants": [{"id": r.mutant.id, "description": r.mutant.description, "killed": r.killed,
-                         "killed_by": r.killed_by, "seconds": round(r.seconds, 3)} for r in results],
+                         "killed_by": r.killed_by, "error": r.error, "seconds": round(r.seconds, 3)}
+                        for r in results],
             "killed": killed, "total": len(results), "score": score, "seconds": round(total, 3)}, indent=2))
     else:
         for r in results:
-            verdict = f"killed by {', '.join(r.killed_by)}" if r.killed else "SURVIVED"
+            verdict = f"killed by {', '.join(r.killed_by)}" if r.killed else (
+                f"NOT APPLIED ({r.error})" if r.error else "SURVIVED")
             print(f"{r.mutant.id:<28} {verdict:<40} {r.seconds:6.2f} s  {r.mutant.description}")
         print(f"mutation score: {killed}/{len(results)} = {score:.0f} % in {total:.1f} s")
     return 0 if results and killed == len(results) else 1

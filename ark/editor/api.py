@@ -194,11 +194,11 @@ def find_planner() -> Planner | None:
     """The library's planner (``ark.plan``, else ``ark.planner.plan``) when one is installed, else None."""
     for module_name in ("ark", "ark.planner"):
         try:
-            planner = getattr(importlib.import_module(module_name), "plan", None)
+            candidate: object = getattr(importlib.import_module(module_name), "plan", None)
         except ImportError:
             continue
-        if callable(planner):
-            return planner
+        if callable(candidate):
+            return candidate
     return None
 
 

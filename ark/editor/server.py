@@ -113,6 +113,8 @@ class _Handler(BaseHTTPRequestHandler):
         self._send(status, json.dumps(body).encode("utf-8"), "application/json")
 
     def _error(self, status: HTTPStatus, reason: str) -> None:
+        # A refused request's body may be unread: never parse it as the next request on this connection.
+        self.close_connection = True
         self._json(status.value, {"ok": False, "reason": reason})
 
     def _refused(self) -> str | None:
@@ -170,8 +172,10 @@ class _Handler(BaseHTTPRequestHandler):
         except ValueError:
             self._error(HTTPStatus.LENGTH_REQUIRED, "Content-Length required")
             return
-        if length < 0 or length > MAX_BODY:
-            self.close_connection = True
+        if length < 0:
+            self._error(HTTPStatus.BAD_REQUEST, "negative Content-Length")
+            return
+        if length > MAX_BODY:
             self._error(HTTPStatus.REQUEST_ENTITY_TOO_LARGE, f"body over {MAX_BODY} bytes")
             return
         try:
@@ -208,6 +212,7 @@ class _Handler(BaseHTTPRequestHandler):
 def start_server(document: MapDocument, port: int = 0) -> tuple[EditorServer, threading.Thread]:
     """Serve ``document`` on 127.0.0.1:``port`` in a background thread (for tests and embedding)."""
     server = EditorServer(document, port)
-    thread = threading.Thread(target=server.serve_forever, name="ark-edit", daemon=True)
+    # A short poll interval makes shutdown() quick (it waits for the loop's next poll).
+    thread = threading.Thread(target=server.serve_forever, kwargs={"poll_interval": 0.05}, name="ark-edit", daemon=True)
     thread.start()
     return server, thread

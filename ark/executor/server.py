@@ -263,11 +263,12 @@ class _Cycling(Protocol):
         ...
 
 
-def paced(loop: _Cycling, speed: float = 1.0, *, max_batch: int = 50) -> Background:
+def paced(loop: _Cycling, speed: float = 1.0, *, max_batch: int = 1) -> Background:
     """A background coroutine function that runs ``loop`` with robot time at ``speed`` times wall time.
 
-    Cycles run in batches of at most ``max_batch`` between yields to the event loop, so requests are served
-    promptly even when the simulation cannot keep up with ``speed`` (it then runs as fast as it can).
+    Cycles run in batches of at most ``max_batch`` (default one) between yields to the event loop, so requests
+    are served between any two cycles, and a poll sees every control period's pose even when the simulation
+    cannot keep up with ``speed`` (it then runs as fast as it can).
     """
     if not speed > 0:
         raise InvalidArgument(f"speed must be > 0, got {speed!r}")

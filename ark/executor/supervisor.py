@@ -126,6 +126,9 @@ def segment_time(a: Pose, b: Pose, params: RobotParams) -> float:
     return length / params.max_speed + turn / params.max_turn_rate
 
 
+_LOOKAHEAD = 6  # subgoals examined per poll when tracking progress along a route
+
+
 def _wrap(angle: float) -> float:
     return (angle + math.pi) % (2 * math.pi) - math.pi
 
@@ -276,6 +279,7 @@ class Supervisor:
     def _send(self, link: ReactiveLink, route: Route, pose: Pose) -> _Progress:
         goals = list(route.subgoals)
         link.setgoal(goals)
+        self._t = link.now()  # planning took time: the deadline counts from the moment the goals were sent
         self.log.emit("subgoals", self._t, subgoals=goals, count=len(goals))
         progress = _Progress(route=route, started=self._t)
         self._set_deadline(progress, pose)
@@ -291,25 +295,28 @@ class Supervisor:
         progress.deadline = self._t + self._allowance(pose, target)
 
     def _advance(self, progress: _Progress, pose: Pose) -> bool:
-        """Move the segment index past every subgoal the robot has reached or passed; True if it moved."""
+        """Move the segment index past every subgoal the robot has reached or passed; True if it moved.
+
+        Subgoal ``j`` counts as passed when the robot is within 1.5 goal tolerances of it, or beyond it along
+        the segment ``j -> j+1`` and within that distance of the segment. The next few subgoals are looked at,
+        not only the current one, so a poll that comes late (a short segment driven between two polls) does
+        not leave the index behind the robot.
+        """
         goals = progress.route.subgoals
         reach = self.params.goal_tolerance * 1.5  # a little beyond the controller's own tolerance
-        moved = False
-        while progress.index < len(goals) - 1:
-            g = goals[progress.index]
-            nxt = goals[progress.index + 1]
+        index = progress.index
+        for j in range(progress.index, min(progress.index + _LOOKAHEAD, len(goals) - 1)):
+            g, nxt = goals[j], goals[j + 1]
             near = math.hypot(pose.x - g.x, pose.y - g.y) <= reach
-            # past g: beyond it along the next segment's direction (polls may miss the moment it was reached)
-            seg = (nxt.x - g.x, nxt.y - g.y)
-            past = (pose.x - g.x) * seg[0] + (pose.y - g.y) * seg[1] > 0 and _distance_to_segment(pose, g, nxt) <= reach
-            if not (near or past):
-                break
-            progress.index += 1
-            moved = True
-        if moved:
-            self.log.emit("subgoal", self._t, index=progress.index, pose=pose)
-            self._set_deadline(progress, pose)
-        return moved
+            ahead = (pose.x - g.x) * (nxt.x - g.x) + (pose.y - g.y) * (nxt.y - g.y) > 0
+            if near or (ahead and _distance_to_segment(pose, g, nxt) <= reach):
+                index = j + 1
+        if index == progress.index:
+            return False
+        progress.index = index
+        self.log.emit("subgoal", self._t, index=index, pose=pose)
+        self._set_deadline(progress, pose)
+        return True
 
     def _at_goal(self, pose: Pose, route: Route) -> bool:
         goal = route.subgoals[-1]

@@ -12,12 +12,15 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from ark.planner.api import PlanResult, plan
-    from ark.planner.certificate import Certificate, Verdict, check
-    from ark.planner.grid import Grid
-    from ark.planner.lattice import LatticeSpec
-    from ark.planner.metrics import METRICS
-    from ark.planner.peephole import Segment
+    from ark.planner.api import PlanResult as PlanResult
+    from ark.planner.api import plan as plan
+    from ark.planner.certificate import Certificate as Certificate
+    from ark.planner.certificate import Verdict as Verdict
+    from ark.planner.certificate import check as check
+    from ark.planner.grid import Grid as Grid
+    from ark.planner.lattice import LatticeSpec as LatticeSpec
+    from ark.planner.metrics import METRICS as METRICS
+    from ark.planner.peephole import Segment as Segment
 
 _LAZY: dict[str, str] = {
     "plan": "ark.planner.api",

@@ -204,7 +204,7 @@ def plan(
         return endpoint("start-outside-map", "start", None)
     if goal_cell is None:
         return endpoint("goal-outside-map", "goal", None)
-    free_start = starts[grid.free.reshape(-1)[starts]]
+    free_start: IntArray = starts[grid.free.reshape(-1)[starts]]
     if len(free_start) == 0:
         return endpoint("start-in-collision", "start", start_cell)
     goal_heads = range(K) if goal_k < 0 else (goal_k,)

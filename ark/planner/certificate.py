@@ -37,9 +37,9 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
-from ark.planner.lattice import LatticeSpec, state_parts
+from ark.planner.lattice import LatticeSpec
 
-__all__ = ["Certificate", "Verdict", "check"]
+__all__ = ["Certificate", "Verdict", "check", "path_cost"]
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
@@ -63,15 +63,58 @@ _MESSAGES = {
 # Kernels take decoded (k, row, col) triples: 64-bit integer division costs more than the rest of a move check.
 
 
+def _forward_ok(lat: LatticeSpec) -> BoolArray:
+    """The checker's own derivation of forward-move legality: pad the free space with blocked cells (off the
+    grid) and AND the free space at every swept offset."""
+    K, H, W = lat.free.shape
+    reach = int(np.abs(lat.swept).max()) if lat.swept.size else 0
+    padded = np.zeros((K, H + 2 * reach, W + 2 * reach), dtype=bool)
+    padded[:, reach : reach + H, reach : reach + W] = lat.free
+    ok = lat.free.copy()
+    for k in range(K):
+        for j in range(int(lat.swept_n[k])):
+            dx, dy = int(lat.swept[k, j, 0]), int(lat.swept[k, j, 1])
+            ok[k] &= padded[k, reach + dy : reach + dy + H, reach + dx : reach + dx + W]
+    return ok
+
+
 @numba.njit(cache=True, inline="always")
-def _move_cost(  # pragma: no cover
+def _step(  # pragma: no cover
     free: BoolArray,
+    fwd: BoolArray,
     weight: FloatArray,
     step_cost: FloatArray,
     turn_cost: float,
     vectors: IntArray,
-    swept: IntArray,
-    swept_n: IntArray,
+    k: int,
+    r: int,
+    c: int,
+    i: int,
+) -> tuple[int, int, int, float]:
+    """Move i out of the free state (k, r, c): 0 turn to k + 1, 1 turn to k - 1, 2 forward.
+
+    Returns the target state and the move's cost, or a cost of -1.0 when the move is not legal.
+    """
+    K = free.shape[0]
+    if i < 2:
+        k2 = (k + 1 if k + 1 < K else 0) if i == 0 else (k - 1 if k > 0 else K - 1)
+        return k2, r, c, (turn_cost if free[k2, r, c] else -1.0)
+    r2 = r + vectors[k, 1]
+    c2 = c + vectors[k, 0]
+    if not fwd[k, r, c]:
+        return k, r2, c2, -1.0
+    cost: float = step_cost[k] * (weight[r, c] + weight[r2, c2]) * 0.5
+    return k, r2, c2, cost
+
+
+@numba.njit(cache=True)
+def _move_cost(  # pragma: no cover
+    free: BoolArray,
+    fwd: BoolArray,
+    weight: FloatArray,
+    step_cost: FloatArray,
+    turn_cost: float,
+    vectors: IntArray,
     ka: int,
     ra: int,
     ca: int,
@@ -81,44 +124,49 @@ def _move_cost(  # pragma: no cover
 ) -> float:
     """The cost of the move from state (ka, ra, ca) to (kb, rb, cb), or -1.0 when it is not a legal move."""
     K, H, W = free.shape
-    if not (0 <= ka < K and 0 <= kb < K and 0 <= ra < H and 0 <= rb < H and 0 <= ca < W and 0 <= cb < W):
+    if not (0 <= ka < K and 0 <= ra < H and 0 <= ca < W) or not free[ka, ra, ca]:
         return -1.0
-    if not (free[ka, ra, ca] and free[kb, rb, cb]):
-        return -1.0
-    if ra == rb and ca == cb:
-        if K > 2 and (kb == ka + 1 or kb == ka - 1 or kb - ka == K - 1 or ka - kb == K - 1):
-            return turn_cost
-        return -1.0
-    if ka != kb or rb - ra != vectors[ka, 1] or cb - ca != vectors[ka, 0]:
-        return -1.0
-    for j in range(swept_n[ka]):
-        r = ra + swept[ka, j, 1]
-        c = ca + swept[ka, j, 0]
-        if not (0 <= r < H and 0 <= c < W) or not free[ka, r, c]:
-            return -1.0
-    return step_cost[ka] * (weight[ra, ca] + weight[rb, cb]) * 0.5
+    for i in range(3):
+        k2, r2, c2, cost = _step(free, fwd, weight, step_cost, turn_cost, vectors, ka, ra, ca, i)
+        if k2 == kb and r2 == rb and c2 == cb:
+            return cost
+    return -1.0
 
 
-@numba.njit(cache=True, inline="always")
-def _successor(free: BoolArray, vectors: IntArray, k: int, r: int, c: int, i: int) -> tuple[int, int, int]:  # pragma: no cover
-    """Candidate successor i (0: turn left, 1: turn right, 2: forward) of (k, r, c); legality is _move_cost's."""
-    K = free.shape[0]
-    if i == 0:
-        return (k + 1 if k + 1 < K else 0), r, c
-    if i == 1:
-        return (k - 1 if k > 0 else K - 1), r, c
-    return k, r + vectors[k, 1], c + vectors[k, 0]
+@numba.njit(cache=True)
+def _path_costs(  # pragma: no cover
+    free: BoolArray,
+    fwd: BoolArray,
+    weight: FloatArray,
+    step_cost: FloatArray,
+    turn_cost: float,
+    vectors: IntArray,
+    path: IntArray,
+) -> FloatArray:
+    """The cost of each step of ``path`` (state numbers); -1.0 marks an illegal step."""
+    K, H, W = free.shape
+    HW = H * W
+    out = np.empty(max(len(path) - 1, 0))
+    for i in range(len(path) - 1):
+        a, b = path[i], path[i + 1]
+        if not (0 <= a < K * HW and 0 <= b < K * HW):
+            out[i] = -1.0
+            continue
+        out[i] = _move_cost(
+            free, fwd, weight, step_cost, turn_cost, vectors,
+            a // HW, (a % HW) // W, a % W, b // HW, (b % HW) // W, b % W,
+        )
+    return out
 
 
 @numba.njit(cache=True)
 def _check_labels(  # pragma: no cover
     free: BoolArray,
+    fwd: BoolArray,
     weight: FloatArray,
     step_cost: FloatArray,
     turn_cost: float,
     vectors: IntArray,
-    swept: IntArray,
-    swept_n: IntArray,
     is_start: BoolArray,
     labels: FloatArray,
     pred: CodeArray,
@@ -127,10 +175,18 @@ def _check_labels(  # pragma: no cover
     hscale: float,
     goal_cell: int,
 ) -> tuple[int, int]:
+    """Conditions 1-3 of the module docstring in one pass over the labelled states.
+
+    A state's predecessor claim is verified from the predecessor's side: the move i out of s is the claimed
+    one for t exactly when ``pred[t] == i`` (0: t turned from k - 1, 1: from k + 1, 2: forward). Each claim
+    names one source, so counting the verified claims against the labelled non-start states proves every
+    such state has a labelled, legal, tight predecessor.
+    """
     K, H, W = free.shape
-    HW = H * W
     gr = goal_cell // W
     gc = goal_cell - gr * W
+    needed = 0
+    verified = 0
     for k in range(K):
         for r in range(H):
             for c in range(W):
@@ -146,50 +202,35 @@ def _check_labels(  # pragma: no cover
                     if d != 0.0:
                         return 2, s
                 else:
-                    move = pred[s]  # 0: turned from k - 1, 1: from k + 1, 2: forward from one vector behind
-                    kp, rp, cp = k, r, c
-                    if move == 0:
-                        kp = k - 1 if k > 0 else K - 1
-                    elif move == 1:
-                        kp = k + 1 if k + 1 < K else 0
-                    elif move == 2:
-                        rp = r - vectors[k, 1]
-                        cp = c - vectors[k, 0]
-                    else:
-                        return 3, s
-                    if not (0 <= rp < H and 0 <= cp < W):
-                        return 3, s
-                    p = (kp * H + rp) * W + cp
-                    if labels[p] == np.inf:
-                        return 3, s
-                    cost = _move_cost(free, weight, step_cost, turn_cost, vectors, swept, swept_n, kp, rp, cp, k, r, c)
-                    if cost < 0.0:
-                        return 3, s
-                    if abs(labels[p] + cost - d) > tol or not labels[p] < d:
-                        return 4, s
+                    needed += 1
                 for i in range(3):
-                    k2, r2, c2 = _successor(free, vectors, k, r, c, i)
-                    cost = _move_cost(free, weight, step_cost, turn_cost, vectors, swept, swept_n, k, r, c, k2, r2, c2)
+                    k2, r2, c2, cost = _step(free, fwd, weight, step_cost, turn_cost, vectors, k, r, c, i)
                     if cost < 0.0:
                         continue
                     t = (k2 * H + r2) * W + c2
-                    if labels[t] != np.inf:
-                        if labels[t] > d + cost + tol:
+                    dt = labels[t]
+                    if dt != np.inf:
+                        if dt > d + cost + tol:
                             return 5, t
+                        if pred[t] == i and not is_start[t]:
+                            if abs(d + cost - dt) > tol or not d < dt:
+                                return 4, t
+                            verified += 1
                     elif d + cost + hscale * np.sqrt((r2 - gr) ** 2 + (c2 - gc) ** 2) < dstar - tol:
                         return 6, s
+    if verified != needed:
+        return 3, -1
     return 0, -1
 
 
 @numba.njit(cache=True)
 def _check_closed(  # pragma: no cover
     free: BoolArray,
+    fwd: BoolArray,
     weight: FloatArray,
     step_cost: FloatArray,
     turn_cost: float,
     vectors: IntArray,
-    swept: IntArray,
-    swept_n: IntArray,
     reached: BoolArray,
     goal_cell: int,
     goal_k: int,
@@ -206,11 +247,9 @@ def _check_closed(  # pragma: no cover
                 if r * W + c == goal_cell and (goal_k < 0 or k == goal_k):
                     return 10, s
                 for i in range(3):
-                    k2, r2, c2 = _successor(free, vectors, k, r, c, i)
-                    if 0 <= r2 < H and 0 <= c2 < W and not reached[(k2 * H + r2) * W + c2]:
-                        cost = _move_cost(free, weight, step_cost, turn_cost, vectors, swept, swept_n, k, r, c, k2, r2, c2)
-                        if cost >= 0.0:
-                            return 9, s
+                    k2, r2, c2, cost = _step(free, fwd, weight, step_cost, turn_cost, vectors, k, r, c, i)
+                    if cost >= 0.0 and not reached[(k2 * H + r2) * W + c2]:
+                        return 9, s
     return 0, -1
 
 
@@ -261,8 +300,8 @@ class Verdict:
         return self.ok
 
 
-def _args(lat: LatticeSpec) -> tuple[BoolArray, FloatArray, FloatArray, float, IntArray, IntArray, IntArray]:
-    return lat.free, lat.weight, lat.step_cost, float(lat.turn_cost), lat.vectors, lat.swept, lat.swept_n
+def _args(lat: LatticeSpec) -> tuple[BoolArray, BoolArray, FloatArray, FloatArray, float, IntArray]:
+    return lat.free, _forward_ok(lat), lat.weight, lat.step_cost, float(lat.turn_cost), lat.vectors
 
 
 def _fail(code: int, state: int) -> Verdict:
@@ -300,20 +339,27 @@ def _check_optimal(lat: LatticeSpec, cert: Certificate) -> Verdict:
     is_start = np.zeros(n, dtype=bool)
     is_start[cert.starts] = True
     hscale = lat.heuristic_scale()
-    code, state = _check_labels(*_args(lat), is_start, labels, pred, dstar, tol, hscale, int(cert.goal_cell))
+    args = _args(lat)
+    code, state = _check_labels(*args, is_start, labels, pred, dstar, tol, hscale, int(cert.goal_cell))
     if code:
         return _fail(code, state)
     if not is_start[int(path[0])] or not _is_goal(int(path[-1]), cert, hw):
         return Verdict(False, "the path does not run from a start state to a goal state")
-    for a, b in zip(path[:-1].tolist(), path[1:].tolist(), strict=True):
-        c = _move_cost(*_args(lat), *state_parts(a, lat.shape), *state_parts(b, lat.shape))
+    costs = _path_costs(*args, np.asarray(path, dtype=np.int64))
+    for i, c in enumerate(costs.tolist()):
         if c < 0:
-            return Verdict(False, "the path takes an illegal move", b)
-        if abs(labels[a] + c - labels[b]) > tol:
-            return Verdict(False, "the path is not tight", b)
+            return Verdict(False, "the path takes an illegal move", int(path[i + 1]))
+        if abs(labels[int(path[i])] + c - labels[int(path[i + 1])]) > tol:
+            return Verdict(False, "the path is not tight", int(path[i + 1]))
     if abs(labels[int(path[-1])] - dstar) > tol or abs(cert.cost - dstar) > tol:
         return Verdict(False, "the path's cost is not the least goal label")
     return Verdict(True)
+
+
+def path_cost(lattice: LatticeSpec, path: IntArray) -> float | None:
+    """The cost of a path (state numbers) on ``lattice``, or None when some step is not a legal move."""
+    costs = _path_costs(*_args(lattice), np.asarray(path, dtype=np.int64))
+    return None if (costs < 0).any() else float(costs.sum())
 
 
 def check(cert: Certificate, lattice: LatticeSpec) -> Verdict:

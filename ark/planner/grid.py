@@ -111,9 +111,9 @@ def _inside_polygon(xs: FloatArray, ys: FloatArray, poly: Sequence[Point]) -> Bo
         (x1, y1), (x2, y2) = poly[i], poly[(i + 1) % n]
         if y1 == y2:
             continue
-        crosses = (Y >= min(y1, y2)) & (Y < max(y1, y2))
+        crosses = (min(y1, y2) <= Y) & (max(y1, y2) > Y)
         x_at = x1 + (Y - y1) * (x2 - x1) / (y2 - y1)
-        inside ^= crosses & (X < x_at)
+        inside ^= crosses & (x_at > X)
     return inside
 
 
@@ -308,7 +308,7 @@ class Grid:
             rows, cols = occ.shape
             pad = np.ones((math.ceil(rows / n) * n, math.ceil(cols / n) * n), dtype=bool)
             pad[:rows, :cols] = occ
-            occ = pad.reshape(pad.shape[0] // n, n, pad.shape[1] // n, n).any(axis=(1, 3))
+            occ = np.asarray(pad.reshape(pad.shape[0] // n, n, pad.shape[1] // n, n).any(axis=(1, 3)), dtype=bool)
             res = res * n
         _check_common(res, headings, margin)
         origin = (raster.origin[0] + res / 2, raster.origin[1] + res / 2)

@@ -25,11 +25,13 @@ from ark.errors import InvalidArgument
 __all__ = [
     "HEADING_COUNTS",
     "LatticeSpec",
+    "forward_legal",
     "heading_angles",
     "move_vectors",
     "nearest_heading",
     "state_index",
     "state_parts",
+    "swept_max",
     "swept_offsets",
 ]
 
@@ -112,6 +114,34 @@ def swept_offsets(headings: int) -> tuple[IntArray, IntArray]:
         if cells:
             offsets[k, : len(cells)] = np.array(cells, dtype=np.int64)
     return offsets, counts
+
+
+def forward_legal(free: BoolArray, swept: IntArray, swept_n: IntArray) -> BoolArray:
+    """``out[k, r, c]``: the forward move out of state (k, r, c) is legal (the state and every swept cell free)."""
+    K, H, W = free.shape
+    out = free.copy()
+    for k in range(K):
+        for dx, dy in swept[k, : swept_n[k]].tolist():
+            shifted = np.zeros((H, W), dtype=bool)  # shifted[r, c] = free[k, r + dy, c + dx], False off the grid
+            if abs(dy) < H and abs(dx) < W:
+                shifted[max(0, -dy) : H - max(0, dy), max(0, -dx) : W - max(0, dx)] = free[
+                    k, max(0, dy) : H - max(0, -dy), max(0, dx) : W - max(0, -dx)
+                ]
+            out[k] &= shifted
+    return out
+
+
+def swept_max(values: FloatArray, swept: IntArray, swept_n: IntArray) -> FloatArray:
+    """``out[k, r, c]``: the largest of ``values`` over the cells the forward move out of (k, r, c) sweeps."""
+    H, W = values.shape
+    K = swept.shape[0]
+    out = np.full((K, H, W), -np.inf)
+    padded = np.full((H + 4, W + 4), np.inf)  # off the grid: never legal anyway
+    padded[2:-2, 2:-2] = values
+    for k in range(K):
+        for dx, dy in swept[k, : swept_n[k]].tolist():
+            np.maximum(out[k], padded[2 + dy : 2 + dy + H, 2 + dx : 2 + dx + W], out=out[k])
+    return out
 
 
 def state_index(k: int, row: int, col: int, shape: tuple[int, int]) -> int:

@@ -12,12 +12,12 @@ rotation step costs ``turn_cost``; the metrics differ only in ``step_cost``, ``w
   ``beta``) added to the length, so a path trades ``alpha`` metres of length per metre near a wall.
 - ``uncertainty``: position-uncertainty minimisation. A *fix cell* is a cell that some landmark sees: within
   ``fix_range`` (default: the sonar's maximum range) and reached by a ray from the landmark before any occupied
-  cell (rays half a cell apart at full range, quarter-cell steps); the start cell is a fix too (its pose is given). Odometry uncertainty grows linearly with the
-  distance travelled since the last fix, so the field ``u(c)`` = Euclidean distance (m) from c to the nearest
-  fix cell is a lower bound, in metres of dead reckoning, on the uncertainty any path has at c (sigma is
-  ``u`` times the odometry drift rate, a constant factor that does not change the optimum). The planner
-  minimises the maximum of ``u`` over every cell the path's centre passes through, and among those paths
-  the ``shortest`` cost.
+  cell (rays half a cell apart at full range, quarter-cell steps); the start cell is a fix too (its pose is
+  given). Odometry uncertainty grows linearly with the distance travelled since the last fix, so the field
+  ``u(c)`` = Euclidean distance (m) from c to the nearest fix cell is a lower bound, in metres of dead
+  reckoning, on the uncertainty any path has at c (sigma is ``u`` times the odometry drift rate, a constant
+  factor that does not change the optimum). The planner minimises the maximum of ``u`` over every cell the
+  path's centre passes through, and among those paths the ``shortest`` cost.
 """
 
 from __future__ import annotations
@@ -54,17 +54,17 @@ def _visible_from(occupied: BoolArray, lr: float, lc: float, reach: float, out: 
     landmark's own cell may be occupied (a dial on a wall): rays start outside it.
     """
     rows, cols = occupied.shape
-    n_rays = int(math.ceil(2.0 * math.pi * reach / 0.5)) + 1
-    n_steps = int(math.ceil(reach * 4.0))
-    home_r = int(math.floor(lr + 0.5))
-    home_c = int(math.floor(lc + 0.5))
+    n_rays = math.ceil(2.0 * math.pi * reach / 0.5) + 1
+    n_steps = math.ceil(reach * 4.0)
+    home_r = math.floor(lr + 0.5)
+    home_c = math.floor(lc + 0.5)
     for i in range(n_rays):
         a = 2.0 * math.pi * i / n_rays
         dr = math.sin(a) * 0.25
         dc = math.cos(a) * 0.25
         for j in range(n_steps + 1):
-            r = int(math.floor(lr + j * dr + 0.5))
-            c = int(math.floor(lc + j * dc + 0.5))
+            r = math.floor(lr + j * dr + 0.5)
+            c = math.floor(lc + j * dc + 0.5)
             if r < 0 or r >= rows or c < 0 or c >= cols:
                 break
             if occupied[r, c]:
@@ -127,4 +127,5 @@ def build_lattice(
         if start_cell is None:
             raise InvalidArgument("the uncertainty metric needs the start cell")
         bottleneck = uncertainty_field(grid, start_cell, fix_range)
-    return LatticeSpec(grid.free, np.ascontiguousarray(weight), step, float(turn_cost), vecs, swept, swept_n, bottleneck)
+    weight = np.ascontiguousarray(weight)
+    return LatticeSpec(grid.free, weight, step, float(turn_cost), vecs, swept, swept_n, bottleneck)

@@ -12,6 +12,7 @@ becomes a subgoal at the start position).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import pairwise
 
 import numpy as np
 import numpy.typing as npt
@@ -59,7 +60,7 @@ def segments_of(
     angles = heading_angles(headings).tolist()
     parts = [state_parts(int(s), shape) for s in path]
     out: list[Segment] = []
-    for (k0, r0, c0), (k1, r1, c1) in zip(parts[:-1], parts[1:], strict=True):
+    for (k0, r0, c0), (k1, r1, c1) in pairwise(parts):
         if (r0, c0) == (r1, c1):
             direction = 1 if (k1 - k0) % headings == 1 else -1
             kind = "rotate"
@@ -67,7 +68,8 @@ def segments_of(
             direction = 0
             kind = "forward"
         last = out[-1] if out else None
-        if last is not None and last.kind == kind and last.direction == direction and (kind == "rotate" or k0 == k1 == last.k_to):
+        same_run = kind == "rotate" or k0 == k1 == last.k_to if last is not None else False
+        if last is not None and last.kind == kind and last.direction == direction and same_run:
             out[-1] = Segment(
                 kind, last.start, _pose(k1, r1, c1, origin, resolution, angles), last.steps + 1,
                 last.k_from, k1, direction, last.cell_from,

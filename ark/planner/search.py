@@ -1,10 +1,10 @@
 """Optimal search over a :class:`~ark.planner.lattice.LatticeSpec` (A* / Dijkstra with an indexed binary heap).
 
 :func:`shortest` settles states in order of cost from the start states (cost 0) plus the consistent heuristic
-of :meth:`LatticeSpec.heuristic_scale` (A*) until a goal state is settled (or nothing is left). Its output is what the certificate needs: the labels of the settled states
-(``inf`` elsewhere) and their predecessors. :func:`bottleneck` runs the same search under the (max, <=)
-algebra: a state's label is the largest ``lattice.bottleneck`` value over every cell a path to it passes
-through, and the least such over all paths.
+of :meth:`LatticeSpec.heuristic_scale` (A*) until a goal state is settled (or nothing is left). Its output is
+what the certificate needs: the labels of the settled states (``inf`` elsewhere) and their predecessors.
+:func:`bottleneck` runs the same search under the (max, <=) algebra: a state's label is the largest
+``lattice.bottleneck`` value over every cell a path to it passes through, and the least such over all paths.
 
 Both compile with numba (``cache=True``): one signature each, so the first call in a fresh cache pays for the
 compile once and later runs load it from disk.
@@ -16,7 +16,7 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
-from ark.planner.lattice import LatticeSpec, state_index, state_parts
+from ark.planner.lattice import LatticeSpec, forward_legal, state_index, state_parts, swept_max
 
 __all__ = ["SearchOutput", "bottleneck", "shortest", "uncertainty"]
 
@@ -24,13 +24,14 @@ FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
 BoolArray = npt.NDArray[np.bool_]
 CodeArray = npt.NDArray[np.int8]
+Int32Array = npt.NDArray[np.int32]
 
 # How each settled state was reached (the certificate's predecessor, one byte per state).
 FROM_START, FROM_LOWER, FROM_HIGHER, FROM_BEHIND = -1, 0, 1, 2
 
 
 @numba.njit(cache=True, inline="always")
-def _sift_up(hk: FloatArray, hs: IntArray, pos: IntArray, i: int) -> None:  # pragma: no cover
+def _sift_up(hk: FloatArray, hs: Int32Array, pos: Int32Array, i: int) -> None:  # pragma: no cover
     key = hk[i]
     s = hs[i]
     while i > 0:
@@ -47,7 +48,7 @@ def _sift_up(hk: FloatArray, hs: IntArray, pos: IntArray, i: int) -> None:  # pr
 
 
 @numba.njit(cache=True, inline="always")
-def _sift_down(hk: FloatArray, hs: IntArray, pos: IntArray, i: int, n: int) -> None:  # pragma: no cover
+def _sift_down(hk: FloatArray, hs: Int32Array, pos: Int32Array, i: int, n: int) -> None:  # pragma: no cover
     key = hk[i]
     s = hs[i]
     while True:
@@ -70,13 +71,13 @@ def _sift_down(hk: FloatArray, hs: IntArray, pos: IntArray, i: int, n: int) -> N
 @numba.njit(cache=True)
 def _dijkstra(  # pragma: no cover
     free: BoolArray,
+    forward: BoolArray,
     weight: FloatArray,
     cellval: FloatArray,
+    fwdval: FloatArray,
     step_cost: FloatArray,
     turn_cost: float,
     vectors: IntArray,
-    swept: IntArray,
-    swept_n: IntArray,
     starts: IntArray,
     goal_cell: int,
     goal_k: int,
@@ -88,15 +89,18 @@ def _dijkstra(  # pragma: no cover
 ) -> tuple[int, int]:
     """Settle states until a goal is settled; returns (goal state or -1, number settled).
 
-    mode 0: additive costs, ordered by g + h (A*) with h = hscale * (Euclidean cell distance to the goal);
-    mode 1: bottleneck labels (max of ``cellval`` over every visited cell), with hscale = 0.
+    ``forward[k, r, c]`` says whether the forward move out of (k, r, c) is legal. mode 0: additive costs,
+    ordered by g + h (A*) with h = hscale * (Euclidean cell distance to the goal); mode 1: bottleneck labels
+    (max of ``cellval`` over every visited cell; ``fwdval[k, r, c]`` is its max over the move's swept cells),
+    with hscale = 0.
     """
     K, H, W = free.shape
     HW = H * W
     n_states = K * HW
-    pos = np.full(n_states, -1, dtype=np.int64)  # heap slot of a queued state; -1 never queued, -2 settled
+    # heap slot of a queued state (-1 never queued, -2 settled); int32 halves the memory traffic
+    pos = np.full(n_states, -1, dtype=np.int32)
     hk = np.empty(n_states, dtype=np.float64)
-    hs = np.empty(n_states, dtype=np.int64)
+    hs = np.empty(n_states, dtype=np.int32)
     n = 0
     gr = goal_cell // W
     gc = goal_cell - gr * W
@@ -128,6 +132,8 @@ def _dijkstra(  # pragma: no cover
         r = cell // W
         c = cell - r * W
         if cell == goal_cell and (goal_k < 0 or k == goal_k):
+            for i in range(n):  # queued but unsettled labels are not certified: clear them
+                dist[hs[i]] = np.inf
             return s, count
         for m in range(3):
             if m < 2:  # rotations: m 0 turns to k - 1 (reached "from k + 1", code 1), m 1 to k + 1 (code 0)
@@ -139,26 +145,13 @@ def _dijkstra(  # pragma: no cover
                 code = 1 - m
                 nd = d + turn_cost if mode == 0 else d
             else:  # forward
-                ok = True
-                umax = d
-                for j in range(swept_n[k]):
-                    rr = r + swept[k, j, 1]
-                    cc = c + swept[k, j, 0]
-                    if rr < 0 or rr >= H or cc < 0 or cc >= W or not free[k, rr, cc]:
-                        ok = False
-                        break
-                    if mode == 1 and cellval[rr, cc] > umax:
-                        umax = cellval[rr, cc]
-                if not ok:
+                if not forward[k, r, c]:
                     continue
                 k2 = k
                 r2 = r + vectors[k, 1]
                 c2 = c + vectors[k, 0]
                 code = 2
-                if mode == 0:
-                    nd = d + step_cost[k] * (weight[r, c] + weight[r2, c2]) * 0.5
-                else:
-                    nd = umax
+                nd = d + step_cost[k] * (weight[r, c] + weight[r2, c2]) * 0.5 if mode == 0 else max(d, fwdval[k, r, c])
             t = (k2 * H + r2) * W + c2
             p = pos[t]
             if p == -2:
@@ -228,16 +221,20 @@ def _run(lattice: LatticeSpec, starts: IntArray, goal_cell: int, goal_k: int, mo
     dist = np.full(n, np.inf)
     pred = np.full(n, FROM_START, dtype=np.int8)
     settled = np.zeros(n, dtype=bool)
-    cellval = lattice.bottleneck if lattice.bottleneck is not None else lattice.weight
+    if mode == 1 and lattice.bottleneck is not None:
+        cellval = lattice.bottleneck
+        fwdval = swept_max(cellval, lattice.swept, lattice.swept_n)
+    else:
+        cellval, fwdval = lattice.weight, np.zeros((1, 1, 1))
     goal, count = _dijkstra(
         lattice.free,
+        forward_legal(lattice.free, lattice.swept, lattice.swept_n),
         lattice.weight,
         cellval,
+        fwdval,
         lattice.step_cost,
         float(lattice.turn_cost),
         lattice.vectors,
-        lattice.swept,
-        lattice.swept_n,
         np.asarray(starts, dtype=np.int64),
         int(goal_cell),
         int(goal_k),
@@ -247,7 +244,6 @@ def _run(lattice: LatticeSpec, starts: IntArray, goal_cell: int, goal_k: int, mo
         pred,
         settled,
     )
-    dist[~settled] = np.inf  # labels are certified only where settled
     return SearchOutput(lattice, dist, pred, settled, int(goal), int(count))
 
 

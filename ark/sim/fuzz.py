@@ -145,7 +145,9 @@ def _results(jobs: list[tuple[int, int]], props: tuple[str, ...], workers: int,
         return
     import multiprocessing
 
-    with multiprocessing.get_context("spawn").Pool(workers) as pool:
+    # fork where there is one: the workers inherit the imported modules and compiled kernels
+    method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
+    with multiprocessing.get_context(method).Pool(workers) as pool:
         yield from pool.imap_unordered(_run_chunk_args, args)
 
 

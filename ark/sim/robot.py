@@ -57,7 +57,7 @@ class SimRobot:
         noise: float = 1.0,
         specular_deg: float | None = None,
         odometry_drift: tuple[float, float] = (0.0, 0.0),
-        substeps: int = 2,
+        substeps: int = 1,
         sonar_delay: int = 1,
     ) -> None:
         self.sim = sim
@@ -153,7 +153,8 @@ class SimRobot:
         o = self.odo
         v_odo, w_odo = self.v * (1.0 + self.drift[0]), self.omega * (1.0 + self.drift[1])
         # the same explicit step the physics takes, so odometry without drift tracks the true pose in free space
-        self.odo = Pose(o.x + v_odo * dt * math.cos(o.theta), o.y + v_odo * dt * math.sin(o.theta), o.theta + w_odo * dt)
+        step = v_odo * dt
+        self.odo = Pose(o.x + step * math.cos(o.theta), o.y + step * math.sin(o.theta), o.theta + w_odo * dt)
 
     def sensed_throughout(self, ident: int, start: float, end: float) -> bool:
         """Whether obstacle ``ident`` gave a faithful echo in every ring fired from ``start`` to ``end``."""

@@ -19,7 +19,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-from ark.errors import ScenarioError
+from ark.errors import ArkError, ScenarioError
 from ark.executor.loop import Controller, ReactiveLoop
 from ark.params import RobotParams
 from ark.params import load as load_params
@@ -31,7 +31,8 @@ from ark.sim.world import SimWorld
 from ark.types import Command, Decision, Percept, Pose, Status
 from ark.world.model import World
 
-__all__ = ["Contact", "ControllerFactory", "SimResult", "default_controller", "resolve_goals", "simulate", "stopping_time"]
+__all__ = ["Contact", "ControllerFactory", "SimResult", "default_controller", "resolve_goals", "simulate",
+           "stopping_time"]
 
 ControllerFactory = Callable[[RobotParams], Controller]
 
@@ -122,7 +123,10 @@ def resolve_goals(scenario: Scenario, world: World,
     goal = _pose(world, scenario.goal, "goal", scenario.source)
     import ark
 
-    result = ark.plan(world, start, goal)
+    try:
+        result = ark.plan(world, start, goal, metric=scenario.metric)
+    except ArkError as exc:
+        raise ScenarioError(f"cannot plan: {exc}", path=scenario.source, field="goal") from None
     if not result.ok:
         raise ScenarioError("the planner finds no path from start to goal", path=scenario.source, field="goal")
     subgoals = tuple(result.subgoals())

@@ -12,7 +12,8 @@ Shape (every length in metres, times in seconds, angles in degrees)::
      "people": [{"name", "path": [[x, y], ...], "speed": m/s, "radius": m, "start_time": s}],
      "doors": [{"door": name, "events": [[t, "open" | "closed"], ...]}],
      "seed": int, "duration": s, "wall_thickness": m, "noise": 1.0, "specular_deg": null | deg,
-     "odometry_drift": [scale_v, scale_omega], "substeps": int}
+     "odometry_drift": [scale_v, scale_omega], "substeps": int,   # physics steps per control period
+     "metric": "shortest"}                 # the planner's metric, when "goal" is given
 
 Boxes and railings are unmodelled static obstacles; people walk their waypoint path back and forth
 at ``speed`` (at most the parameter ``safety.person_speed``). Errors are :class:`ark.errors.ScenarioError`
@@ -114,7 +115,8 @@ class Scenario:
     noise: float = 1.0
     specular_deg: float | None = None
     odometry_drift: tuple[float, float] = (0.0, 0.0)
-    substeps: int = 2
+    substeps: int = 1
+    metric: str = "shortest"
     source: str = field(default="<scenario>", compare=False)
 
     def with_(self, **changes: Any) -> Scenario:
@@ -201,7 +203,7 @@ class _Reader:
 
 
 _FIELDS = ("map", "world", "start", "goals", "goal", "boxes", "railings", "people", "doors", "seed", "duration",
-           "wall_thickness", "noise", "specular_deg", "odometry_drift", "substeps", "comment")
+           "wall_thickness", "noise", "specular_deg", "odometry_drift", "substeps", "metric", "comment")
 
 
 def scenario_from_json(data: object, path: str = "<scenario>") -> Scenario:
@@ -265,7 +267,7 @@ def scenario_from_json(data: object, path: str = "<scenario>") -> Scenario:
     seed = top.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise r.fail("seed", "expected a non-negative integer")
-    substeps = top.get("substeps", 2)
+    substeps = top.get("substeps", 1)
     if isinstance(substeps, bool) or not isinstance(substeps, int) or not 1 <= substeps <= 50:
         raise r.fail("substeps", "expected an integer from 1 to 50")
     specular = top.get("specular_deg")
@@ -287,6 +289,7 @@ def scenario_from_json(data: object, path: str = "<scenario>") -> Scenario:
         specular_deg=None if specular is None else r.num(specular, "specular_deg", positive=True),
         odometry_drift=drift,
         substeps=substeps,
+        metric=r.text(top.get("metric", "shortest"), "metric"),
         source=path,
     )
     return scenario
@@ -318,7 +321,8 @@ def scenario_to_json(s: Scenario) -> dict[str, Any]:
                       "start_time": p.start_time} for p in s.people]
     out["doors"] = [{"door": d.door, "events": [[t, e] for t, e in d.events]} for d in s.doors]
     out.update(seed=s.seed, duration=s.duration, wall_thickness=s.wall_thickness, noise=s.noise,
-               specular_deg=s.specular_deg, odometry_drift=list(s.odometry_drift), substeps=s.substeps)
+               specular_deg=s.specular_deg, odometry_drift=list(s.odometry_drift), substeps=s.substeps,
+               metric=s.metric)
     return out
 
 

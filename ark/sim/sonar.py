@@ -249,9 +249,6 @@ class SonarRing:
             self._noise_next = 0
         u = self._noise_block[self._noise_next]
         self._noise_next += 1
-        scale = self.noise * p.sonar_accuracy
-        lo, hi = p.sonar_min_range, p.sonar_max_range
-        return tuple(
-            min(hi, max(lo, r * (1.0 + scale * e))) if k >= 0 else hi
-            for r, e, k in zip(reading.ranges.tolist(), u.tolist(), reading.obstacle.tolist(), strict=True)
-        )
+        hi = p.sonar_max_range
+        noisy = np.clip(reading.ranges * (1.0 + (self.noise * p.sonar_accuracy) * u), p.sonar_min_range, hi)
+        return tuple(np.where(reading.obstacle >= 0, noisy, hi).tolist())

@@ -38,6 +38,7 @@ class MutantResult:
     mutant: Mutant
     killed_by: list[str]
     seconds: float
+    error: str = ""  # the patch could not be applied (the code it targets changed): not a kill
 
     @property
     def killed(self) -> bool:
@@ -60,12 +61,19 @@ def run_mutant(mutant: Mutant, by_id: dict[str, Obligation], *, stop_early: bool
     """Apply the mutant and run its obligations; the original code is restored afterwards."""
     start = time.perf_counter()
     killed_by: list[str] = []
-    with mutant.patch():
+    try:
+        patch = mutant.patch()
+        patch.__enter__()
+    except Exception as exc:  # the target no longer exists: report it, never count it as killed
+        return MutantResult(mutant, [], time.perf_counter() - start, f"{type(exc).__name__}: {exc}")
+    try:
         for oid in mutant.killers:
             if not by_id[oid].run().proved:
                 killed_by.append(oid)
                 if stop_early:
                     break
+    finally:
+        patch.__exit__(None, None, None)
     return MutantResult(mutant, killed_by, time.perf_counter() - start)
 
 

@@ -15,8 +15,12 @@ API
 ``lt le gt ge eq``     comparisons, returning ``B``
 ``min max abs``        ``min(a, b)``, ``max(a, b)``, ``|a|`` (built from ``ite`` on the z3 side)
 ``min_n max_n``        minimum / maximum of a non-empty sequence (a left fold of ``min``/``max``)
+``pick_max(vs, ps)``   ``ps[i]`` for the first ``i`` with the largest ``vs[i]`` (a left fold of ``ite(v > best, ..)``)
 ``ite(c, a, b)``       if-then-else on reals: ``a`` if ``c`` else ``b``
 ``ite_bool(c, a, b)``  if-then-else on booleans
+``select(c, f, g)``    ``f()`` if ``c`` else ``g()`` for thunks returning a real or a tuple of reals: on floats
+                       only the chosen thunk runs (a saving when one branch is costly); on z3 both run
+                       and the result is ``If`` (elementwise on tuples), so it means exactly ``ite``
 ``and_ or_ not_``      boolean connectives (``and_``/``or_`` take any number of arguments)
 ``sqrt(a)``            the non-negative square root; callers guarantee ``a >= 0``
 ``symbolic``           ``True`` for the z3 interpretation (attribute)
@@ -40,6 +44,20 @@ boolean raises ``z3.Z3Exception`` ("Symbolic expressions cannot be cast to concr
 a transition that branches in Python instead of through ``ops`` fails loudly rather than silently
 specialising the formula.
 
+Shipped transitions (each takes the constants ``d = ark.behaviours.common.derive(params, ops)``, built
+with the same ops; exact rationals from ``robot.toml`` on z3):
+
+* ``ark.behaviours.escape.step / avoid.step / move.step(state, inputs, d, ops) -> (state', Proposal)``;
+* ``ark.arbiter.arbiter.arbitrate(behaviours, states, inputs, d, ops) -> (states', Arbitration)``
+  (``Arbitration.winner`` index, ``v``/``omega`` before the governor, ``governed`` after it);
+* ``ark.arbiter.governor.govern(v, omega, ranges, d, ops)``, ``stop_distance(v, d, ops)``,
+  ``max_safe_speed(free, d, ops)``; ``ark.behaviours.common.free_distance(ranges, d.ahead_terms, d, ops)``;
+* ``ark.arbiter.progress.step(state, dist=, stamp=, has_goal=, goal_changed=, escape_started=, no_room=,
+  d=, ops=)``: the BLOCKED rule.
+
+``ark.verify.z3_ops.fresh_like(value, z3ops, name)`` turns a concrete state or ``Inputs`` into the same
+shape of fresh z3 variables (``bind`` pins them to concrete values, ``evaluate_like`` reads a model back).
+
 ``evaluate(term, model)`` turns a z3 term back into a Python ``float``/``bool`` under a model (used by
 the test that checks the two interpretations agree).
 """
@@ -48,14 +66,15 @@ from __future__ import annotations
 
 import math
 import operator
+from collections.abc import Callable, Sequence
 from fractions import Fraction
-from collections.abc import Sequence
 from typing import Any, Protocol, TypeVar
 
 __all__ = ["FLOAT", "FloatOps", "Number", "Ops"]
 
 R = TypeVar("R")
 B = TypeVar("B")
+T = TypeVar("T")
 
 Number = int | float | Fraction
 
@@ -127,6 +146,10 @@ class Ops(Protocol[R, B]):
         """The maximum of a non-empty sequence (the first on ties)."""
         ...
 
+    def pick_max(self, values: Sequence[R | float], payloads: Sequence[R | float]) -> R:
+        """``payloads[i]`` for the first ``i`` with the largest ``values[i]`` (equal-length, non-empty)."""
+        ...
+
     def abs(self, a: R | float) -> R:
         """``|a|``."""
         ...
@@ -137,6 +160,10 @@ class Ops(Protocol[R, B]):
 
     def ite_bool(self, c: B, a: B, b: B) -> B:
         """``a`` if ``c`` else ``b`` (booleans)."""
+        ...
+
+    def select(self, c: B, then: Callable[[], T], otherwise: Callable[[], T]) -> T:
+        """``then()`` if ``c`` else ``otherwise()``; thunks return a real or a tuple of reals (see above)."""
         ...
 
     def and_(self, *args: B) -> B:
@@ -195,6 +222,11 @@ class FloatOps:
         return a if c else b
 
     @staticmethod
+    def select(c: bool, then: Callable[[], T], otherwise: Callable[[], T]) -> T:
+        """Run only the chosen thunk."""
+        return then() if c else otherwise()
+
+    @staticmethod
     def min_n(values: Sequence[float]) -> float:
         """The minimum of a non-empty sequence: one builtin call for the whole fold."""
         return min(values)
@@ -203,6 +235,11 @@ class FloatOps:
     def max_n(values: Sequence[float]) -> float:
         """The maximum of a non-empty sequence."""
         return max(values)
+
+    @staticmethod
+    def pick_max(values: Sequence[float], payloads: Sequence[float]) -> float:
+        """The payload of the first largest value."""
+        return payloads[max(range(len(values)), key=values.__getitem__)]
 
     @staticmethod
     def and_(*args: bool) -> bool:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from fractions import Fraction
 from typing import Any
 
@@ -132,6 +132,14 @@ class Z3Ops:
             result = self.max(result, value)
         return result
 
+    def pick_max(self, values: Sequence[Any], payloads: Sequence[Any]) -> Any:
+        """``payloads[i]`` for the first largest ``values[i]``: a left fold keeping the best on ``v > best``."""
+        best, chosen = _lift(values[0]), _lift(payloads[0])
+        for value, payload in zip(values[1:], payloads[1:], strict=True):
+            better = _lift(value) > best
+            best, chosen = z3.If(better, _lift(value), best), z3.If(better, _lift(payload), chosen)
+        return chosen
+
     def abs(self, a: Any) -> Any:
         """``ite(a >= 0, a, -a)``."""
         la = _lift(a)
@@ -144,6 +152,13 @@ class Z3Ops:
     def ite_bool(self, c: Any, a: Any, b: Any) -> Any:
         """``If(c, a, b)`` on booleans."""
         return z3.If(_lift(c), _lift(a), _lift(b))
+
+    def select(self, c: Any, then: Callable[[], Any], otherwise: Callable[[], Any]) -> Any:
+        """Both thunks run; ``If(c, then(), otherwise())``, elementwise when they return tuples."""
+        a, b = then(), otherwise()
+        if isinstance(a, tuple):
+            return tuple(self.ite(c, x, y) for x, y in zip(a, b, strict=True))
+        return self.ite(c, a, b)
 
     def and_(self, *args: Any) -> Any:
         """``And(*args)``."""

@@ -443,6 +443,8 @@ def test_edit_malformed_bodies(served: tuple[Client, MapDocument]) -> None:
     assert client.request("POST", "/api/save", b"[" * 100_000 + b"]" * 100_000, headers).status == 400
     assert client.post("/api/save", [1, 2]).status == 400
     assert client.post("/api/save", {"world": 3}).status == 422
+    assert client.request("POST", "/api/save", b"", {**headers, "Content-Length": "-5"}).status == 400
+    assert client.request("POST", "/api/save", b"", {**headers, "Content-Length": "many"}).status == 411
     huge = {**headers, "Content-Length": str(10**12)}
     assert client.request("POST", "/api/validate", b"", huge).status == 413
 

@@ -114,6 +114,12 @@ def _open(browser: Any, document: MapDocument) -> Iterator[tuple[Any, Path, list
     page = browser.new_page()
     errors: list[str] = []
     page.on("pageerror", lambda err: errors.append(str(err)))
+    # Console errors include refused loads and Content-Security-Policy violations; a refused save (422,
+    # the API's answer for an invalid map) is logged by the browser too and is expected.
+    expected = "the server responded with a status of 422"
+    page.on(
+        "console", lambda msg: errors.append(msg.text) if msg.type == "error" and expected not in msg.text else None
+    )
     try:
         page.goto(server.url)
         page.wait_for_function("() => window.arkEditor && window.arkEditor.isReady()", timeout=15000)
@@ -304,3 +310,23 @@ def test_editor_browser_plan_from_here_to_there(browser: Any, tmp_path: Path) ->
         assert "cost" in (page.text_content(".plan-label") or "")
         assert errors == []
         assert path.read_bytes() == YORK.read_bytes()  # planning writes nothing
+
+
+def test_editor_browser_resize_cylinder_and_region_corners(editor: tuple[Any, Path, list[str]]) -> None:
+    """EDIT-9: the radius handle resizes a cylinder; region corners are dragged, added by double-click, removed."""
+    page, path, errors = editor
+    page.mouse.click(*_at(page, 8.0, 2.0))  # cylinder p1, radius 0.5: its handle is at (8.5, 2)
+    _drag(page, (8.5, 2.0), (9.0, 2.0))
+    page.mouse.click(*_at(page, 3.5, 5.5))  # inside the region tray
+    _drag(page, (4.0, 7.0), (4.0, 7.5))  # its third corner
+    page.mouse.dblclick(*_at(page, 3.0, 5.0))  # on its bottom edge: a new corner
+    corners = page.evaluate("window.arkEditor.world().regions[0].polygon")
+    assert corners == [[2, 5], [3, 5], [4, 5], [4, 7.5]]
+    page.keyboard.down("Shift")
+    page.mouse.click(*_at(page, 4.0, 5.0))  # Shift-click removes a corner
+    page.keyboard.up("Shift")
+    _save(page, "saved small.ark")
+    world = load_world(path)
+    assert world.obstacles[1] == Cylinder("p1", (8.0, 2.0), 1.0)
+    assert world.regions[0].polygon == ((2.0, 5.0), (3.0, 5.0), (4.0, 7.5))
+    assert errors == []

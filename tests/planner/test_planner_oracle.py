@@ -1,4 +1,4 @@
-"""Oracle tests: on random small lattices, every metric's optimum equals scipy.sparse.csgraph's on the explicit graph."""
+"""Oracle tests: on random small lattices, each metric's optimum equals scipy.sparse.csgraph's on the explicit graph."""
 
 from __future__ import annotations
 
@@ -121,7 +121,8 @@ def test_plan_3_swept_cells_match_sampling() -> None:
             got = {tuple(v) for v in offsets[k, : counts[k]].tolist()}
             assert got == oracle.sampled_swept(dx, dy), (K, dx, dy)
     offsets, counts = swept_offsets(16)
-    table = {tuple(v): {tuple(o) for o in offsets[k, : counts[k]].tolist()} for k, v in enumerate(move_vectors(16).tolist())}
+    vectors = move_vectors(16).tolist()
+    table = {tuple(v): {tuple(o) for o in offsets[k, : counts[k]].tolist()} for k, v in enumerate(vectors)}
     assert table[(1, 1)] == {(1, 0), (0, 1), (1, 1)}
     assert table[(2, 1)] == {(1, 0), (1, 1), (2, 1)}
     assert table[(1, 0)] == {(1, 0)}

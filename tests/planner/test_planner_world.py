@@ -62,7 +62,8 @@ def york_grid(york: World) -> Grid:
 
 def test_plan_1_rasterisation_marks_touched_cells() -> None:
     """PLAN-1: a wall occupies the cells its segment touches, a cylinder the cells its disc meets, nothing else."""
-    world = World("w", (0.0, 2.0), (0.0, 1.0), obstacles=(Wall("w", (0.25, 0.5), (1.25, 0.5)), Cylinder("c", (1.7, 0.3), 0.12)))
+    items = (Wall("w", (0.25, 0.5), (1.25, 0.5)), Cylinder("c", (1.7, 0.3), 0.12))
+    world = World("w", (0.0, 2.0), (0.0, 1.0), obstacles=items)
     grid = Grid.from_world(world, resolution=0.1, headings=4)
     rows, cols = np.nonzero(grid.occupied)
     cells = set(zip(rows.tolist(), cols.tolist(), strict=True))
@@ -71,7 +72,10 @@ def test_plan_1_rasterisation_marks_touched_cells() -> None:
     assert wall_cells <= cells
     disc = {(r, c) for r, c in cells if c >= 15}
     assert (3, 17) in disc and (2, 17) in disc and (4, 17) in disc and (3, 16) in disc and (3, 18) in disc
-    assert all(math.hypot(max(abs(0.05 + 0.1 * c - 1.7) - 0.05, 0), max(abs(0.05 + 0.1 * r - 0.3) - 0.05, 0)) <= 0.12 for r, c in disc)
+    def gap(r: int, c: int) -> float:
+        return math.hypot(max(abs(0.05 + 0.1 * c - 1.7) - 0.05, 0), max(abs(0.05 + 0.1 * r - 0.3) - 0.05, 0))
+
+    assert all(gap(r, c) <= 0.12 for r, c in disc)
     assert cells == wall_cells | disc
 
 
@@ -111,7 +115,8 @@ def test_plan_2_polygon_footprint_is_clear_at_every_heading() -> None:
             corner = (pose.x + ct * x - st * y, pose.y + st * x + ct * y)
             assert _clearance(world, corner) > 0
     circle = ark.plan(world, "West", "East", resolution=0.1, headings=8)
-    assert circle.ok and result.cost >= circle.cost - 1e-9 or result.grid.free.sum() < circle.grid.free.sum()
+    assert circle.ok and result.grid.free.sum() < circle.grid.free.sum()  # the rectangle reaches farther
+    assert not np.array_equal(result.grid.free[0], result.grid.free[2])  # and its free space depends on heading
 
 
 def test_plan_6_doors_closed_open_unknown(york: World, york_grid: Grid) -> None:
@@ -160,7 +165,7 @@ def test_plan_7_regions_multiply_cost_and_are_avoided() -> None:
 
 
 def test_plan_7_york_ramp_only_where_required(york: World, york_grid: Grid) -> None:
-    """PLAN-7: on york-lab the ramp is crossed (once) on routes out of the lab and never on routes that do not need it."""
+    """PLAN-7: on york-lab the ramp is crossed (once) on routes out of the lab, never on routes that do not need it."""
     ramp = next(r for r in york.regions if r.kind == "ramp")
     xs = [x for x, _ in ramp.polygon]
     ys = [y for _, y in ramp.polygon]

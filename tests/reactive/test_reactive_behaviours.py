@@ -59,8 +59,11 @@ def test_reactive_escape_backing_continues_then_turns_after_distance() -> None:
 def test_reactive_escape_backing_stops_when_room_behind_goes() -> None:
     """BEH-4: an obstacle appearing behind while BACKING ends the back-up at once (no reverse speed)."""
     backing = EscapeState(EscapeMode.BACKING, 0.0, 0.0, 0.0, 1.0, 0.0)
-    state, p = _escape(backing, ranges=ranges_with(s6=PARAMS.backup_distance), x=-0.05)
-    assert state.mode == EscapeMode.TURNING and p.v == 0.0
+    for sonar in (5, 6, 7):  # the sonars within a beam width of straight behind (150, 180, 210 degrees)
+        state, p = _escape(backing, ranges=ranges_with(**{f"s{sonar}": PARAMS.backup_distance}), x=-0.05)
+        assert state.mode == EscapeMode.TURNING and p.v == 0.0
+    state, p = _escape(backing, ranges=ranges_with(s3=PARAMS.backup_distance), x=-0.05)  # 90 degrees: beside
+    assert state.mode == EscapeMode.BACKING and p.v < 0
 
 
 def test_reactive_escape_turns_to_most_open_direction_for_its_duration() -> None:

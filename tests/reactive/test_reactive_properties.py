@@ -132,7 +132,10 @@ def test_reactive_escape_never_backs_into_rear_obstacle(state: EscapeState[float
     _, p = escape.step(state, inp, D, FLOAT)
     if p.active and p.v < 0:
         assert free_distance(inp.ranges, D.behind_terms, D, FLOAT) > PARAMS.backup_distance + PARAMS.rear_clearance
-        assert min(inp.ranges[i] for i in range(N) if abs(PARAMS.sonar_bearings[i]) > 2.5) > PARAMS.backup_distance
+        # so no sonar looking backwards (within a beam width of straight behind) reads within the back-up distance
+        behind = [i for i in range(N) if abs(math.remainder(PARAMS.sonar_bearings[i] - math.pi, 2 * math.pi))
+                  <= PARAMS.sonar_beam_width + 1e-9]
+        assert min(inp.ranges[i] for i in behind) > PARAMS.backup_distance
 
 
 @SETTINGS

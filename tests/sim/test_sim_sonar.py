@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
-import pymunk
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -23,7 +23,7 @@ ROOM = World("room", (0.0, 8.0), (0.0, 6.0), obstacles=(
     Wall("n", (8.0, 6.0), (0.0, 6.0)), Wall("w", (0.0, 6.0), (0.0, 0.0))))
 
 
-def _fan(space: pymunk.Space, apex: np.ndarray, direction: float, half: float, rays: int, reach: float) -> float:
+def _fan(space: Any, apex: np.ndarray, direction: float, half: float, rays: int, reach: float) -> float:
     """Nearest first hit over ``rays`` evenly spread rays across the beam (pymunk's own ray query)."""
     best = math.inf
     for a in np.linspace(direction - half, direction + half, rays):

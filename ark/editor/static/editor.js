@@ -111,6 +111,17 @@
     return null;
   }
 
+  function findAllByName(name) {
+    const found = [];
+    if (name === null || name === undefined) return found;
+    for (const col of COLLECTIONS) {
+      (state.world[col] || []).forEach((it, idx) => {
+        if (it.name === name) found.push({ col, idx });
+      });
+    }
+    return found;
+  }
+
   function uniqueName(prefix, col) {
     const taken = new Set();
     const cols = col === "places" ? ["places"] : IDENT_COLLECTIONS;
@@ -241,6 +252,7 @@
   }
 
   function changed() {
+    updateButtons();
     state.plan = null;
     scheduleValidate();
     refreshPanel();
@@ -283,10 +295,14 @@
     // The item being drawn is shown as if it were already in the world.
     if (state.drag && state.drag.type === "draw") drawItem(state.drag.col, -1, state.drag.item);
     drawOverlay();
+    updateButtons();
+  }
+
+  function updateButtons() {
     $("undo").disabled = !state.undo.length;
     $("redo").disabled = !state.redo.length;
     $("delete").disabled = !state.selection;
-    $("dirty").textContent = worldText() === state.savedText ? "" : "unsaved changes";
+    $("dirty").textContent = state.world && worldText() !== state.savedText ? "unsaved changes" : "";
   }
 
   function drawGrid() {
@@ -379,15 +395,16 @@
     const selected = itemAt(state.selection);
     const many = state.problems.length > MAX_MAP_LABELS;
     for (const problem of state.problems) {
-      const sel = findByName(problem.item);
-      const item = itemAt(sel);
-      if (!item) continue;
-      const points = itemPoints(sel.col, item);
-      outline(points, 8, "problem-mark");
-      if (many && item !== selected) continue;
-      const [, , c, d] = bbox(points);
-      const t = el("text", { x: sx(c) + 12, y: sy(d) - 10, class: "problem-label", "data-problem": problem.item }, o);
-      t.textContent = problem.message;
+      // A duplicate name marks every item that bears it.
+      for (const sel of findAllByName(problem.item)) {
+        const item = itemAt(sel);
+        const points = itemPoints(sel.col, item);
+        outline(points, 8, "problem-mark");
+        if (many && item !== selected) continue;
+        const [, , c, d] = bbox(points);
+        const t = el("text", { x: sx(c) + 12, y: sy(d) - 10, class: "problem-label", "data-problem": problem.item }, o);
+        t.textContent = problem.message;
+      }
     }
     // selection and its handles
     const item = itemAt(state.selection);
@@ -454,9 +471,28 @@
 
   // ---------------------------------------------------------------- mouse
 
+  // The selected item's handle under the pointer, found from the data (not from the drawing, which may be
+  // a frame behind after a quick edit).
+  function handleAt(event) {
+    const item = itemAt(state.selection);
+    if (!item) return null;
+    const r = svg.getBoundingClientRect();
+    const px = event.clientX - r.left;
+    const py = event.clientY - r.top;
+    let best = null;
+    let bestDist = 9; // pixels
+    for (const h of handles(state.selection.col, item)) {
+      const dist = Math.hypot(sx(h.p[0]) - px, sy(h.p[1]) - py);
+      if (dist < bestDist) [best, bestDist] = [h.key, dist];
+    }
+    return best;
+  }
+
   function targetOf(event) {
-    const handle = event.target.closest && event.target.closest("[data-handle]");
-    if (handle) return { handle: handle.getAttribute("data-handle") };
+    const handle = handleAt(event);
+    if (handle) return { handle };
+    // (Redrawing here would detach the pressed element and so cancel the click: the drawing may be a
+    // frame behind after a quick edit, which is why the item is checked against the data before use.)
     const g = event.target.closest && event.target.closest("[data-col]");
     if (g) return { col: g.getAttribute("data-col"), idx: Number(g.getAttribute("data-idx")) };
     return {};
@@ -536,7 +572,14 @@
       state.drag = { type: "handle", key: t.handle, before: worldText(), original: clone(item) };
       return;
     }
-    if (t.col) {
+    // The selected region keeps the pointer near its edges, even under walls drawn on top, so that an
+    // edge can be double-clicked to add a corner.
+    const current = itemAt(state.selection);
+    if (current && state.selection.col === "regions" && nearEdge(p, current.polygon)) {
+      state.drag = { type: "move", from: p, before: worldText(), original: clone(current) };
+      return;
+    }
+    if (t.col && itemAt({ col: t.col, idx: t.idx })) {
       state.selection = { col: t.col, idx: t.idx };
       refreshPanel();
       state.drag = { type: "move", from: p, before: worldText(), original: clone(itemAt(state.selection)) };
@@ -654,6 +697,10 @@
       }
       if (best >= 0 && bestDist * state.view.s < 10) commit(() => poly.splice(best + 1, 0, p));
     }
+  }
+
+  function nearEdge(p, poly) {
+    return poly.some((a, i) => pointSegment(p, a, poly[(i + 1) % poly.length]) * state.view.s < 8);
   }
 
   function pointSegment(p, a, b) {
@@ -934,6 +981,7 @@
     if (status === 200) {
       state.base = data.base;
       state.savedText = text;
+      $("file-name").textContent = state.fileName;
       showProblems([]);
       setMessage(data.unchanged ? "saved (no change)" : `saved ${state.fileName}`, "good");
     } else if (status === 422) {

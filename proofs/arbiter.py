@@ -1,0 +1,124 @@
+"""The arbiter (ARB-1 priority, ARB-2 totality and determinism, ARB-3 governor dominance).
+
+"Whatever every behaviour outputs": the shipped ``arbitrate`` runs over stand-in behaviours whose
+proposals are free z3 variables (active flag, v, omega), so the theorems hold for any behaviour a user
+adds; the default priority list is checked to be escape > avoid > move.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from typing import Any
+
+import z3
+
+from ark.arbiter import arbiter, governor
+from ark.behaviours import common
+from ark.verify.obligation import Obligation, Query, from_queries
+from ark.verify.symbolic import Symbolic, fresh
+
+
+def free_behaviours(n: int, tag: str) -> tuple[tuple[common.Behaviour, ...], list[tuple[Any, Any, Any]]]:
+    """``n`` behaviours whose proposals are free variables, and those variables (active, v, omega)."""
+    props = [(z3.Bool(f"{tag}_active{k}"), z3.Real(f"{tag}_v{k}"), z3.Real(f"{tag}_w{k}")) for k in range(n)]
+
+    def make(k: int) -> common.Behaviour:
+        def step(state: Any, inputs: Any, d: Any, ops: Any) -> tuple[Any, common.Proposal[Any, Any]]:
+            a, v, w = props[k]
+            return state, common.Proposal(a, v, w)
+
+        return common.Behaviour(f"free{k}", lambda d, ops: 0, step)
+
+    return tuple(make(k) for k in range(n)), props
+
+
+def _arbitrate_free(n: int, tag: str) -> tuple[Symbolic, Any, list[tuple[Any, Any, Any]]]:
+    s = fresh(tag)
+    behaviours, props = free_behaviours(n, tag)
+    inputs = s.inputs(s.ranges())
+    _, arb = arbiter.arbitrate(behaviours, [0] * n, inputs, s.d, s.ops)
+    return s, arb, props
+
+
+def _priority_queries() -> list[Query]:
+    queries = []
+    for n in (3, 4):
+        s, arb, props = _arbitrate_free(n, f"pri{n}")
+        for i in range(n):
+            first = [*[z3.Not(props[j][0]) for j in range(i)], props[i][0]]
+            queries.append(Query.valid(f"{n} behaviours: behaviour {i} active and all above idle => it wins",
+                                       [*s.all_hyps(), *first],
+                                       z3.And(arb.winner == i, arb.v == props[i][1], arb.omega == props[i][2])))
+        queries.append(Query.valid(f"{n} behaviours: none active => stop, winner 'none'",
+                                   [*s.all_hyps(), *[z3.Not(a) for a, _, _ in props]],
+                                   z3.And(arb.winner == n, arb.v == 0, arb.omega == 0)))
+    extra, _ = free_behaviours(1, "ins")
+    inserted = arbiter.with_behaviour(arbiter.DEFAULT_BEHAVIOURS, replace(extra[0], name="door_transit"), after="avoid")
+    order = tuple(b.name for b in inserted)
+    queries.append(Query.valid(f"with_behaviour(..., after='avoid') gives {' > '.join(order)}", [],
+                               z3.BoolVal(order == ("escape", "avoid", "door_transit", "move"))))
+    names = tuple(b.name for b in arbiter.DEFAULT_BEHAVIOURS)
+    queries.append(Query.valid(f"the default priority list is escape > avoid > move (it is {' > '.join(names)})",
+                               [], z3.BoolVal(names == ("escape", "avoid", "move"))))
+    return queries
+
+
+def _totality_queries() -> list[Query]:
+    n = 4
+    s, arb, props = _arbitrate_free(n, "tot")
+    one_of = z3.Or(*[z3.And(arb.winner == i, props[i][0], arb.v == props[i][1], arb.omega == props[i][2])
+                     for i in range(n)], z3.And(arb.winner == n, arb.v == 0, arb.omega == 0))
+    # determinism: two evaluations of the default arbiter on the same symbolic state and inputs agree
+    s2 = fresh("det")
+    inputs = s2.inputs(s2.ranges())
+    states = arbiter.initial_states(arbiter.DEFAULT_BEHAVIOURS, s2.d, s2.ops)
+    _, a1 = arbiter.arbitrate(arbiter.DEFAULT_BEHAVIOURS, states, inputs, s2.d, s2.ops)
+    _, a2 = arbiter.arbitrate(arbiter.DEFAULT_BEHAVIOURS, states, inputs, s2.d, s2.ops)
+    same = z3.And(a1.winner == a2.winner, a1.governed.v == a2.governed.v, a1.governed.omega == a2.governed.omega)
+    return [
+        Query.valid("exactly one outcome: a winner's proposal or the stop", s.all_hyps(), one_of),
+        Query.valid("the winner index is in 0..n", s.all_hyps(), z3.And(arb.winner >= 0, arb.winner <= n)),
+        Query.valid("two evaluations on equal inputs give equal commands", s2.all_hyps(), same),
+    ]
+
+
+def _dominance_queries() -> list[Query]:
+    s, arb, _ = _arbitrate_free(4, "dom")
+    d, ops = s.d, s.ops
+    g = arb.governed
+    ranges = arb_ranges(s)
+    ahead = common.free_distance(ranges, d.ahead_terms, d, ops)
+    behind = common.free_distance(ranges, d.behind_terms, d, ops)
+    p = s.p
+    limits = z3.And(g.v <= p.exact("motion.max_speed"), g.v >= -p.exact("motion.max_reverse_speed"),
+                    g.omega <= p.exact("motion.max_turn_rate"), g.omega >= -p.exact("motion.max_turn_rate"))
+    return [
+        Query.valid("the command is within the governor's bounds", s.all_hyps(),
+                    z3.And(g.v <= g.v_ahead, g.v >= -g.v_behind)),
+        Query.valid("the command is within the command limits", s.all_hyps(), limits),
+        Query.valid("forward: the command's stop distance fits in the free distance ahead",
+                    [*s.all_hyps(), g.v > 0], governor.stop_distance(g.v, d, ops) <= ahead),
+        Query.valid("reverse: the command's stop distance fits in the free distance behind",
+                    [*s.all_hyps(), g.v < 0], governor.stop_distance(-g.v, d, ops) <= behind),
+    ]
+
+
+def arb_ranges(s: Symbolic) -> tuple[Any, ...]:
+    """The sonar range variables of a query built by :func:`_arbitrate_free` (named r0..r11)."""
+    return tuple(z3.Real(f"r{i}") for i in range(s.p.sonar_count))
+
+
+def obligations() -> list[Obligation]:
+    """ARB-1, ARB-2, ARB-3."""
+    anything = "any behaviour outputs (free proposals); any sonar ranges within the sensor's range"
+    return [
+        from_queries("ARB-1/priority", ["ARB-1", "ARB-4"],
+                     "the highest-priority active behaviour wins (3 or 4 behaviours); none active: stop; "
+                     "the default order is escape > avoid > move", anything, _priority_queries),
+        from_queries("ARB-2/total", ["ARB-2"],
+                     "arbitration is total and deterministic: exactly one outcome, a winner index in 0..n, "
+                     "equal inputs give equal commands", anything, _totality_queries),
+        from_queries("ARB-3/dominance", ["ARB-3"],
+                     "whatever the behaviours output, the command never exceeds the governor's bound (ahead and "
+                     "behind) nor the command limits", anything, _dominance_queries),
+    ]

@@ -1,0 +1,149 @@
+"""Behaviour invariants: the shipped escape, avoid and move transitions over every state and percept.
+
+States are symbolic (every mode, every stored value), inputs free, sonar ranges anywhere in the sensor's
+range. Thresholds in the hypotheses come from ``robot.toml``, not from the code's derived constants, so a
+wrong threshold in the code is caught.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import z3
+
+from ark.arbiter import arbiter
+from ark.behaviours import avoid, common, escape, move
+from ark.verify.obligation import Obligation, Query, from_queries
+from ark.verify.symbolic import Symbolic, fresh
+
+
+def escape_state(s: Symbolic, tag: str) -> tuple[Any, list[Any]]:
+    """A symbolic escape state (any mode, any stored values) and its well-formedness constraints."""
+    mode, x0, y0, t0, direction, duration = z3.Reals(f"{tag}_mode {tag}_x0 {tag}_y0 {tag}_t0 {tag}_dir {tag}_dur")
+    ok = [z3.Or(*[mode == int(m) for m in escape.EscapeMode]), z3.Or(direction == 1, direction == -1),
+          duration >= 0]
+    return escape.EscapeState(mode, x0, y0, t0, direction, duration), ok
+
+
+def avoid_state(tag: str) -> tuple[Any, list[Any]]:
+    """A symbolic avoid state."""
+    mode, direction = z3.Reals(f"{tag}_mode {tag}_dir")
+    return avoid.AvoidState(mode, direction), [z3.Or(*[mode == int(m) for m in avoid.AvoidMode]),
+                                               z3.Or(direction == 1, direction == -1)]
+
+
+def move_state(tag: str) -> tuple[Any, list[Any]]:
+    """A symbolic move state."""
+    mode = z3.Real(f"{tag}_mode")
+    return move.MoveState(mode), [z3.Or(*[mode == int(m) for m in move.MoveMode])]
+
+
+def default_states(s: Symbolic, tag: str) -> tuple[tuple[Any, ...], list[Any]]:
+    """Symbolic states for the default behaviours, in priority order (by name)."""
+    makers = {"escape": lambda: escape_state(s, f"{tag}e"), "avoid": lambda: avoid_state(f"{tag}a"),
+              "move": lambda: move_state(f"{tag}m")}
+    states, hyps = [], []
+    for b in arbiter.DEFAULT_BEHAVIOURS:
+        st, ok = makers[b.name]()
+        states.append(st)
+        hyps += ok
+    return tuple(states), hyps
+
+
+def _threshold(value: float) -> Any:
+    return z3.RealVal(repr(value))
+
+
+def _escape_queries() -> list[Query]:
+    s = fresh("esc")
+    p, d, ops = s.p, s.d, s.ops
+    ranges = s.ranges()
+    inputs = s.inputs(ranges)
+    state, ok = escape_state(s, "esc")
+    new_state, prop = escape.ESCAPE.step(state, inputs, d, ops)
+    behind = common.free_distance(ranges, d.behind_terms, d, ops)
+    needed = p.exact("behaviour.backup_distance") + p.exact("behaviour.rear_clearance")
+    rear = [i for i, b in enumerate(p.sonar_bearings)
+            if abs(math.remainder(b - math.pi, 2 * math.pi)) <= p.sonar_beam_width + 1e-9]
+    front = [i for i, b in enumerate(p.sonar_bearings) if abs(b) <= p.front_half_angle + 1e-12]
+    hyps = [*s.all_hyps(), *ok]
+    threat = z3.Or(*[ranges[i] < p.exact("behaviour.escape_distance") for i in front])
+    queries = [
+        Query.valid("no room behind (free distance <= backup + clearance) => escape never reverses",
+                    [*hyps, behind <= needed], prop.v >= 0),
+        Query.valid(f"a rear sonar ({', '.join(map(str, rear))}) within the backup distance => escape never reverses",
+                    [*hyps, z3.Or(*[ranges[i] <= p.exact("behaviour.backup_distance") for i in rear])], prop.v >= 0),
+        Query.valid("idle and an obstacle directly in front within the escape distance => escape takes control",
+                    [*hyps, state.mode == int(escape.EscapeMode.IDLE), threat], prop.active),
+        Query.valid("idle, a front threat and room behind => BACKING at -max_reverse_speed, no turn",
+                    [*hyps, state.mode == int(escape.EscapeMode.IDLE), threat, behind > needed],
+                    z3.And(new_state.mode == int(escape.EscapeMode.BACKING),
+                           prop.v == -p.exact("motion.max_reverse_speed"), prop.omega == 0)),
+        Query.valid("escape never drives forward, and reverses no faster than max_reverse_speed", hyps,
+                    z3.And(prop.v <= 0, prop.v >= -p.exact("motion.max_reverse_speed"))),
+    ]
+    return queries
+
+
+def _avoid_queries() -> list[Query]:
+    s = fresh("avd")
+    p, d, ops = s.p, s.d, s.ops
+    ranges = s.ranges()
+    inputs = s.inputs(ranges)
+    states, ok = default_states(s, "avd")
+    _, arb = arbiter.arbitrate(arbiter.DEFAULT_BEHAVIOURS, states, inputs, d, ops)
+    forward = [i for i, b in enumerate(p.sonar_bearings) if abs(b) <= p.forward_half_angle + 1e-12]
+    near = z3.Or(*[ranges[i] < _threshold(p.avoid_distance * math.cos(p.sonar_bearings[i])) for i in forward])
+    a_state, a_ok = avoid_state("avd1")
+    _, a_prop = avoid.AVOID.step(a_state, inputs, d, ops)
+    hyps = [*s.all_hyps(), *ok]
+    return [
+        Query.valid("avoid never proposes a forward speed", [*hyps, *a_ok], a_prop.v <= 0),
+        Query.valid("an obstacle within the avoid distance on a forward sonar => avoid takes control",
+                    [*hyps, *a_ok, near], a_prop.active),
+        Query.valid("an obstacle within the avoid distance on a forward sonar => the arbitrated command "
+                    "has no forward speed", [*hyps, near], z3.And(arb.v <= 0, arb.governed.v <= 0)),
+    ]
+
+
+def _move_queries() -> list[Query]:
+    s = fresh("mov")
+    p, d, ops = s.p, s.d, s.ops
+    inputs = s.inputs(s.ranges())
+    state, ok = move_state("mov")
+    _, prop = move.MOVE.step(state, inputs, d, ops)
+    tol = p.exact("behaviour.goal_tolerance")
+    within = inputs.goal_dx * inputs.goal_dx + inputs.goal_dy * inputs.goal_dy <= tol * tol
+    hyps = [*s.all_hyps(), *ok]
+    return [
+        Query.valid("move never reverses and never exceeds max_speed", hyps,
+                    z3.And(prop.v >= 0, prop.v <= p.exact("motion.max_speed"))),
+        Query.valid("move's turn rate is within max_turn_rate", hyps,
+                    z3.And(prop.omega <= p.exact("motion.max_turn_rate"), prop.omega >= -p.exact("motion.max_turn_rate"))),
+        Query.valid("no goal => move is idle", [*hyps, z3.Not(inputs.has_goal)], z3.Not(prop.active)),
+        Query.valid("move drives only outside the goal tolerance", [*hyps, within], prop.v == 0),
+        Query.valid("a goal is reached only within the goal tolerance, and the heading tolerance when aligning",
+                    [*hyps, move.reached(inputs, d, ops)],
+                    z3.And(within, z3.Implies(inputs.align_goal, z3.And(
+                        inputs.goal_dtheta <= z3.RealVal(repr(p.heading_tolerance)),
+                        inputs.goal_dtheta >= -z3.RealVal(repr(p.heading_tolerance)))))),
+    ]
+
+
+def obligations() -> list[Obligation]:
+    """Behaviour invariants (BEH)."""
+    anything = "every behaviour state; any inputs; sonar ranges within the sensor's range"
+    return [
+        from_queries("BEH/escape", ["BEH-3", "BEH-4"],
+                     "escape never backs up when the rear sonars show no room (within its back-up distance), "
+                     "and takes control when an obstacle is directly in front within the escape distance",
+                     anything, _escape_queries),
+        from_queries("BEH/avoid", ["BEH-6"],
+                     "avoid never commands forward speed; with an obstacle within the avoid distance on a forward "
+                     "sonar the arbitrated command has no forward speed", anything, _avoid_queries),
+        from_queries("BEH/move", ["BEH-7", "BEH-8"],
+                     "move's command is within the limits, idle without a goal, stops within the goal tolerance, and "
+                     "reports a goal reached only within the goal (and heading) tolerance",
+                     anything, _move_queries),
+    ]

@@ -1,0 +1,122 @@
+"""The seeded faults ``ark prove --mutants`` applies to the shipped code; each must fail an obligation.
+
+Each mutant patches the attribute the shipped code looks up at run time (a module global, a priority
+tuple, the derived constants) and names the obligations that should catch it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from contextlib import AbstractContextManager, ExitStack, contextmanager
+from dataclasses import replace
+from typing import Any
+
+from ark.arbiter import arbiter, controller, governor, progress
+from ark.behaviours import avoid, common, escape, move
+from ark.verify import symbolic
+from ark.verify.mutants import Mutant, swap
+
+
+def _derived(change: Callable[[Any, Any, Any], dict[str, Any]]) -> Callable[[], AbstractContextManager[None]]:
+    """A mutant of ``derive``: ``change(derived, params, ops)`` gives the fields to replace."""
+    original = common.derive
+
+    def derive(p: Any, ops: Any) -> Any:
+        d = original(p, ops)
+        return replace(d, **change(d, p, ops))
+
+    return lambda: swap(common, "derive", derive)
+
+
+def _margin(sign: int, latency: bool) -> Callable[[Any, Any, Any], dict[str, Any]]:
+    """qb, qc recomputed with (A/b + sign) and, without ``latency``, tau = 0."""
+
+    def change(d: Any, p: Any, ops: Any) -> dict[str, Any]:
+        a, b = p.exact("motion.max_accel"), p.exact("motion.max_brake")
+        tau = p.exact("timing.reaction_latency") if latency else 0
+        ab = a / b + sign
+        return {"qb": ops.const(ab * tau), "qc": ops.const(ab * a * tau * tau / 2 + p.exact("safety.governor_margin"))}
+
+    return change
+
+
+@contextmanager
+def _priorities(order: tuple[Any, ...]) -> Iterator[None]:
+    with ExitStack() as stack:
+        stack.enter_context(swap(arbiter, "DEFAULT_BEHAVIOURS", order))
+        stack.enter_context(swap(controller, "DEFAULT_BEHAVIOURS", order))
+        yield
+
+
+def _no_governor(v: Any, omega: Any, ranges: Any, d: Any, ops: Any, *, passive: bool = False) -> Any:
+    return governor.Governed(v, omega, ops.false, d.max_speed, d.max_reverse_speed)
+
+
+def _threat_skipping_first(ranges: Any, d: Any, ops: Any) -> Any:
+    pairs = list(zip(d.forward, d.avoid_threshold, strict=True))[1:]
+    return ops.or_(*(ops.lt(ranges[i], limit) for i, limit in pairs))
+
+
+def _never_blocked(original: Callable[..., Any]) -> Callable[..., Any]:
+    def step(state: Any, **kw: Any) -> Any:
+        out = original(state, **kw)
+        return progress.ProgressState(out.ref, out.start, out.escapes, kw["ops"].false)
+
+    return step
+
+
+def _faster_robot() -> AbstractContextManager[None]:
+    return swap(symbolic, "_ROBOT", [symbolic.robot().replace(max_speed=0.5)])
+
+
+def _move_gives_up_turning() -> AbstractContextManager[None]:
+    """Move turning in place proposes nothing (inactive): the robot idles with its goal behind it."""
+
+    def step(state: Any, inputs: Any, d: Any, ops: Any) -> Any:
+        new, prop = move.step(state, inputs, d, ops)
+        turning = ops.eq(new.mode, move.MoveMode.TURNING)
+        return new, common.Proposal(ops.and_(prop.active, ops.not_(turning)), prop.v, prop.omega)
+
+    lazy = replace(move.MOVE, step=step)
+    return _priorities((escape.ESCAPE, avoid.AVOID, lazy))
+
+
+def _skip_closure() -> AbstractContextManager[None]:
+    from ark.planner import certificate
+
+    return swap(certificate, "_check_closed", lambda *args: (0, -1))
+
+
+def mutants() -> list[Mutant]:
+    """The catalogue."""
+    return [
+        Mutant("priority-swapped", "move > avoid > escape instead of escape > avoid > move",
+               lambda: _priorities((move.MOVE, avoid.AVOID, escape.ESCAPE)), ("ARB-1/priority", "BEH/avoid")),
+        Mutant("latency-dropped", "the governor's latency terms dropped (tau = 0 in the stop distance)",
+               _derived(_margin(1, latency=False)), ("SAFE-1/bound", "SAFE-1/forward")),
+        Mutant("accel-margin-sign", "wrong sign in the acceleration margin: (A/b - 1) for (A/b + 1)",
+               _derived(_margin(-1, latency=True)), ("SAFE-1/bound", "SAFE-1/forward")),
+        Mutant("governor-disabled", "the arbiter passes the winning proposal through ungoverned",
+               lambda: swap(arbiter, "govern", _no_governor), ("ARB-3/dominance",)),
+        Mutant("passive-V-dropped", "passive safety without the obstacle-speed terms",
+               _derived(lambda d, p, ops: {"qb_passive": d.qb, "qc_passive": d.qc}), ("SAFE-2/passive",)),
+        Mutant("escape-ignores-rear", "escape backs up without checking the rear sonars",
+               _derived(lambda d, p, ops: {"rear_needed": ops.const(0)}), ("BEH/escape",)),
+        Mutant("avoid-skips-a-sonar", "off by one: avoid's threat test skips the first forward sonar",
+               lambda: swap(avoid, "threat", _threat_skipping_first), ("BEH/avoid",)),
+        Mutant("move-tolerance-halved", "move compares against half the goal tolerance",
+               _derived(lambda d, p, ops: {"goal_tol_sq": ops.mul(d.goal_tol_sq, 0.25)}), ("BEH/move",)),
+        Mutant("blocked-never-fires", "the BLOCKED rule never fires",
+               lambda: swap(progress, "step", _never_blocked(progress.step)), ("CTL-LIVE/window",)),
+        Mutant("escapes-off-by-one", "off by one: BLOCKED after max_escapes + 1 escapes",
+               _derived(lambda d, p, ops: {"max_escapes": ops.add(d.max_escapes, 1)}), ("CTL-LIVE/escapes",)),
+        Mutant("corridor-swapped", "the governor reads the rear sonars for the corridor ahead and vice versa",
+               _derived(lambda d, p, ops: {"ahead_terms": d.behind_terms, "behind_terms": d.ahead_terms}),
+               ("SAFE-4/ahead-decimal",)),
+        Mutant("move-gives-up-turning", "move goes inactive while turning towards a goal behind it",
+               _move_gives_up_turning, ("CTL-LIVE/model",)),
+        Mutant("certificate-skips-closure", "the certificate checker skips the closure test of a reached set",
+               _skip_closure, ("PLAN-CERT/checker",)),
+        Mutant("top-speed-too-high", "a top speed (0.5 m/s) above what the latency allows",
+               _faster_robot, ("SAFE-3/top-speed",)),
+    ]

@@ -1,0 +1,218 @@
+"""The supervisor: success, replanning around a closed door, certified failure, termination, speculation."""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+
+import pytest
+from conftest import two_door_world
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from ark.executor.events import EventLog
+from ark.executor.planning import GridRoutePlanner
+from ark.executor.server import ReactiveServer, ServerThread, paced
+from ark.executor.simsession import SimSession
+from ark.executor.supervisor import Outcome, Supervisor, SupervisorConfig, segment_time
+from ark.params import RobotParams
+from ark.planner.grid import Grid
+from ark.sim.scenario import DoorSchedule, Scenario
+from ark.types import Pose, Status
+from ark.world.model import World
+
+START = Pose(1.5, 1.5, 0.0)
+
+
+def _doors(closed: Sequence[str]) -> tuple[DoorSchedule, ...]:
+    """Door schedules: the named doors shut from the start, the others open (the map leaves door_a unknown)."""
+    return tuple(DoorSchedule(n, ((0.0, "closed" if n in closed else "open"),)) for n in ("door_a", "door_b"))
+
+
+def _session(world: World, params: RobotParams, closed: Sequence[str] = ()) -> SimSession:
+    scenario = Scenario(start=(START.x, START.y, 0.0), world=world, doors=_doors(closed))
+    return SimSession.create(world, params, START, scenario)
+
+
+def _planner(world: World, params: RobotParams, resolution: float = 0.05) -> GridRoutePlanner:
+    grid = Grid.from_world(world, resolution=resolution, headings=16)
+    return GridRoutePlanner.for_grid(grid, "Goal", params, metric="clearance")
+
+
+def test_success_without_replans(world: World, params: RobotParams) -> None:
+    """EXEC-1: with every door open the task ends SUCCESS at the goal, on the first (certified) plan."""
+    session = _session(world, params)
+    log = EventLog()
+    result = Supervisor(params, log=log).run(_planner(world, params), session.loop)
+    assert result.outcome is Outcome.SUCCESS, result.reason
+    assert result.replans == ()
+    assert result.routes[0].certificate["checked"] is True
+    final = session.robot.pose
+    assert math.hypot(final.x - 6.5, final.y - 1.5) <= 1.5 * params.goal_tolerance
+    assert session.contacts == 0
+    kinds = [e["kind"] for e in log.events]
+    assert kinds[0] == "plan" and kinds[1] == "subgoals" and kinds[-1] == "done"
+    assert log.events[-1]["outcome"] == "SUCCESS"
+
+
+def test_closed_door_wait_then_replan_without_it(world: World, params: RobotParams) -> None:
+    """EXEC-2, EXEC-9: door_a is shut: the robot waits before it, BLOCKED follows, the supervisor walls the door
+    off and the second route through door_b reaches the goal."""
+    session = _session(world, params, closed=["door_a"])
+    result = Supervisor(params).run(_planner(world, params), session.loop)
+    assert result.outcome is Outcome.SUCCESS, result.reason
+    assert len(result.replans) == 1
+    replan = result.replans[0]
+    assert replan.cause == "BLOCKED"
+    assert replan.blockage.kind == "door" and replan.blockage.door == "door_a"
+    assert replan.blockage.cells_removed > 0
+    assert replan.route.length_m > result.routes[0].length_m  # the longer way round
+    assert session.winners.get("door_transit", 0) > 0
+    assert session.contacts == 0
+    # it waited in front of door_a, outside avoid's threshold, rather than pressing on
+    assert replan.pose.x < 4.0 - params.radius - params.avoid_distance + 0.05
+
+
+def test_no_route_left_is_certified(world: World, params: RobotParams) -> None:
+    """EXEC-3: both doors shut: CANNOT_COMPLETE, carrying the planner's checked certificate that no path remains."""
+    session = _session(world, params, closed=["door_a", "door_b"])
+    result = Supervisor(params).run(_planner(world, params), session.loop)
+    assert result.outcome is Outcome.CANNOT_COMPLETE
+    assert {r.blockage.door for r in result.replans} == {"door_a", "door_b"}
+    final = result.final_route
+    assert not final.ok and final.reason == "unreachable"
+    assert final.certificate == {"kind": "unreachable", "checked": True, "labelled_states": final.certificate[
+        "labelled_states"]}
+
+
+class StuckLink:
+    """A reactive layer whose robot never moves: it reports ``status`` forever (BLOCKED or MOVING)."""
+
+    def __init__(self, pose: Pose, status: Status, wall_per_robot_second: float = 0.0) -> None:
+        self.pose = pose
+        self.status = status
+        self.t = 0.0
+        self.goals: list[Pose] = []
+        self.setgoals = 0
+        self.scale = wall_per_robot_second
+
+    def setpos(self, pose: Pose) -> None:
+        self.pose = pose
+
+    def getpos(self) -> Pose:
+        return self.pose
+
+    def setgoal(self, goals: Sequence[Pose]) -> None:
+        self.goals = list(goals)
+        self.setgoals += 1
+
+    def getstat(self) -> Status:
+        return self.status
+
+    def now(self) -> float:
+        return self.t
+
+    def wait(self, seconds: float) -> None:
+        self.t += seconds
+        if self.scale:
+            time.sleep(seconds * self.scale)
+
+
+@settings(max_examples=6, deadline=None)
+@given(st.floats(min_value=0.6, max_value=3.4), st.floats(min_value=0.6, max_value=4.4),
+       st.floats(min_value=-math.pi, max_value=math.pi))
+def test_replans_are_bounded_by_free_cells(x: float, y: float, theta: float) -> None:
+    """EXEC-4: a robot that is BLOCKED wherever it is makes every replan remove >= 1 free cell, so the task ends
+    (CANNOT_COMPLETE, certified) after at most as many replans as the grid had free cells."""
+    from ark.params import load
+
+    params = load()
+    world = two_door_world()
+    planner = _planner(world, params, resolution=0.2)
+    bound = planner.free_cells()
+    link = StuckLink(Pose(x, y, theta), Status.BLOCKED)
+    result = Supervisor(params, SupervisorConfig(concurrent=False)).run(planner, link)
+    assert result.replan_bound == bound
+    assert len(result.replans) <= bound
+    assert all(r.blockage.cells_removed >= 1 for r in result.replans)
+    assert sum(r.blockage.cells_removed for r in result.replans) <= bound
+    assert result.outcome is Outcome.CANNOT_COMPLETE, result.reason
+    assert result.final_route.certificate["checked"] is True
+
+
+def test_segment_timeout_triggers_replan(world: World, params: RobotParams) -> None:
+    """EXEC-5: a robot that never gets anywhere but says MOVING is given up on when its segment's allowance
+    (time_factor x expected time + time_slack) runs out."""
+    planner = _planner(world, params, resolution=0.1)
+    link = StuckLink(START, Status.MOVING)
+    config = SupervisorConfig(time_factor=2.0, time_slack=3.0, concurrent=False, max_replans=1)
+    result = Supervisor(params, config).run(planner, link)
+    first = result.replans[0]
+    assert first.cause == "segment timeout"
+    goal = result.routes[0].subgoals[0]
+    allowance = 2.0 * segment_time(START, goal, params) + 3.0
+    poll = 3 * params.control_period
+    assert allowance < first.t <= allowance + 2 * poll
+    assert result.outcome is Outcome.FAILED and "replan limit" in result.reason
+
+
+def test_speculative_replan_matches_foreground(world: World, params: RobotParams) -> None:
+    """EXEC-6: the background worker's plan, taken on failure, is the plan the foreground would have made."""
+    results = {}
+    for concurrent in (False, True):
+        link = StuckLink(START, Status.MOVING, wall_per_robot_second=0.02)
+        config = SupervisorConfig(time_slack=2.0, concurrent=concurrent, max_replans=2)
+        results[concurrent] = Supervisor(params, config).run(_planner(world, params, resolution=0.1), link)
+    plain, spec = results[False], results[True]
+    assert [r.blockage.describe() for r in plain.replans] == [r.blockage.describe() for r in spec.replans]
+    assert [r.route.cost for r in plain.replans] == [r.route.cost for r in spec.replans]
+    assert not any(r.speculative for r in plain.replans)
+    assert any(r.speculative for r in spec.replans)
+
+
+def test_lost_server_ends_in_failure_not_a_hang(world: World, params: RobotParams) -> None:
+    """EXEC-7: the server going away mid-task ends the task FAILED with the reason, within the link timeout."""
+    from ark.executor.client import RemoteReactive
+
+    session = _session(world, params)
+    thread = ServerThread(ReactiveServer(session.loop, background=paced(session.loop, speed=20.0)))
+    host, port = thread.start()
+    polls = []
+
+    def kill_after_some(t: float, pose: Pose, status: Status) -> None:
+        polls.append(t)
+        if len(polls) == 5:
+            thread.stop()
+
+    link = RemoteReactive(host, port, timeout=1.0, time_scale=20.0)
+    start = time.monotonic()
+    result = Supervisor(params, SupervisorConfig(concurrent=False), on_poll=kill_after_some).run(
+        _planner(world, params), link)
+    assert result.outcome is Outcome.FAILED
+    assert "reactive layer lost" in result.reason
+    assert time.monotonic() - start < 10.0
+
+
+def test_remote_task_succeeds(world: World, params: RobotParams) -> None:
+    """EXEC-8: the same task over the wire protocol (a real socket) ends SUCCESS, as in process."""
+    from ark.executor.client import RemoteReactive
+
+    session = _session(world, params)
+    thread = ServerThread(ReactiveServer(session.loop, background=paced(session.loop, speed=25.0)))
+    host, port = thread.start()
+    try:
+        with RemoteReactive(host, port, timeout=2.0, time_scale=25.0) as link:
+            result = Supervisor(params).run(_planner(world, params), link)
+    finally:
+        thread.stop()
+    assert result.outcome is Outcome.SUCCESS, result.reason
+    assert session.contacts == 0
+
+
+def test_config_is_validated() -> None:
+    """EXEC-5: nonsense tuning is refused with a clear error."""
+    with pytest.raises(ValueError, match="time_factor"):
+        SupervisorConfig(time_factor=0.5)
+    with pytest.raises(ValueError, match="poll_period"):
+        SupervisorConfig(poll_period=-1.0)
