@@ -14,6 +14,9 @@ if TYPE_CHECKING:
     from ark.arbiter.controller import ReactiveController
     from ark.behaviours.common import Behaviour, Inputs, Proposal
     from ark.errors import ArkError, InvalidArgument, MapError, ParamError
+    from ark.executor.loop import ReactiveLoop
+    from ark.executor.robot import Robot
+    from ark.executor.supervisor import Outcome, Supervisor, SupervisorConfig
     from ark.params import RobotParams
     from ark.planner.api import PlanResult as PlanResult
     from ark.planner.api import plan as plan
@@ -33,6 +36,11 @@ _LAZY: dict[str, str] = {
     "MapError": "ark.errors",
     "ParamError": "ark.errors",
     "RobotParams": "ark.params",
+    "Robot": "ark.executor.robot",
+    "ReactiveLoop": "ark.executor.loop",
+    "Supervisor": "ark.executor.supervisor",
+    "SupervisorConfig": "ark.executor.supervisor",
+    "Outcome": "ark.executor.supervisor",
     "plan": "ark.planner.api",
     "PlanResult": "ark.planner.api",
     "Grid": "ark.planner.grid",

@@ -3,11 +3,12 @@
 Run ``python -m bench.bench_reactive``. Prints
 
 * the median (and 90th percentile) time of one ``ReactiveController.step`` (12 ranges in, command out)
-  against the 30 us target, and its ratio to the paper's 1/15 s reaction budget;
-* the arbitration core (escape, avoid, move, arbiter, governor) on the float interpretation against
-  the **baseline**: a plain-Python, hand-written version of the same rules defined below, used only
-  here. Both are first checked to give identical states and commands on every sample, so the ratio
-  compares the same work.
+  against the 30 us target, and its ratio to the paper's 1/15 s reaction budget; the controller runs
+  the traced fast path by default, the interpreted one with ``fast=False`` (both printed);
+* the arbitration core (escape, avoid, move, arbiter, governor) on the float interpretation
+  (interpreted, and traced into straight-line Python) against the **baseline**: a plain-Python,
+  hand-written version of the same rules defined below, used only here. All three are first checked
+  to give identical states and commands on every sample, so the ratios compare the same work.
 """
 
 from __future__ import annotations
@@ -19,8 +20,8 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-from ark.arbiter.arbiter import DEFAULT_BEHAVIOURS, arbitrate
-from ark.arbiter.controller import ReactiveController
+from ark.arbiter.arbiter import DEFAULT_BEHAVIOURS, arbitrate, initial_states
+from ark.arbiter.controller import ReactiveController, compile_arbitrate
 from ark.behaviours.avoid import AvoidMode, AvoidState
 from ark.behaviours.common import Derived, Inputs, Proposal, SonarTerm, derive
 from ark.behaviours.escape import EscapeMode, EscapeState
@@ -155,9 +156,9 @@ def _per_call_median_ns(fn: Callable[[Any, Any], object], samples: list[tuple[An
     return statistics.median(times)
 
 
-def _controller_cycle(params: Any) -> tuple[float, float]:
+def _controller_cycle(params: Any, fast: bool) -> tuple[float, float]:
     """Median and 90th percentile of one full cycle (us) on a drive past random obstacles."""
-    c = ReactiveController(params)
+    c = ReactiveController(params, fast=fast)
     c.setpos(Pose(0.0, 0.0, 0.0))
     c.setgoal([Pose(20.0, 0.0), Pose(20.0, 20.0)])
     rng = random.Random(7)
@@ -182,26 +183,33 @@ def main() -> None:
     """Run both measurements and print the figures."""
     params = load()
     d = derive(params, FLOAT)
-    median_us, p90_us = _controller_cycle(params)
+    median_us, p90_us = _controller_cycle(params, fast=True)
+    slow_us, slow_p90_us = _controller_cycle(params, fast=False)
     budget_us = params.reaction_latency * 1e6
     print("reactive layer benchmark (CPython, one core)")
-    print(f"  controller cycle: median {median_us:.1f} us, p90 {p90_us:.1f} us "
+    print(f"  controller cycle (traced path, the default): median {median_us:.1f} us, p90 {p90_us:.1f} us "
           f"(target <= {TARGET_US:.0f} us: {'met' if median_us <= TARGET_US else 'NOT met'})")
+    print(f"  controller cycle (interpreted, fast=False):   median {slow_us:.1f} us, p90 {slow_p90_us:.1f} us")
     print(f"  share of the 1/15 s reaction budget: {median_us / budget_us:.5f} "
           f"({budget_us / median_us:.0f} cycles fit in one budget)")
 
     samples = _samples(random.Random(11), 400)
+    traced = compile_arbitrate(DEFAULT_BEHAVIOURS, initial_states(DEFAULT_BEHAVIOURS, d, FLOAT), d, False)
+    assert traced is not None
     for states, inputs in samples:  # same rules, same answers: the comparison is fair
         new_states, arb = arbitrate(DEFAULT_BEHAVIOURS, states, inputs, d, FLOAT)
         twin = _twin_arbitrate(states, inputs, d)
         assert (new_states, arb.winner, arb.governed.v, arb.governed.omega) == twin, "baseline disagrees"
+        assert traced(states, inputs) == (new_states, arb), "traced path disagrees"
 
     ops_ns = _per_call_median_ns(lambda st, i: arbitrate(DEFAULT_BEHAVIOURS, st, i, d, FLOAT), samples)
+    traced_ns = _per_call_median_ns(traced, samples)
     twin_ns = _per_call_median_ns(lambda st, i: _twin_arbitrate(st, i, d), samples)
     print("  arbitration core (escape, avoid, move, arbiter, governor), median per cycle:")
-    print(f"    float interpretation (ark.verify.ops): {ops_ns / 1000:.1f} us")
-    print(f"    baseline, hand-written plain Python:   {twin_ns / 1000:.1f} us")
-    print(f"    ratio interface / baseline: {ops_ns / twin_ns:.2f}x")
+    print(f"    float interpretation, interpreted (ark.verify.ops): {ops_ns / 1000:.1f} us")
+    print(f"    float interpretation, traced (ark.arbiter.fastpath): {traced_ns / 1000:.1f} us")
+    print(f"    baseline, hand-written plain Python:                 {twin_ns / 1000:.1f} us")
+    print(f"    ratio interpreted / baseline: {ops_ns / twin_ns:.2f}x; traced / baseline: {traced_ns / twin_ns:.2f}x")
 
 
 if __name__ == "__main__":

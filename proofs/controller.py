@@ -41,7 +41,7 @@ def _model_check() -> list[Part]:
                   f"{graph.states} states, {graph.transitions} transitions in {graph.seconds:.2f} s", graph.seconds)]
     dead = modelcheck.deadlocks(graph)
     parts.append(Part("deadlock-free: every state has a successor", not dead,
-                      "none" if not dead else "; ".join(modelcheck.path_to(graph, dead[0], AState_show))))
+                      "none" if not dead else " | ".join(modelcheck.path_to(graph, dead[0], AState_show))))
     idle = []
     none = len(arbiter.DEFAULT_BEHAVIOURS)
     for s in graph.edges:
@@ -52,7 +52,7 @@ def _model_check() -> list[Part]:
                 idle.append((s, i))
                 break
     parts.append(Part("no silent idling: with the goal not reached some behaviour always has control", not idle,
-                      "none" if not idle else "; ".join([*modelcheck.path_to(graph, idle[0][0], AState_show),
+                      "none" if not idle else " | ".join([*modelcheck.path_to(graph, idle[0][0], AState_show),
                                                          f"then {idle[0][1].show()}: no behaviour active"])))
     bound = (ab.levels + 1) * (ab.k + 1)
     resp = modelcheck.bounded_response(graph, ab.final, bound, AState_show)
@@ -61,7 +61,7 @@ def _model_check() -> list[Part]:
     return parts
 
 
-def AState_show(s: object) -> str:  # noqa: N802 - reads as the type it shows
+def AState_show(s: object) -> str:
     """Counterexample step text."""
     show = getattr(s, "show", None)
     return str(show()) if callable(show) else repr(s)

@@ -120,14 +120,15 @@ def _checker_parts() -> list[Part]:
         if out.goal >= 0:
             found += 1
             path = out.path()
+            extra = {"heuristic": out.heuristic} if hasattr(out, "heuristic") else {}
             cert = certificate.Certificate("optimal", starts, goal_cell, -1, float(out.labels[out.goal]),
-                                           out.labels, out.pred, path)
+                                           out.labels, out.pred, path, **extra)
             if certificate.check(cert, lat):
                 genuine_ok += 1
             else:
                 parts.append(Part(f"trial {trial}: genuine optimal certificate", False, "rejected"))
             cheaper = certificate.Certificate("optimal", starts, goal_cell, -1, cert.cost * 0.5, out.labels * 0.5,
-                                              out.pred, path)
+                                              out.pred, path, **extra)
             false_unreachable = np.zeros(lat.n_states, dtype=bool)
             false_unreachable[starts] = True
             lie = certificate.Certificate("unreachable", starts, goal_cell, -1, reached=false_unreachable)
@@ -153,14 +154,14 @@ def _checker_parts() -> list[Part]:
 def obligations() -> list[Obligation]:
     """PLAN-CERT."""
     return [
-        from_queries("PLAN-CERT/labels", ["PLAN-CERT"],
+        from_queries("PLAN-CERT/labels", ["PLAN-9"],
                      f"labels passing the checker's conditions admit no cheaper path (every digraph of {NODES} nodes, "
                      f"walks of up to {STEPS} moves)", "non-negative move costs; consistent heuristic",
                      _label_queries),
-        from_queries("PLAN-CERT/reached", ["PLAN-CERT"],
+        from_queries("PLAN-CERT/reached", ["PLAN-9"],
                      f"a closed reached set without the goal admits no path to it ({NODES} nodes, up to {STEPS} moves)",
                      "any digraph", _reached_queries),
-        from_check("PLAN-CERT/checker", ["PLAN-CERT"],
+        from_check("PLAN-CERT/checker", ["PLAN-9"],
                    "the shipped checker accepts the search's certificates and rejects false ones on 40 random lattices",
                    "5x6 grids, 4 headings, 30 % blocked, seeded", _checker_parts),
     ]

@@ -46,7 +46,8 @@ def _bound_queries() -> list[Query]:
     stop = governor.stop_distance(v, s.d, s.ops)
     return [
         Query.valid("stop_distance = Mitsch + margin", s.all_hyps(), stop == _mitsch(v, a, b, tau) + m),
-        Query.valid("Mitsch = RSS (still front)", s.all_hyps(), _mitsch(v, a, b, tau) == _rss_still_front(v, a, b, tau)),
+        Query.valid("Mitsch = RSS (still front)", s.all_hyps(),
+                    _mitsch(v, a, b, tau) == _rss_still_front(v, a, b, tau)),
     ]
 
 
@@ -77,7 +78,12 @@ def _cycle(s: Symbolic, v: Any, dist: Any, safe: Any, obstacle: Any, tau: Fracti
 
 
 def _static_queries(backwards: bool) -> list[Query]:
-    s = fresh("rev" if backwards else "fwd")
+    return [*_static_queries_for(backwards, binary=False), *_static_queries_for(backwards, binary=True)]
+
+
+def _static_queries_for(backwards: bool, *, binary: bool) -> list[Query]:
+    tag = ("rev" if backwards else "fwd") + ("b" if binary else "")
+    s = fresh(tag, ops=BinaryOps(tag) if binary else None)
     a, b, tau, m, _ = _consts(s)
     ranges = s.ranges()
     terms = s.d.behind_terms if backwards else s.d.ahead_terms
@@ -91,7 +97,7 @@ def _static_queries(backwards: bool) -> list[Query]:
     safe = governor.stop_distance(speed, s.d, s.ops) <= free
     plant, dist2, speed2 = _cycle(s, speed, dist, safe, 0, tau, a, b)
     hyps = [*s.all_hyps(), dist >= free]
-    side = "behind" if backwards else "ahead"
+    side = ("behind" if backwards else "ahead") + (", binary64 constants" if binary else "")
     return [
         Query.valid(f"Init => Inv ({side})", [*hyps, speed == 0, dist >= m], inv(dist, speed)),
         Query.valid(f"Inv and cycle => Inv' ({side})", [*hyps, inv(dist, speed), *plant], inv(dist2, speed2)),
@@ -175,7 +181,8 @@ def _float_queries() -> list[Query]:
         v_r = real2.min(limit_r, governor.max_safe_speed(f_r, dr2, real2))
         v_f = flt2.min(limit_f, governor.max_safe_speed(f_f, df2, flt2))
         hyps = [f_f >= -1, f_r <= hi, f_f <= f_r + _EPS_FREE, real2.assumptions(), flt2.assumptions()]
-        queries.append(Query.valid(f"float {name} speed bound <= real + 1e-12 m/s (given free distances within 1e-14 m)", hyps, v_f <= v_r + _EPS_SPEED))
+        queries.append(Query.valid(f"float {name} speed bound <= real + 1e-12 m/s (free distances within 1e-14 m)",
+                                   hyps, v_f <= v_r + _EPS_SPEED))
     return queries
 
 
@@ -191,7 +198,8 @@ def obligations() -> list[Obligation]:
                      "max_safe_speed(free) is the largest speed whose stop distance fits in free",
                      "0 <= free <= sonar max range", lambda: _root_queries(False)),
         from_queries("SAFE-1/forward", ["SAFE-1"],
-                     "static safety ahead: Init => Inv, Inv and one control cycle => Inv', Inv => separation > 0",
+                     "static safety ahead: Init => Inv, Inv and one control cycle => Inv', Inv => separation > 0 "
+                     "(decimal and binary64 constants)",
                      static + "; accel <= A while the governor passes the speed, else braking b",
                      lambda: _static_queries(False)),
         from_queries("SAFE-1/reverse", ["SAFE-1", "SAFE-6"],

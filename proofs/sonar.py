@@ -19,12 +19,13 @@ from typing import Any
 
 import z3
 
+from ark.arbiter import governor
 from ark.behaviours import common
 from ark.params import RobotParams
 from ark.verify.obligation import Obligation, Query, from_queries
-from ark.verify.ops import Z3Ops
 from ark.verify.rounding import BinaryOps
 from ark.verify.symbolic import enclose, robot
+from ark.verify.z3_ops import Z3Ops
 
 _SLACK = Fraction(1, 10**9)  # corridor edge tolerance: a beam beyond its cut may graze the corridor by 1 nm
 
@@ -114,6 +115,8 @@ def _coverage_queries() -> list[Query]:
     tan_lo, _ = enclose(math.tan(p.sonar_beam_width / 2))
     close = radius / tan_lo  # beyond this distance from the front sensor the front beam spans the corridor
     qx, qy, tw = z3.Reals("qx qy tw")
+    dec = Z3Ops("cov")
+    d_dec = common.derive(p, dec)
     in_front_beam = z3.And(qy <= (qx - radius) * tw, -qy <= (qx - radius) * tw)
     return [
         Query.valid("the beams cover every bearing around the robot", [phi >= 0, phi < 360], covered),
@@ -122,6 +125,8 @@ def _coverage_queries() -> list[Query]:
                      qx - radius >= close], in_front_beam),
         Query.valid("the blind wedges close before the avoid distance", [],
                     z3.RealVal(close) <= p.exact("behaviour.avoid_distance")),
+        Query.valid("an obstacle first seen where the wedges close can still be stopped for from top speed",
+                    [], governor.stop_distance(dec.const(p.exact("motion.max_speed")), d_dec, dec) <= close),
     ]
 
 
@@ -130,7 +135,8 @@ def obligations() -> list[Obligation]:
     assume = "static point obstacles; a reading is the nearest echo in a beam of the configured width"
     out = [from_queries("SAFE-4/coverage", ["SAFE-4"],
                         "12 beams of the configured width cover every bearing; the blind wedges between beams "
-                        "close at R/tan(w/2) (~0.50 m) ahead of the front sensor, below the avoid distance",
+                        "close at R/tan(w/2) (~0.50 m) ahead of the front sensor, below the avoid distance and "
+                        "beyond the governor's stop distance (margin included) from top speed",
                         "beams are cones of the configured full width from sensors on the rim",
                         _coverage_queries)]
     for ops_name in ("decimal", "binary"):

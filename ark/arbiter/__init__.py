@@ -1,0 +1,1 @@
+"""The fixed-priority arbiter, the safety governor, the BLOCKED rule and the reactive controller."""

@@ -21,7 +21,7 @@ from typing import Any, Generic, NamedTuple, TypeVar
 from ark.behaviours.common import Behaviour, Derived, Inputs, Proposal
 from ark.verify.ops import Ops
 
-__all__ = ["AVOID", "AvoidMode", "AvoidState", "init", "step", "threat"]
+__all__ = ["AVOID", "AvoidMode", "AvoidState", "away", "init", "step", "threat"]
 
 R = TypeVar("R")
 B = TypeVar("B")
@@ -55,15 +55,20 @@ def threat(ranges: tuple[R, ...], d: Derived[R], ops: Ops[R, B]) -> B:
     return ops.or_(*[ops.lt(ranges[i], limit) for i, limit in zip(d.forward, d.avoid_threshold, strict=True)])
 
 
+def away(ranges: tuple[R, ...], d: Derived[R], ops: Ops[R, B]) -> R:
+    """+1 (left) when the nearest forward-left range is at least the nearest forward-right one, else -1."""
+    left = ops.min_n([ranges[i] for i in d.forward_left]) if d.forward_left else d.max_range
+    right = ops.min_n([ranges[i] for i in d.forward_right]) if d.forward_right else d.max_range
+    return ops.ite(ops.ge(left, right), d.one, d.minus_one)
+
+
 def step(state: AvoidState[R], inputs: Inputs[R, B], d: Derived[R],
          ops: Ops[R, B]) -> tuple[AvoidState[R], Proposal[R, B]]:
     """One cycle of avoid (see the module docstring for the transitions)."""
     ranges = inputs.ranges
     seen = threat(ranges, d, ops)
     start = ops.and_(ops.eq(state.mode, _IDLE), seen)
-    left = ops.min_n([ranges[i] for i in d.forward_left]) if d.forward_left else d.max_range
-    right = ops.min_n([ranges[i] for i in d.forward_right]) if d.forward_right else d.max_range
-    direction = ops.ite(start, ops.ite(ops.ge(left, right), d.one, d.minus_one), state.direction)
+    direction = ops.select(start, lambda: away(ranges, d, ops), lambda: state.direction)
     new_state = AvoidState(ops.ite(seen, _TURNING, _IDLE), direction)
     proposal = Proposal(seen, d.zero, ops.mul(direction, d.max_turn_rate))
     return new_state, proposal

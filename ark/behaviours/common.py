@@ -12,6 +12,9 @@ controller on floats; for proofs these are free reals.
 :class:`Derived` holds the per-parameter constants (built once by :func:`derive` with the ops at hand:
 exact rationals for z3, plain floats for execution), including the sonar geometry the governor and
 escape use to turn twelve ranges into a free distance ahead of and behind the robot's swept corridor.
+
+The per-cycle value types (:class:`Inputs`, :class:`Proposal`, the behaviour states) are named tuples:
+immutable like frozen dataclasses, and several times cheaper to build, which matters at a dozen a cycle.
 """
 
 from __future__ import annotations
@@ -123,7 +126,6 @@ class Derived(Generic[R]):
     zero: R
     one: R
     minus_one: R
-    bearing_values: tuple[R, ...]  # each sonar's bearing as a constant
     turn_candidates: tuple[int, ...]  # sonars escape may turn towards: all but the front ones
     turn_bearings: tuple[R, ...]  # their bearings
     seconds_per_radian: R  # 1 / max_turn_rate
@@ -184,7 +186,6 @@ def derive(p: RobotParams, ops: Ops[R, B]) -> Derived[R]:
         zero=ops.const(0),
         one=ops.const(1),
         minus_one=ops.const(-1),
-        bearing_values=tuple(ops.const(b) for b in bearings),
         turn_candidates=tuple(i for i in range(len(bearings)) if i not in front),
         turn_bearings=tuple(ops.const(b) for i, b in enumerate(bearings) if i not in front),
         seconds_per_radian=ops.const(1 / p.exact("motion.max_turn_rate")),

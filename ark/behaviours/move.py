@@ -80,18 +80,25 @@ def step(state: MoveState[R], inputs: Inputs[R, B], d: Derived[R],
     mode = ops.ite(idle, _IDLE, ops.ite(near, _ALIGNING, ops.ite(turning, _TURNING, _DRIVING)))
     driving = ops.eq(mode, _DRIVING)
 
-    # only used while DRIVING, where |bearing| <= pi/4: the steering needs no clamp, the speed factor is >= 0
+    active = ops.not_(idle)
+    v, omega = ops.select(driving, lambda: _drive(dist_sq, bearing, d, ops),
+                          lambda: _spin(active, near, inputs, d, ops))
+    return MoveState(mode), Proposal(active, v, omega)
+
+
+def _drive(dist_sq: R, bearing: R, d: Derived[R], ops: Ops[R, B]) -> tuple[R, R]:
+    """DRIVING's command; there ``|bearing| <= pi/4``, so the steering needs no clamp and the factor is >= 0."""
     cone_fraction = ops.div_const(bearing, DRIVE_CONE)
     speed = ops.mul(ops.min(d.max_speed, ops.mul(d.approach_gain, ops.sqrt(dist_sq))),
                     ops.sub(d.one, ops.abs(cone_fraction)))
-    steer = ops.mul(d.max_turn_rate, cone_fraction)
-    # turning in place: towards the goal's bearing, or (ALIGNING) towards its theta
-    towards = ops.ite(near, inputs.goal_dtheta, bearing)
+    return speed, ops.mul(d.max_turn_rate, cone_fraction)
+
+
+def _spin(active: B, near: B, inputs: Inputs[R, B], d: Derived[R], ops: Ops[R, B]) -> tuple[R, R]:
+    """Turning in place (TURNING: towards the goal's bearing; ALIGNING: towards its theta), or nothing."""
+    towards = ops.ite(near, inputs.goal_dtheta, inputs.goal_bearing)
     spin = ops.ite(ops.ge(towards, d.zero), d.max_turn_rate, ops.neg(d.max_turn_rate))
-    active = ops.not_(idle)
-    proposal = Proposal(active, ops.ite(driving, speed, d.zero),
-                        ops.ite(driving, steer, ops.ite(active, spin, d.zero)))
-    return MoveState(mode), proposal
+    return d.zero, ops.ite(active, spin, d.zero)
 
 
 MOVE = Behaviour("move", init, step)

@@ -44,6 +44,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="treat this door as closed (repeatable)")
     parser.add_argument("--through-unknown", action="store_true",
                         help="ROS maps: plan through unknown cells (default: they count as occupied)")
+    parser.add_argument("--smooth", action="store_true",
+                        help="shortcut the subgoals along clear lines of sight (off by default)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
     parser.add_argument("--plot", metavar="OUT", help="draw the plan over the map (.png or .svg)")
     parser.add_argument("--export-grid", metavar="NPZ", help="write the lattice and the plan as a .npz file")
@@ -63,7 +65,7 @@ def parse_endpoint(text: str) -> Endpoint:
     return text
 
 
-def _summary(result: PlanResult, start: str, goal: str) -> str:
+def _summary(result: PlanResult, start: str, goal: str, smooth: bool) -> str:
     cert = result.certificate
     check = "checked" if result.checked else "NOT checked"
     if not result.ok:
@@ -71,13 +73,13 @@ def _summary(result: PlanResult, start: str, goal: str) -> str:
                 f"{cert.labelled_states} states, {check})")
     lines = [
         f"plan from {start} to {goal} ({result.metric}): cost {result.cost:.4f}, {result.length_m:.2f} m, "
-        f"{len(result.poses)} poses, {len(result.segments)} segments, {len(result.subgoals())} subgoals",
+        f"{len(result.poses)} poses, {len(result.segments)} segments, {len(result.subgoals(smooth=smooth))} subgoals",
         f"certificate: {cert.kind}, {cert.labelled_states} labelled states, {check}",
     ]
     if result.bottleneck is not None:
         lines.append(f"largest distance from a landmark fix on the path: {result.bottleneck:.2f} m")
     lines.append("timings (ms): " + ", ".join(f"{k} {v:.1f}" for k, v in result.timings_ms.items()))
-    lines += [f"  SETGOAL {p.x:.3f} {p.y:.3f} {p.theta_deg:.1f}" for p in result.subgoals()]
+    lines += [f"  SETGOAL {p.x:.3f} {p.y:.3f} {p.theta_deg:.1f}" for p in result.subgoals(smooth=smooth)]
     return "\n".join(lines)
 
 
@@ -140,7 +142,8 @@ def run(args: argparse.Namespace) -> int:
     except InvalidArgument as err:
         print(f"ark plan: error: {err}", file=sys.stderr)
         return 2
-    print(json.dumps(result.to_json(), indent=2) if args.json else _summary(result, args.start, args.goal))
+    doc = json.dumps(result.to_json(smooth=args.smooth), indent=2) if args.json else None
+    print(doc if doc is not None else _summary(result, args.start, args.goal, args.smooth))
     try:
         if args.plot:
             title = f"{Path(path).stem}: {args.start} to {args.goal} ({args.metric})"

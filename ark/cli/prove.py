@@ -131,8 +131,10 @@ def run(args: argparse.Namespace) -> int:
 
     print(_table([(ob.id, ob.statement, out.result, f"{out.seconds:.3f}") for ob, out in results]))
     for ob, out in results:
-        for part in out.failures():
-            print(f"{ob.id}: FAILED {part.name}: {part.detail}")
+        for part in out.parts if ob.kind == "check" else out.failures():
+            mark = "ok" if part.ok else "FAILED"
+            detail = part.detail.replace(" | ", "\n    ") if not part.ok else part.detail  # counterexample steps
+            print(f"{ob.id}: {mark} {part.name}: {detail}")
     proved = sum(1 for _, out in results if out.proved)
     print(f"{proved}/{len(results)} obligations proved in {total:.2f} s")
     if trace_result is not None:

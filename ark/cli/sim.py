@@ -25,6 +25,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print the outcome as JSON")
 
 
+def _format_error(exc: ArkError, scenario: str) -> str:
+    """``FILE: error: FIELD: message`` for scenarios, the compiler-style report for maps."""
+    from ark.cli.check import format_error
+    from ark.errors import MapError, ScenarioError
+
+    if isinstance(exc, ScenarioError):
+        where = f"{exc.field}: " if exc.field else ""
+        return f"{exc.path}: error: {where}{exc.message}"
+    if isinstance(exc, MapError):
+        return format_error(exc)
+    return f"{scenario}: error: {exc}"
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the scenario and report."""
     from ark.sim.properties import check
@@ -43,8 +56,7 @@ def run(args: argparse.Namespace) -> int:
 
             plot_result(result, args.plot)
     except ArkError as exc:
-        print(f"{exc}" if str(exc).startswith(str(args.scenario)) else f"{args.scenario}: error: {exc}",
-              file=sys.stderr)
+        print(_format_error(exc, args.scenario), file=sys.stderr)
         return 2
     failures = check(result, ("sensed-contact", "moving-contact", "governor"))
     if args.json:

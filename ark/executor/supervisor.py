@@ -244,7 +244,8 @@ class Supervisor:
             timed_out = self._t > progress.deadline
             if status is not Status.BLOCKED and not timed_out:
                 if pool is not None:
-                    spec = self._speculate(pool, planner, pose, progress.route, spec)
+                    still = len(self._path) > 1 and _same_place(self._path[-2][1], pose)
+                    spec = self._speculate(pool, planner, pose, progress.route, spec, still)
                 continue
             cause = "BLOCKED" if status is Status.BLOCKED else "segment timeout"
             self.log.emit("status", self._t, status=status.value, cause=cause, pose=pose, segment=progress.index)
@@ -331,10 +332,16 @@ class Supervisor:
         pose: Pose,
         route: Route,
         spec: _Speculation | None,
+        still: bool,
     ) -> _Speculation:
+        """Keep the background replan current: for the robot's latest pose once the last one is done, and at
+        once when the robot has stopped (a stopped robot is where BLOCKED or a timeout will find it; a stale
+        plan still running is then abandoned to the queue)."""
         key = planner.blockage_key(pose, route)
-        if spec is not None and (spec.key == key or not spec.future.done()):
-            return spec  # up to date, or still busy with an earlier pose
+        if spec is not None and (spec.key == key or not (spec.future.done() or still)):
+            return spec  # up to date, or still busy with an earlier pose while the robot moves on
+        if spec is not None:
+            spec.future.cancel()  # drops it if it has not started
         future = pool.submit(_plan_blocked, planner, pose, route)
         return _Speculation(key, future)
 
@@ -369,6 +376,11 @@ def _plan_blocked(planner: RoutePlanner, pose: Pose, route: Route) -> tuple[Rout
     """Add the blockage ahead of ``pose`` and plan from ``pose``: the replan, whether foreground or background."""
     new_planner, blockage = planner.blocked_ahead(pose, route)
     return new_planner, blockage, new_planner.plan(pose)
+
+
+def _same_place(a: Pose, b: Pose) -> bool:
+    """Whether two polled poses show a robot standing still (within a centimetre and a degree)."""
+    return math.hypot(a.x - b.x, a.y - b.y) < 0.01 and abs(_wrap(a.theta - b.theta)) < math.radians(1.0)
 
 
 def _distance_to_segment(p: Pose, a: Pose, b: Pose) -> float:

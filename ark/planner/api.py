@@ -38,6 +38,7 @@ from ark.planner.grid import DEFAULT_UNKNOWN_DOOR_COST, Footprint, Grid
 from ark.planner.lattice import LatticeSpec, heading_angles, move_vectors, nearest_heading, state_index, state_parts
 from ark.planner.metrics import CLEARANCE_DECAY, CLEARANCE_WEIGHT, build_lattice
 from ark.planner.peephole import Segment, segments_of, subgoals
+from ark.planner.peephole import smooth as smooth_subgoals
 from ark.planner.search import shortest, uncertainty
 from ark.types import Pose
 from ark.world.model import World
@@ -47,6 +48,9 @@ __all__ = ["Endpoint", "PlanResult", "plan"]
 
 Endpoint = str | Pose | Sequence[float]
 IntArray = npt.NDArray[np.int64]
+
+# About 45 bytes a state at peak: 20 M states is under a gigabyte.
+MAX_STATES = 20_000_000
 
 REASONS = ("ok", "start-outside-map", "goal-outside-map", "start-in-collision", "goal-in-collision", "unreachable")
 
@@ -77,12 +81,16 @@ class PlanResult:
         """True when the certificate was checked and passed."""
         return self.verdict is not None and self.verdict.ok
 
-    def subgoals(self) -> list[Pose]:
-        """The subgoals (x, y, theta) for SETGOAL: one per straight segment (see ``ark.planner.peephole``)."""
-        return subgoals(list(self.segments))
+    def subgoals(self, *, smooth: bool = False) -> list[Pose]:
+        """The subgoals (x, y, theta) for SETGOAL: one per straight segment (see ``ark.planner.peephole``);
+        ``smooth=True`` shortcuts them along clear lines of sight (outside the certificate's optimality claim)."""
+        goals = subgoals(list(self.segments))
+        if smooth and self.poses:
+            return smooth_subgoals(self.poses[0], goals, self.grid)
+        return goals
 
-    def to_json(self) -> dict[str, Any]:
-        """The CLI's ``--json`` document."""
+    def to_json(self, *, smooth: bool = False) -> dict[str, Any]:
+        """The CLI's ``--json`` document (``smooth`` smooths the subgoals)."""
         doc: dict[str, Any] = {
             "status": "ok" if self.ok else "no-path",
             "reason": self.reason,
@@ -91,7 +99,7 @@ class PlanResult:
             "length_m": self.length_m if self.ok else None,
             "poses": [[p.x, p.y, p.theta_deg] for p in self.poses],
             "segments": [s.to_json() for s in self.segments],
-            "subgoals": [[p.x, p.y, p.theta_deg] for p in self.subgoals()],
+            "subgoals": [[p.x, p.y, p.theta_deg] for p in self.subgoals(smooth=smooth)],
             "certificate": {
                 "kind": self.certificate.kind,
                 "checked": self.checked,
@@ -122,6 +130,26 @@ def _resolve(grid: Grid, spec: Endpoint, what: str) -> tuple[tuple[int, int] | N
         theta = math.radians(values[2]) if len(values) == 3 else None
     k = -1 if theta is None else nearest_heading(theta, grid.headings)
     return grid.cell_of(x, y), k
+
+
+def _check_size(map_: World | OccupancyRaster | Grid, resolution: float | None, headings: int, limit: int) -> None:
+    """Refuse, before allocating anything, a lattice too large to plan on."""
+    if isinstance(map_, Grid):
+        n = map_.n_states
+    elif isinstance(map_, World):
+        res = 0.05 if resolution is None else resolution
+        if not (math.isfinite(res) and res > 0):
+            return  # the grid builder reports it
+        n = math.ceil(map_.width / res) * math.ceil(map_.height / res) * headings
+    elif isinstance(map_, OccupancyRaster):
+        factor = 1 if resolution is None else max(1, round(resolution / map_.resolution))
+        n = math.ceil(map_.shape[0] / factor) * math.ceil(map_.shape[1] / factor) * headings
+    else:
+        return
+    if n > limit:
+        raise InvalidArgument(
+            f"{n} states (cells x {headings} headings) is more than {limit}: plan at a coarser --resolution"
+        )
 
 
 def _to_grid(
@@ -176,14 +204,17 @@ def plan(
     clearance_decay: float = CLEARANCE_DECAY,
     fix_range: float | None = None,
     verify: bool = True,
+    max_states: int = MAX_STATES,
 ) -> PlanResult:
     """Plan from ``start`` to ``goal`` on a world, raster or prepared :class:`Grid` (see the module docstring).
 
     ``resolution`` defaults to 0.05 m for a world and to the raster's own for a raster; a :class:`Grid` keeps its
     own resolution, headings, footprint and margin. ``verify`` runs the independent certificate checker.
+    A lattice of more than ``max_states`` states (about 45 bytes each) is refused with ``InvalidArgument``.
     """
     t0 = time.perf_counter()
     timings: dict[str, float] = {}
+    _check_size(map_, resolution, headings, max_states)
     grid = _to_grid(map_, resolution, headings, footprint, margin, unknown_door_cost, closed_doors, unknown_as_occupied)
     t1 = time.perf_counter()
     timings["grid"] = (t1 - t0) * 1e3
@@ -242,6 +273,7 @@ def plan(
         path=path,
         bottleneck=limit,
         below=below,
+        heuristic=out.heuristic,
     )
     return _result(grid, metric, "ok", cert, lattice, verify, timings, t0)
 

@@ -9,8 +9,10 @@ verifies in O(V + E):
 2. every labelled non-start state has a predecessor that is labelled, a legal move away and tight
    (``d(v) = d(u) + c(u, v)``, with ``d(u) < d(v)``, so predecessor chains end at a start);
 3. for every legal move u -> v out of a labelled state: ``d(v) <= d(u) + c`` when v is labelled, and
-   ``d(u) + c + h(v) >= d*`` when it is not (``d*`` = the least label of a goal state; ``h`` is the admissible
-   straight-line bound of :meth:`LatticeSpec.heuristic_scale`, which the checker recomputes);
+   ``d(u) + c + h(v) >= d*`` when it is not (``d*`` = the least label of a goal state; ``h`` is the search's
+   per-cell heuristic, carried in the certificate and checked here to be consistent: ``h >= 0``, ``h = 0`` at
+   the goal cell and ``h(u) <= c + h(v)`` on every legal forward move, turns leaving it unchanged, hence a
+   lower bound on the cost from any state to the goal);
 4. the returned path starts at a start, ends at a goal state with label ``d*``, and every step is legal and tight.
 
 Together these prove that no path reaches any goal state for less than ``d*`` (a path either stays in the
@@ -160,6 +162,24 @@ def _path_costs(  # pragma: no cover
 
 
 @numba.njit(cache=True)
+def _inconsistent(  # pragma: no cover
+    fwd: BoolArray, weight: FloatArray, step_cost: FloatArray, vectors: IntArray, h: FloatArray, tol: float
+) -> int:
+    """The first state whose legal forward move breaks h(u) <= c + h(v), or -1."""
+    K, H, W = fwd.shape
+    for k in range(K):
+        for r in range(H):
+            for c in range(W):
+                if fwd[k, r, c]:
+                    r2 = r + vectors[k, 1]
+                    c2 = c + vectors[k, 0]
+                    if h[r, c] > step_cost[k] * (weight[r, c] + weight[r2, c2]) * 0.5 + h[r2, c2] + tol:
+                        state: int = (k * H + r) * W + c
+                        return state
+    return -1
+
+
+@numba.njit(cache=True)
 def _check_labels(  # pragma: no cover
     free: BoolArray,
     fwd: BoolArray,
@@ -172,8 +192,7 @@ def _check_labels(  # pragma: no cover
     pred: CodeArray,
     dstar: float,
     tol: float,
-    hscale: float,
-    goal_cell: int,
+    hcell: FloatArray,
 ) -> tuple[int, int]:
     """Conditions 1-3 of the module docstring in one pass over the labelled states.
 
@@ -183,8 +202,6 @@ def _check_labels(  # pragma: no cover
     such state has a labelled, legal, tight predecessor.
     """
     K, H, W = free.shape
-    gr = goal_cell // W
-    gc = goal_cell - gr * W
     needed = 0
     verified = 0
     for k in range(K):
@@ -216,7 +233,7 @@ def _check_labels(  # pragma: no cover
                             if abs(d + cost - dt) > tol or not d < dt:
                                 return 4, t
                             verified += 1
-                    elif d + cost + hscale * np.sqrt((r2 - gr) ** 2 + (c2 - gc) ** 2) < dstar - tol:
+                    elif d + cost + hcell[r2, c2] < dstar - tol:
                         return 6, s
     if verified != needed:
         return 3, -1
@@ -260,7 +277,8 @@ class Certificate:
     States are numbered ``(k * rows + row) * cols + col``. ``labels`` (``inf`` = unlabelled) and ``pred`` (the
     move that reached each labelled state: 0 a turn from heading k - 1, 1 from k + 1, 2 a forward move; -1 a
     start) certify an optimal ``path``; ``reached`` certifies unreachability; ``below`` (uncertainty metric) is the set
-    reached through cells with ``u < bottleneck``. For ``endpoint``, ``which`` is ``start`` or ``goal`` and
+    reached through cells with ``u < bottleneck``; ``heuristic`` (rows, cols) is the per-cell lower bound
+    used by the frontier condition (None: zero). For ``endpoint``, ``which`` is ``start`` or ``goal`` and
     ``cell`` the (row, col) that is blocked or outside the grid.
     """
 
@@ -275,6 +293,7 @@ class Certificate:
     reached: BoolArray | None = None
     bottleneck: float | None = None
     below: BoolArray | None = None
+    heuristic: FloatArray | None = None
     which: str = ""
     cell: tuple[int, int] = (-1, -1)
 
@@ -321,6 +340,20 @@ def _check_reached(lat: LatticeSpec, reached: BoolArray | None, cert: Certificat
     return _fail(code, state) if code else Verdict(True)
 
 
+def _check_heuristic(lat: LatticeSpec, fwd: BoolArray, h: FloatArray, goal_cell: int, tol: float) -> Verdict:
+    """h is consistent on the lattice: >= 0, 0 at the goal cell, h(u) <= c(u, v) + h(v) on every legal forward
+    move (turns do not change the cell, so they cost >= 0 = h(u) - h(v)); hence h never overestimates."""
+    H, W = lat.shape
+    if h.shape != (H, W) or np.isnan(h).any() or (h < 0).any():
+        return Verdict(False, "the heuristic is missing, misshapen, negative or not a number")
+    if h.reshape(-1)[goal_cell] != 0.0:
+        return Verdict(False, "the heuristic is not 0 at the goal")
+    state = _inconsistent(fwd, lat.weight, lat.step_cost, lat.vectors, np.ascontiguousarray(h, dtype=np.float64), tol)
+    if state >= 0:
+        return Verdict(False, "the heuristic is not consistent", state)
+    return Verdict(True)
+
+
 def _check_optimal(lat: LatticeSpec, cert: Certificate) -> Verdict:
     labels, pred, path = cert.labels, cert.pred, cert.path
     n = lat.n_states
@@ -338,9 +371,12 @@ def _check_optimal(lat: LatticeSpec, cert: Certificate) -> Verdict:
     tol = 1e-9 * max(1.0, dstar)
     is_start = np.zeros(n, dtype=bool)
     is_start[cert.starts] = True
-    hscale = lat.heuristic_scale()
     args = _args(lat)
-    code, state = _check_labels(*args, is_start, labels, pred, dstar, tol, hscale, int(cert.goal_cell))
+    h = cert.heuristic if cert.heuristic is not None else np.zeros(lat.shape)
+    verdict = _check_heuristic(lat, args[1], h, int(cert.goal_cell), tol)
+    if not verdict:
+        return verdict
+    code, state = _check_labels(*args, is_start, labels, pred, dstar, tol, np.ascontiguousarray(h, dtype=np.float64))
     if code:
         return _fail(code, state)
     if not is_start[int(path[0])] or not _is_goal(int(path[-1]), cert, hw):

@@ -15,7 +15,7 @@ cost by their ``cost`` in every cell whose centre lies inside the polygon (the l
 Outside the map counts as occupied for the footprint, so a plan never leaves the map.
 
 The distance field is the exact Euclidean distance (metres) from each cell centre to the centre of the
-nearest occupied cell or to the map's edge. Free space for heading k: no occupied cell (and no cell outside
+nearest occupied cell, the cells just outside the map counting as occupied. Free space for heading k: no occupied cell (and no cell outside
 the map) meets the footprint placed at the cell centre with heading k, inflated by ``margin``. For the
 circular footprint this is exact at cell level (a cell is kept only if no occupied square is nearer than
 radius + margin), so every free pose keeps the whole footprint clear of every rasterised structure.
@@ -179,7 +179,7 @@ def _free_space(occupied: BoolArray, kernels: list[list[tuple[int, int]]], outsi
 
 
 def _distance_field(occupied: BoolArray, res: float) -> FloatArray:
-    """Euclidean distance (m) from each cell centre to the nearest occupied cell centre or the map's edge."""
+    """Euclidean distance (m) from each cell centre to the nearest occupied cell centre (outside counts)."""
     padded = np.zeros((occupied.shape[0] + 2, occupied.shape[1] + 2), dtype=bool)
     padded[1:-1, 1:-1] = ~occupied
     dist: FloatArray = ndimage.distance_transform_edt(padded)[1:-1, 1:-1] * res
@@ -231,6 +231,15 @@ class Grid:
     def centre_of(self, row: int, col: int) -> Point:
         """The (x, y) of a cell's centre."""
         return self.origin[0] + col * self.resolution, self.origin[1] + row * self.resolution
+
+    def line_clear(self, p: Point, q: Point) -> bool:
+        """Whether every cell the segment p-q touches is free at every heading (a straight drive keeps the
+        footprint clear, to within half a cell diagonal between cell centres, like any lattice move)."""
+        touched = np.zeros(self.shape, dtype=bool)
+        _mark_segment(touched, self.origin, self.resolution, p, q)
+        if self.cell_of(*p) is None or self.cell_of(*q) is None:
+            return False
+        return bool(self.free[:, touched].all())
 
     @classmethod
     def from_world(

@@ -191,18 +191,6 @@ class LatticeSpec:
         """K * rows * cols."""
         return int(self.free.size)
 
-    def heuristic_scale(self) -> float:
-        """``s`` such that ``h(v) = s * (Euclidean distance in cells from v's cell to the goal cell)`` is consistent.
-
-        A forward move along vector v changes that distance by at most ``|v|`` and costs at least
-        ``step_cost[k] * min(weight)``; a rotation costs ``turn_cost >= 0`` and leaves it unchanged. So with
-        ``s = min_k(step_cost[k] / |v_k|) * min(weight)``, ``h(a) <= c(a, b) + h(b)`` on every move and ``h(goal) = 0``:
-        h never overestimates, which is all the search (A*) and the certificate's frontier condition rely on.
-        """
-        lengths = np.hypot(self.vectors[:, 0], self.vectors[:, 1])
-        wmin = float(self.weight.min()) if self.weight.size else 1.0
-        return float(np.min(self.step_cost / lengths)) * max(wmin, 0.0)
-
     def restricted(self, limit: float, *, strict: bool) -> LatticeSpec:
         """The sub-lattice whose cells have ``bottleneck < limit`` (strict) or ``<= limit``, as a plain lattice."""
         if self.bottleneck is None:

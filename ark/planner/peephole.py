@@ -7,20 +7,27 @@ states, so the merged plan provably covers exactly the original's poses (and the
 :func:`subgoals` gives the reactive layer's goals: the end of every straight segment, facing the heading the
 plan takes next there (a rotation in place folds into the subgoal before it; a rotation before any motion
 becomes a subgoal at the start position).
+
+:func:`smooth` (off by default) drops subgoals that a straight line of sight makes unnecessary: from each kept
+subgoal it jumps to the farthest later one whose connecting segment touches only cells free at every heading
+(:meth:`Grid.line_clear`, checked cell by cell). Smoothed subgoals leave the lattice, so the certificate's
+optimality claim is about the unsmoothed plan; the clearance guarantee is the same as for lattice moves.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from itertools import pairwise
 
 import numpy as np
 import numpy.typing as npt
 
+from ark.planner.grid import Grid
 from ark.planner.lattice import heading_angles, move_vectors, state_index, state_parts
 from ark.types import Pose
 
-__all__ = ["Segment", "expand", "segments_of", "subgoals"]
+__all__ = ["Segment", "expand", "segments_of", "smooth", "subgoals"]
 
 IntArray = npt.NDArray[np.int64]
 
@@ -115,3 +122,26 @@ def subgoals(segments: list[Segment]) -> list[Pose]:
             goals.append(Pose(seg.start.x, seg.start.y, seg.end.theta))
         previous = seg
     return goals
+
+
+def smooth(start: Pose, goals: list[Pose], grid: Grid) -> list[Pose]:
+    """Shortcut ``goals`` (reached in order from ``start``) along clear lines of sight; the last goal is kept.
+
+    Each kept subgoal faces along the leg that leaves it; the last keeps the plan's final heading.
+    """
+    if not goals:
+        return []
+    points = [start, *goals]
+    kept: list[Pose] = []
+    i = 0
+    while i < len(points) - 1:
+        j = len(points) - 1
+        while j > i + 1 and not grid.line_clear((points[i].x, points[i].y), (points[j].x, points[j].y)):
+            j -= 1
+        kept.append(points[j])
+        i = j
+    out = [
+        Pose(a.x, a.y, math.atan2(b.y - a.y, b.x - a.x) if (a.x, a.y) != (b.x, b.y) else a.theta)
+        for a, b in pairwise(kept)
+    ]
+    return [*out, kept[-1]]

@@ -1,7 +1,8 @@
 """Optimal search over a :class:`~ark.planner.lattice.LatticeSpec` (A* / Dijkstra with an indexed binary heap).
 
-:func:`shortest` settles states in order of cost from the start states (cost 0) plus the consistent heuristic
-of :meth:`LatticeSpec.heuristic_scale` (A*) until a goal state is settled (or nothing is left). Its output is
+:func:`shortest` settles states in order of cost from the start states (cost 0) plus a consistent per-cell
+heuristic (A*: exact costs to the goal on the heading-free relaxation of the lattice, see
+:func:`_cell_heuristic`) until a goal state is settled (or nothing is left). Its output is
 what the certificate needs: the labels of the settled states (``inf`` elsewhere) and their predecessors.
 :func:`bottleneck` runs the same search under the (max, <=) algebra: a state's label is the largest
 ``lattice.bottleneck`` value over every cell a path to it passes through, and the least such over all paths.
@@ -16,6 +17,7 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
+from ark.errors import InvalidArgument
 from ark.planner.lattice import LatticeSpec, forward_legal, state_index, state_parts, swept_max
 
 __all__ = ["SearchOutput", "bottleneck", "shortest", "uncertainty"]
@@ -69,6 +71,79 @@ def _sift_down(hk: FloatArray, hs: Int32Array, pos: Int32Array, i: int, n: int) 
 
 
 @numba.njit(cache=True)
+def _cell_heuristic(  # pragma: no cover
+    forward: BoolArray,
+    weight: FloatArray,
+    step_cost: FloatArray,
+    vectors: IntArray,
+    goal_cell: int,
+    start_cell: int,
+    h: FloatArray,
+) -> None:
+    """Fill ``h`` (cells, inf on entry) with a consistent lower bound on the cost from each cell to the goal.
+
+    Dijkstra backwards from the goal over the cells, where the cell graph has an edge u -> u + v_k whenever the
+    forward move along k is legal from some state (k, u), at that move's cost: every lattice path projects onto
+    a cell path of its forward moves (turns cost >= 0), so exact distances here never overestimate. The search
+    stops once the start cell is settled; cells not settled by then get the last settled distance, which is
+    still a lower bound (Dijkstra settles in order) and keeps h consistent.
+    """
+    K, H, W = forward.shape
+    n_cells = H * W
+    pos = np.full(n_cells, -1, dtype=np.int32)
+    hk = np.empty(n_cells, dtype=np.float64)
+    hs = np.empty(n_cells, dtype=np.int32)
+    h[goal_cell] = 0.0
+    hk[0] = 0.0
+    hs[0] = goal_cell
+    pos[goal_cell] = 0
+    n = 1
+    last = 0.0
+    stopped = False
+    while n > 0:
+        v = hs[0]
+        d = hk[0]
+        n -= 1
+        if n > 0:
+            hk[0] = hk[n]
+            hs[0] = hs[n]
+            pos[hs[0]] = 0
+            _sift_down(hk, hs, pos, 0, n)
+        pos[v] = -2
+        last = d
+        if v == start_cell:
+            stopped = True
+            break
+        r = v // W
+        c = v - r * W
+        for k in range(K):
+            ur = r - vectors[k, 1]
+            uc = c - vectors[k, 0]
+            if ur < 0 or ur >= H or uc < 0 or uc >= W or not forward[k, ur, uc]:
+                continue
+            u = ur * W + uc
+            p = pos[u]
+            if p == -2:
+                continue
+            nd = d + step_cost[k] * (weight[ur, uc] + weight[r, c]) * 0.5
+            if p == -1:
+                h[u] = nd
+                hk[n] = nd
+                hs[n] = u
+                pos[u] = n
+                n += 1
+                _sift_up(hk, hs, pos, n - 1)
+            elif nd < h[u]:
+                h[u] = nd
+                hk[p] = nd
+                _sift_up(hk, hs, pos, p)
+    if stopped:
+        for u in range(n_cells):
+            if pos[u] != -2:
+                h[u] = last
+
+
+@numba.njit(cache=True)
 def _dijkstra(  # pragma: no cover
     free: BoolArray,
     forward: BoolArray,
@@ -82,7 +157,7 @@ def _dijkstra(  # pragma: no cover
     goal_cell: int,
     goal_k: int,
     mode: int,
-    hscale: float,
+    hcell: FloatArray,
     dist: FloatArray,
     pred: CodeArray,
     settled: BoolArray,
@@ -90,9 +165,9 @@ def _dijkstra(  # pragma: no cover
     """Settle states until a goal is settled; returns (goal state or -1, number settled).
 
     ``forward[k, r, c]`` says whether the forward move out of (k, r, c) is legal. mode 0: additive costs,
-    ordered by g + h (A*) with h = hscale * (Euclidean cell distance to the goal); mode 1: bottleneck labels
-    (max of ``cellval`` over every visited cell; ``fwdval[k, r, c]`` is its max over the move's swept cells),
-    with hscale = 0.
+    ordered by g + h (A*) with the consistent per-cell heuristic ``hcell``; mode 1: bottleneck labels (max of
+    ``cellval`` over every visited cell; ``fwdval[k, r, c]`` is its max over the move's swept cells), with
+    ``hcell`` all zero.
     """
     K, H, W = free.shape
     HW = H * W
@@ -102,8 +177,6 @@ def _dijkstra(  # pragma: no cover
     hk = np.empty(n_states, dtype=np.float64)
     hs = np.empty(n_states, dtype=np.int32)
     n = 0
-    gr = goal_cell // W
-    gc = goal_cell - gr * W
     for s in starts:
         key = cellval[(s % HW) // W, s % W] if mode == 1 else 0.0
         if pos[s] == -1:
@@ -159,12 +232,7 @@ def _dijkstra(  # pragma: no cover
             if p == -1:
                 dist[t] = nd
                 pred[t] = code
-                if hscale > 0.0:
-                    dr = r2 - gr
-                    dc = c2 - gc
-                    hk[n] = nd + hscale * np.sqrt(dr * dr + dc * dc)
-                else:
-                    hk[n] = nd
+                hk[n] = nd + hcell[r2, c2]
                 hs[n] = t
                 pos[t] = n
                 n += 1
@@ -184,11 +252,19 @@ class SearchOutput:
     2 by a forward move from the cell one vector behind.
     """
 
-    __slots__ = ("goal", "labels", "lattice", "n_settled", "pred", "settled")
+    __slots__ = ("goal", "heuristic", "labels", "lattice", "n_settled", "pred", "settled")
 
     def __init__(
-        self, lattice: LatticeSpec, labels: FloatArray, pred: CodeArray, settled: BoolArray, goal: int, n_settled: int
+        self,
+        lattice: LatticeSpec,
+        labels: FloatArray,
+        pred: CodeArray,
+        settled: BoolArray,
+        goal: int,
+        n_settled: int,
+        heuristic: FloatArray,
     ) -> None:
+        self.heuristic = heuristic
         self.lattice = lattice
         self.labels = labels
         self.pred = pred
@@ -218,6 +294,8 @@ class SearchOutput:
 
 def _run(lattice: LatticeSpec, starts: IntArray, goal_cell: int, goal_k: int, mode: int) -> SearchOutput:
     n = lattice.n_states
+    if n >= 2**31:
+        raise InvalidArgument(f"{n} states is more than the search's 32-bit heap can index: use a coarser grid")
     dist = np.full(n, np.inf)
     pred = np.full(n, FROM_START, dtype=np.int8)
     settled = np.zeros(n, dtype=bool)
@@ -226,9 +304,17 @@ def _run(lattice: LatticeSpec, starts: IntArray, goal_cell: int, goal_k: int, mo
         fwdval = swept_max(cellval, lattice.swept, lattice.swept_n)
     else:
         cellval, fwdval = lattice.weight, np.zeros((1, 1, 1))
+    forward = forward_legal(lattice.free, lattice.swept, lattice.swept_n)
+    hcell = np.zeros(lattice.shape)
+    if mode == 0 and len(starts):
+        hcell = np.full(lattice.shape, np.inf)
+        start_cell = int(starts[0]) % (lattice.shape[0] * lattice.shape[1])
+        _cell_heuristic(
+            forward, lattice.weight, lattice.step_cost, lattice.vectors, int(goal_cell), start_cell, hcell.reshape(-1)
+        )
     goal, count = _dijkstra(
         lattice.free,
-        forward_legal(lattice.free, lattice.swept, lattice.swept_n),
+        forward,
         lattice.weight,
         cellval,
         fwdval,
@@ -239,12 +325,12 @@ def _run(lattice: LatticeSpec, starts: IntArray, goal_cell: int, goal_k: int, mo
         int(goal_cell),
         int(goal_k),
         mode,
-        lattice.heuristic_scale() if mode == 0 else 0.0,
+        hcell,
         dist,
         pred,
         settled,
     )
-    return SearchOutput(lattice, dist, pred, settled, int(goal), int(count))
+    return SearchOutput(lattice, dist, pred, settled, int(goal), int(count), hcell)
 
 
 def shortest(lattice: LatticeSpec, starts: IntArray, goal_cell: int, goal_k: int = -1) -> SearchOutput:

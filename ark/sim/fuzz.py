@@ -81,7 +81,7 @@ def run_chunk(seed: int, examples: int, props: tuple[str, ...] = DEFAULT_PROPS,
     return out
 
 
-def _run_chunk_args(args: tuple[int, int, tuple[str, ...]]) -> ChunkResult:
+def _run_chunk_args(args: tuple[int, int, tuple[str, ...], ControllerFactory | None]) -> ChunkResult:
     return run_chunk(*args)
 
 
@@ -107,12 +107,6 @@ class CampaignResult:
         """Fraction of scenarios that ended BLOCKED."""
         return self.outcomes["BLOCKED"] / self.scenarios if self.scenarios else 0.0
 
-    @property
-    def sensed_contacts(self) -> bool:
-        """Whether any failure is a contact with a sensed obstacle."""
-        return any(any(c.startswith("sensed-contact") for c in f["comment"]) for f in self.failures) \
-            or self.contacts["sensed"] > 0
-
     def to_json(self) -> dict[str, Any]:
         """Machine-readable summary (``ark fuzz --json``)."""
         return {"scenarios": self.scenarios, "simulated_hours": self.sim_seconds / 3600.0,
@@ -126,9 +120,9 @@ def _chunks(examples: int, seed: int) -> list[tuple[int, int]]:
     return [(seed * 1_000_003 + i, min(CHUNK, examples - i * CHUNK)) for i in range(n_chunks)]
 
 
-def _results(jobs: list[tuple[int, int]], props: tuple[str, ...], workers: int,
-             scheduler: str | None) -> Iterator[ChunkResult]:
-    args = [(s, n, props) for s, n in jobs]
+def _results(jobs: list[tuple[int, int]], props: tuple[str, ...], workers: int, scheduler: str | None,
+             controller: ControllerFactory | None) -> Iterator[ChunkResult]:
+    args = [(s, n, props, controller) for s, n in jobs]
     if scheduler is not None:
         try:
             from distributed import Client, as_completed
@@ -164,8 +158,13 @@ def write_failure(data: dict[str, Any], corpus: str | Path) -> Path:
 
 def run_campaign(examples: int, *, workers: int = 1, seed: int = 0, scheduler: str | None = None,
                  props: tuple[str, ...] = DEFAULT_PROPS, corpus: str | Path | None = "corpus",
-                 progress: Callable[[int, int], None] | None = None) -> CampaignResult:
-    """Run ``examples`` scenarios; write shrunk failures to ``corpus`` (None: do not write)."""
+                 progress: Callable[[int, int], None] | None = None,
+                 controller: ControllerFactory | None = None) -> CampaignResult:
+    """Run ``examples`` scenarios; write shrunk failures to ``corpus`` (None: do not write).
+
+    ``controller`` builds the controller under test (default: the shipped one); with ``workers`` or a
+    ``scheduler`` it must be picklable (a module-level function).
+    """
     if examples < 1:
         raise InvalidArgument(f"--examples must be at least 1, got {examples}")
     if workers < 1:
@@ -174,7 +173,7 @@ def run_campaign(examples: int, *, workers: int = 1, seed: int = 0, scheduler: s
     started = time.perf_counter()
     total = ChunkResult(seed)
     failures: list[dict[str, Any]] = []
-    for done, chunk in enumerate(_results(jobs, props, workers, scheduler), start=1):
+    for done, chunk in enumerate(_results(jobs, props, workers, scheduler, controller), start=1):
         total.scenarios += chunk.scenarios
         total.sim_seconds += chunk.sim_seconds
         for k, v in chunk.contacts.items():

@@ -80,7 +80,7 @@ def check(result: SimResult, props: tuple[str, ...] = PROPERTIES) -> list[Failur
         for c in result.contacts:
             if c.cls == "moving" and not c.stopped:
                 out.append(Failure("moving-contact", f"touched person {c.obstacle!r} at t={c.time:.3f} s while "
-                                                     f"moving at {c.v:.3f} m/s"))
+                                                     f"moving at {c.v:.3f} m/s ({c.closing:+.3f} m/s towards them)"))
     if "governor" in props:
         bad = governor_violations(result)
         if bad:

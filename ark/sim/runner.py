@@ -13,7 +13,6 @@ had it in view for a whole stopping time, and the latency bound to react. Otherw
 
 from __future__ import annotations
 
-import importlib
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -27,7 +26,7 @@ from ark.sim.geometry import ObstacleInfo
 from ark.sim.robot import SimRobot
 from ark.sim.scenario import Scenario, Target
 from ark.sim.trace import Row, Trace
-from ark.sim.world import SimWorld
+from ark.sim.world import SimWorld, person_position
 from ark.types import Command, Decision, Percept, Pose, Status
 from ark.world.model import World
 
@@ -59,6 +58,7 @@ class Contact:
     v: float
     cmd_v: float
     pose: Pose
+    closing: float = 0.0  # for people: the robot's speed towards them (negative: moving away)
 
     @property
     def stopped(self) -> bool:
@@ -93,14 +93,15 @@ class SimResult:
         return out
 
 
-def default_controller(params: RobotParams, *, passive: bool = False) -> Controller:
-    """The shipped reactive controller (escape > avoid > move under the safety governor).
+def default_controller(world: World, params: RobotParams, *, passive: bool = False) -> Controller:
+    """The shipped reactive layer, as the executor runs it: escape > avoid > (door transit) > move, governed.
 
-    ``passive`` makes its governor allow for people (moving obstacles no faster than ``person_speed``).
+    Door transit joins when the world has a door the robot fits through; ``passive`` makes the governor
+    allow for people (moving obstacles no faster than ``person_speed``).
     """
-    module = importlib.import_module("ark.arbiter.controller")
-    controller: Controller = module.ReactiveController(params, passive=passive)
-    return controller
+    from ark.executor.simsession import controller_for
+
+    return controller_for(world, params, passive=passive)
 
 
 def _pose(world: World, target: Target, field_name: str, source: str) -> Pose:
@@ -160,7 +161,7 @@ def simulate(
     robot = SimRobot(sim, p, start, seed=scenario.seed, noise=scenario.noise, specular_deg=scenario.specular_deg,
                      odometry_drift=scenario.odometry_drift, substeps=scenario.substeps)
     # with people about, the governor allows for them (passive safety); a custom factory decides for itself
-    ctl = controller(p) if controller is not None else default_controller(p, passive=bool(scenario.people))
+    ctl = controller(p) if controller is not None else default_controller(world, p, passive=bool(scenario.people))
     ctl.setpos(start)
     ctl.setgoal(goals)
     loop = ReactiveLoop(robot, ctl, p)
@@ -187,8 +188,10 @@ def simulate(
         else:
             outcome = "timeout"
     contacts = [_classify(sim, robot, p, *entry) for entry in robot.contact_log]
+    # which governor bound the controller ran under (the shipped controller keeps it in its config)
+    passive = getattr(getattr(ctl, "config", None), "passive", getattr(ctl, "passive", False))
     return SimResult(scenario, outcome, sim.time, robot.distance, contacts, trace, start, goals, planned,
-                     sim.obstacles, world, p, passive=bool(getattr(ctl, "passive", False)))
+                     sim.obstacles, world, p, passive=bool(passive))
 
 
 def _classify(sim: SimWorld, robot: SimRobot, p: RobotParams, t: float, ident: int, v: float, cmd_v: float,
@@ -196,10 +199,17 @@ def _classify(sim: SimWorld, robot: SimRobot, p: RobotParams, t: float, ident: i
     info = sim.obstacles[ident]
     first = robot.first_sensed.get(ident)
     seen_until = t - p.reaction_latency
+    closing = 0.0
     if info.moving:
         cls = "moving"
+        for person, pid, _ in sim.people:
+            if pid == ident:
+                px, py = person_position(person, t)
+                dist = math.hypot(px - pose.x, py - pose.y)
+                if dist > 0:  # the robot's own speed towards the person (negative: backing away)
+                    closing = v * ((px - pose.x) * math.cos(pose.theta) + (py - pose.y) * math.sin(pose.theta)) / dist
     elif seen_until >= 0 and robot.sensed_throughout(ident, seen_until - stopping_time(p), seen_until):
         cls = "sensed"
     else:
         cls = "unsensed"
-    return Contact(t, info.name, info.kind, cls, first, v, cmd_v, pose)
+    return Contact(t, info.name, info.kind, cls, first, v, cmd_v, pose, closing)

@@ -29,7 +29,7 @@ from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from ark.errors import ArkError, ScenarioError
+from ark.errors import ArkError, MapError, ScenarioError
 from ark.world.model import World
 
 __all__ = [
@@ -130,7 +130,7 @@ class Scenario:
         if self.map is None:
             raise ScenarioError("needs a 'map' file or an inline 'world'", path=self.source, field="map")
         base = Path(self.source).parent if self.source not in ("", "<scenario>") else Path.cwd()
-        candidates = [base / self.map, Path(self.map), Path.cwd() / self.map]
+        candidates = [base / self.map, Path(self.map)]  # next to the scenario, else from the working folder
         target = next((c for c in candidates if c.exists()), candidates[0])
         try:
             from ark.world.parser import load_world
@@ -216,8 +216,12 @@ def scenario_from_json(data: object, path: str = "<scenario>") -> Scenario:
 
         try:
             world = world_from_json(top["world"], path)
-        except ArkError as exc:
-            raise r.fail("world", str(exc)) from None
+        except MapError as exc:
+            # the world reader names its JSON path ("obstacles[2].start: ..."): fold it into the field
+            sub, _, rest = exc.message.partition(": ")
+            if not rest:
+                raise r.fail("world", exc.message) from None
+            raise r.fail("world" if sub == "world" else f"world.{sub}", rest) from None
     map_path = r.text(top["map"], "map") if "map" in top else None
     if (world is None) == (map_path is None):
         raise r.fail("map", "give exactly one of 'map' and 'world'")

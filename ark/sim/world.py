@@ -2,9 +2,10 @@
 
 Walls are thick segments, cylinders circles, boxes four thick segments, railings thin segments (all on the
 static body); doors are kinematic bodies sliding along their own line on the scenario's schedule; people
-are kinematic circles walking their waypoint paths. Shapes carry collision categories so that the sonar's
-ray queries (the dense-fan reference, the raw-pymunk benchmark) see obstacles and never the robot, and a
-collision handler records every time the robot starts touching an obstacle.
+are kinematic circles walking their waypoint paths (they pass through the robot rather than shove it: a
+contact with a person is recorded, the robot's motion stays its own). Shapes carry collision categories so
+that the sonar's ray queries (the dense-fan reference, the raw-pymunk benchmark) see obstacles and never
+the robot, and a collision handler records every time the robot starts touching an obstacle.
 """
 
 from __future__ import annotations
@@ -153,7 +154,8 @@ class SimWorld:
         self._arrays = static.arrays()
         self._n_static_circles = self._arrays[1].shape[0] - len(self.people) - 2 * len(self.doors)
         self._n_static_segments = self._arrays[0].shape[0] - 2 * len(self.doors)
-        self.space.on_collision(COLLIDE_ROBOT, None, begin=self._begin)
+        self._people_shapes = {shape for shape, ident in self._shape_ids.items() if self.obstacles[ident].moving}
+        self.space.on_collision(COLLIDE_ROBOT, None, begin=self._begin, pre_solve=self._pre_solve)
 
     def _add_info(self, name: str, kind: str) -> int:
         self.obstacles.append(ObstacleInfo(len(self.obstacles), name, kind))
@@ -169,7 +171,13 @@ class SimWorld:
     def _static_segment(self, ident: int, a: tuple[float, float], b: tuple[float, float], radius: float) -> None:
         self._register(pymunk.Segment(self.space.static_body, a, b, radius), ident)
 
+    def _pre_solve(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: object) -> None:
+        # a person is recorded on contact but never shoves the robot: the robot's motion stays the controller's
+        if any(shape in self._people_shapes for shape in arbiter.shapes):
+            arbiter.process_collision = False
+
     def _begin(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: object) -> None:
+        self._pre_solve(arbiter, space, data)
         for shape in arbiter.shapes:
             ident = self._shape_ids.get(shape)
             # one contact per obstacle per step, however many of its shapes the robot touches at once

@@ -22,7 +22,7 @@ map onto paths of the model. Reached-goal and BLOCKED states are final (they loo
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 from itertools import product
 from typing import Any
@@ -213,7 +213,7 @@ class Abstraction:
                                                             dn, drop)
                     t = AState(esc, avd, mov, n, escapes, blocked, level, reached)
                     if t not in seen:
-                        seen[t] = f"[{i.show()} dt={dn} drop={drop}]"
+                        seen[t] = f"[{replace(i, dn=dn, drop=drop).show()}]"
         return [(label, t) for t, label in seen.items()]
 
 

@@ -90,6 +90,7 @@ class Obligation:
     assumptions: str
     run: Callable[[], Outcome] = field(compare=False, repr=False)
     slow: bool = False  # excluded from the quick test run (still part of ``ark prove``)
+    kind: str = "z3"  # "z3" (queries) or "check" (model checking, oracle comparison)
 
 
 def _run_query(q: Query, timeout_ms: int) -> list[Part]:
@@ -166,4 +167,5 @@ def from_check(
 
     ``check`` must include its own vacuity part (e.g. that the states it quantifies over were reached).
     """
-    return Obligation(oid, tuple(spec_ids), statement, assumptions, lambda: _guarded(lambda: list(check())), slow)
+    return Obligation(oid, tuple(spec_ids), statement, assumptions, lambda: _guarded(lambda: list(check())), slow,
+                      "check")

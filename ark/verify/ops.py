@@ -31,8 +31,10 @@ parameters and terms freely. Discrete values (behaviour modes) are small ``IntEn
 as reals: compare them with ``ops.eq(mode, Mode.X)`` and choose with ``ops.ite``; on floats the member
 itself flows through unchanged, on z3 it becomes the rational constant ``int(member)``.
 
-``FloatOps`` (:data:`FLOAT`) is the executed interpretation: every method is a plain Python operator,
-so a cycle stays within its microsecond budget.
+``FloatOps`` (:data:`FLOAT`) is the executed interpretation: its arithmetic and comparisons are the
+C functions of :mod:`operator` and the builtins. A third interpretation, ``ark.arbiter.fastpath.TraceOps``,
+traces a transition once into straight-line Python with the same operators in the same order (results
+bit-identical to ``FLOAT``); the controller runs that generated code by default.
 
 ``Z3Ops`` (in :mod:`ark.verify.z3_ops`, also importable from here; z3 is loaded only then) builds z3
 real terms. ``Z3Ops.real(name)`` and ``Z3Ops.boolean(name)`` make free variables.

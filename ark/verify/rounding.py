@@ -17,7 +17,8 @@ from typing import Any
 
 import z3
 
-from ark.verify.ops import Number, Z3Ops
+from ark.verify.ops import Number
+from ark.verify.z3_ops import Z3Ops
 
 __all__ = ["UNIT_ROUNDOFF", "BinaryOps", "RoundingOps"]
 

@@ -16,7 +16,7 @@ import z3
 from ark import params as params_mod
 from ark.behaviours import common
 from ark.params import RobotParams
-from ark.verify.ops import Z3Ops
+from ark.verify.z3_ops import Z3Ops
 
 __all__ = ["Symbolic", "enclose", "fresh", "robot"]
 
@@ -88,8 +88,8 @@ class Symbolic:
         return [*self.hyps, self.ops.assumptions()]
 
 
-def fresh(prefix: str = "ark", p: RobotParams | None = None) -> Symbolic:
-    """A fresh z3 interpretation with the (possibly mutated) shipped ``derive`` applied to the robot."""
-    ops = Z3Ops(prefix)
+def fresh(prefix: str = "ark", p: RobotParams | None = None, ops: Z3Ops | None = None) -> Symbolic:
+    """A fresh z3 interpretation (default :class:`Z3Ops`) with the shipped ``derive`` applied to the robot."""
+    ops = ops if ops is not None else Z3Ops(prefix)
     rp = p or robot()
     return Symbolic(ops, common.derive(rp, ops), rp, [])

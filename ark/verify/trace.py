@@ -29,8 +29,10 @@ def spec_ids(text: str) -> list[str]:
     return list(dict.fromkeys(_SPEC_LINE.findall(text)))
 
 
-def _mentions(text: str, ids: Iterable[str]) -> set[str]:
-    return {i for i in ids if re.search(rf"(?<![A-Za-z0-9-]){re.escape(i)}(?![A-Za-z0-9])", text)}
+def _mentions(text: str, ids: Iterable[str], *, in_name: bool = False) -> set[str]:
+    # in a name (test_safe_1_x -> TEST-SAFE-1-X) an ID follows a hyphen; in prose it stands alone
+    before = r"(?<![A-Za-z0-9])" if in_name else r"(?<![A-Za-z0-9-])"
+    return {i for i in ids if re.search(rf"{before}{re.escape(i)}(?![A-Za-z0-9])", text)}
 
 
 def test_mentions(tests_dir: Path, ids: Iterable[str]) -> dict[str, list[str]]:
@@ -49,7 +51,7 @@ def test_mentions(tests_dir: Path, ids: Iterable[str]) -> dict[str, list[str]]:
                 continue
             name_text = node.name.upper().replace("_", "-")
             doc = ast.get_docstring(node) or ""
-            hits = _mentions(name_text, wanted) | _mentions(doc, wanted)
+            hits = _mentions(name_text, wanted, in_name=True) | _mentions(doc, wanted)
             for i in hits:
                 found.setdefault(i, []).append(f"{path.relative_to(tests_dir.parent)}::{node.name}")
     return found

@@ -7,7 +7,7 @@ import time
 from collections.abc import Sequence
 
 import pytest
-from conftest import two_door_world
+from executor_worlds import two_door_world
 from hypothesis import given, settings
 from hypothesis import strategies as st
 

@@ -89,6 +89,23 @@ def test_plan_9_wrong_cost_or_truncated_path_is_rejected(optimal: ark.PlanResult
     assert not _recheck(optimal, path=cert.path[1:])
 
 
+def test_plan_9_inflated_heuristic_is_rejected(optimal: ark.PlanResult) -> None:
+    """PLAN-9: a heuristic that overestimates (and so could hide a cheaper route) fails the consistency check."""
+    h = optimal.certificate.heuristic
+    assert h is not None and np.isfinite(h).any()
+    raised = h.copy()
+    path = optimal.certificate.path
+    assert path is not None
+    _, r, c = state_parts(int(path[len(path) // 2]), optimal.grid.shape)  # a cell the plan drives through
+    raised[r, c] += 1.0
+    assert not _recheck(optimal, heuristic=raised)
+    nonzero_goal = h.copy()
+    nonzero_goal.reshape(-1)[optimal.certificate.goal_cell] = 0.5
+    assert not _recheck(optimal, heuristic=nonzero_goal)
+    # without the heuristic the labelled set is too small to prove anything: the frontier condition fails
+    assert not _recheck(optimal, heuristic=np.zeros_like(h))
+
+
 def test_plan_9_reached_set_corruptions_are_rejected(unreachable: ark.PlanResult) -> None:
     """PLAN-9: an unreachable certificate must be closed, hold the start and exclude every goal state."""
     cert = unreachable.certificate

@@ -57,7 +57,7 @@ def _certificate(lat: LatticeSpec, starts: np.ndarray, goal_cell: int, goal_k: i
         return Certificate("unreachable", starts, goal_cell, goal_k, reached=out.settled)
     return Certificate(
         "optimal", starts, goal_cell, goal_k, cost=float(out.labels[out.goal]), labels=out.labels, pred=out.pred,
-        path=out.path(), bottleneck=limit, below=below,
+        path=out.path(), bottleneck=limit, below=below, heuristic=out.heuristic,
     )
 
 

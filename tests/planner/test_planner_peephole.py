@@ -61,3 +61,24 @@ def test_plan_13_subgoals_are_segment_ends() -> None:
     for s in forward:
         direction = math.atan2(s.end.y - s.start.y, s.end.x - s.start.x) % (2 * math.pi)
         assert math.isclose(direction, s.start.theta % (2 * math.pi), abs_tol=1e-9)
+
+
+def test_plan_13_smoothing_shortcuts_along_clear_lines() -> None:
+    """PLAN-13: optional smoothing drops subgoals a clear line of sight makes unnecessary, keeps the goal,
+    and every smoothed leg touches only free cells; off by default."""
+    from ark.world.model import Wall, World
+
+    world = World("open", (0.0, 8.0), (0.0, 4.0), obstacles=(Wall("stub", (4.0, 3.2), (4.0, 4.0)),))
+    result = ark.plan(world, (0.5, 0.5, 0.0), (7.0, 2.0), resolution=0.1, headings=16)
+    assert result.ok
+    plain, smooth = result.subgoals(), result.subgoals(smooth=True)
+    assert len(plain) >= 2 and len(smooth) == 1  # one straight drive in open space
+    assert (smooth[-1].x, smooth[-1].y) == (plain[-1].x, plain[-1].y)
+    legs = [result.poses[0], *smooth]
+    assert all(result.grid.line_clear((a.x, a.y), (b.x, b.y)) for a, b in pairwise(legs))
+    blocked = ark.plan(world, (3.0, 3.6), (5.0, 3.6), resolution=0.1, headings=16)
+    assert blocked.ok
+    legs = [blocked.poses[0], *blocked.subgoals(smooth=True)]
+    assert len(legs) > 2  # the stub is in the way of the direct line
+    assert not blocked.grid.line_clear((3.0, 3.6), (5.0, 3.6))
+    assert all(blocked.grid.line_clear((a.x, a.y), (b.x, b.y)) for a, b in pairwise(legs))

@@ -86,7 +86,7 @@ def test_plan_1_distance_field_is_exact_edt() -> None:
     assert grid.dist[15, 15] == 0.0
     assert grid.dist[15, 18] == pytest.approx(0.3)
     assert grid.dist[19, 19] == pytest.approx(0.4 * math.sqrt(2))
-    assert grid.dist[0, 0] == pytest.approx(0.1)  # one cell from the map's edge
+    assert grid.dist[0, 0] == pytest.approx(0.1)  # the cells just outside the map count as occupied
 
 
 @pytest.mark.parametrize("name", ["york-lab", "uoft-ai-lab", "industrial-bay", "maze"])
@@ -117,6 +117,19 @@ def test_plan_2_polygon_footprint_is_clear_at_every_heading() -> None:
     circle = ark.plan(world, "West", "East", resolution=0.1, headings=8)
     assert circle.ok and result.grid.free.sum() < circle.grid.free.sum()  # the rectangle reaches farther
     assert not np.array_equal(result.grid.free[0], result.grid.free[2])  # and its free space depends on heading
+
+
+def test_plan_2_york_lab_every_place_plan_is_clear(york: World, york_grid: Grid) -> None:
+    """PLAN-2 PLAN-8: plans from the lab to every other place of york-lab are certified and keep the footprint clear."""
+    for place in york.places:
+        if place.name == "RoboticsLab":
+            continue
+        result = ark.plan(york_grid, "RoboticsLab", place.name)
+        assert result.checked, (place.name, result.reason)
+        if result.ok:
+            _assert_clear(result, york)
+        # exactly the offices behind closed doors are out of reach
+        assert result.ok == (place.name not in ("Milios", "Bains")), (place.name, result.reason)
 
 
 def test_plan_6_doors_closed_open_unknown(york: World, york_grid: Grid) -> None:
@@ -232,3 +245,46 @@ def test_plan_4_metrics_differ_as_documented() -> None:
     mean_d = [float(np.mean([r.grid.dist[r.grid.cell_of(p.x, p.y)] for p in r.poses])) for r in (short, clear)]  # type: ignore[index]
     assert mean_d[1] > mean_d[0]
     assert steps.cost == len(steps.poses) - 1
+
+
+def test_plan_5_fix_cells_need_range_and_line_of_sight() -> None:
+    """PLAN-5: a landmark fixes cells in range with a clear line of sight, not cells behind a wall or out of range."""
+    from ark.planner.metrics import fix_cells, uncertainty_field
+    from ark.world.model import Landmark
+
+    world = World("fix", (0.0, 10.0), (0.0, 4.0), obstacles=(Wall("screen", (5.0, 0.0), (5.0, 4.0)),),
+                  landmarks=(Landmark("dial", "dial", (2.0, 2.0)),))
+    grid = Grid.from_world(world, resolution=0.1, headings=4)
+    fixes = fix_cells(grid, fix_range=2.5)
+    assert fixes[grid.cell_of(3.0, 2.0)] and fixes[grid.cell_of(0.5, 0.5)]  # type: ignore[index]
+    assert not fixes[grid.cell_of(6.0, 2.0)]  # type: ignore[index]  # behind the screen
+    assert not fixes[grid.cell_of(4.9, 3.9)]  # type: ignore[index]  # beyond 2.5 m
+    u = uncertainty_field(grid, grid.cell_of(9.0, 2.0), fix_range=2.5)  # type: ignore[arg-type]
+    assert u[grid.cell_of(9.0, 2.0)] == 0.0 and u[grid.cell_of(3.0, 2.0)] == 0.0  # type: ignore[index]
+    assert u[grid.cell_of(7.0, 2.0)] == pytest.approx(2.0, abs=0.11)  # type: ignore[index]
+
+
+def test_plan_5_uncertainty_prefers_the_route_past_landmarks() -> None:
+    """PLAN-5: with two routes round an island, the uncertainty metric takes the one that passes the landmarks,
+    even when it is longer; shortest takes the other."""
+    from ark.world.model import Landmark, Place
+
+    world = World(
+        "routes",
+        (0.0, 12.0),
+        (0.0, 7.0),
+        places=(Place("A", 1.0, 3.0), Place("B", 11.0, 3.0)),
+        obstacles=(Wall("i_s", (2.5, 2.0), (9.5, 2.0)), Wall("i_n", (2.5, 5.0), (9.5, 5.0)),
+                   Wall("i_w", (2.5, 2.0), (2.5, 5.0)), Wall("i_e", (9.5, 2.0), (9.5, 5.0))),
+        landmarks=(Landmark("n1", "sign", (4.0, 6.9)), Landmark("n2", "sign", (8.0, 6.9))),
+    )
+    short = ark.plan(world, "A", "B", resolution=0.1, headings=8)
+    safe = ark.plan(world, "A", "B", resolution=0.1, headings=8, metric="uncertainty", fix_range=1.5)
+    assert short.ok and safe.ok and safe.checked and safe.bottleneck is not None
+    assert all(p.y < 5.0 for p in short.poses)  # the southern corridor is the shorter way
+    assert any(p.y > 5.0 for p in safe.poses)   # the northern one passes the signs
+    assert safe.length_m > short.length_m
+    u = safe.lattice.bottleneck  # type: ignore[union-attr]
+    assert u is not None
+    worst_short = max(float(u[short.grid.cell_of(p.x, p.y)]) for p in short.poses)  # type: ignore[index]
+    assert safe.bottleneck < worst_short

@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import math
 import random
+from typing import Any
+
+from hypothesis import strategies as st
 
 from ark.behaviours.avoid import AvoidMode, AvoidState
 from ark.behaviours.common import Derived, Inputs, derive
@@ -69,3 +72,24 @@ def random_avoid(rng: random.Random) -> AvoidState[float]:
 def random_move(rng: random.Random) -> MoveState[float]:
     """A random move state in any mode."""
     return MoveState(rng.choice(list(MoveMode)))
+
+
+# Hypothesis strategies shared by the property tests
+rng_range = st.floats(PARAMS.sonar_min_range, PARAMS.sonar_max_range)
+ranges_st = st.lists(st.one_of(rng_range, st.floats(PARAMS.sonar_min_range, 1.0)), min_size=N, max_size=N).map(tuple)
+coord = st.floats(-10, 10)
+
+
+@st.composite
+def inputs_st(draw: Any) -> Inputs[float, bool]:
+    """Any float inputs."""
+    gx, gy = draw(coord), draw(coord)
+    return Inputs(draw(ranges_st), draw(coord), draw(coord), draw(st.floats(-0.2, 0.5)), draw(st.floats(0, 100)),
+                  gx, gy, math.atan2(gy, gx), draw(st.floats(-math.pi, math.pi)), draw(st.booleans()),
+                  draw(st.booleans()))
+
+
+escape_st = st.builds(EscapeState, st.sampled_from(list(EscapeMode)), coord, coord, st.floats(0, 100),
+                      st.sampled_from((1.0, -1.0)), st.floats(0, math.pi))
+avoid_st = st.builds(AvoidState, st.sampled_from(list(AvoidMode)), st.sampled_from((1.0, -1.0)))
+move_st = st.builds(MoveState, st.sampled_from(list(MoveMode)))

@@ -82,15 +82,26 @@ def test_reactive_setgoal_validates() -> None:
         c.setgoal(Pose(math.nan, 0))
     with pytest.raises(InvalidArgument):
         c.setpos((1, 2))  # type: ignore[arg-type]
+    with pytest.raises(InvalidArgument):
+        c.setgoal(7)  # type: ignore[arg-type]
+    c.setgoal([])  # no goals: hold where the robot is
+    assert c.goals == () and c.getstat() is Status.GOAL
 
 
 def test_reactive_bad_percepts_are_rejected() -> None:
-    """CTL-8: a percept with the wrong number of ranges or a non-finite value is an InvalidArgument."""
+    """CTL-8: wrong range count, a non-finite value, foreign bearings or a stamp going back: InvalidArgument."""
     c = ReactiveController()
     with pytest.raises(InvalidArgument, match="ranges"):
         c.step(Percept((1.0,) * 3, (0.0,) * 3, Pose(0, 0)))
     with pytest.raises(InvalidArgument, match="non-finite"):
         c.step(percept(Pose(0, 0), math.inf))
+    wrong = Percept(ranges_with(), tuple(b + 0.1 for b in PARAMS.sonar_bearings), Pose(0, 0))
+    with pytest.raises(InvalidArgument, match="bearings"):
+        c.step(wrong)
+    c.step(percept(Pose(0, 0), 2.0))
+    c.step(percept(Pose(0, 0), 2.0))  # an equal stamp is fine
+    with pytest.raises(InvalidArgument, match="earlier"):
+        c.step(percept(Pose(0, 0), 1.0))
 
 
 def test_reactive_blocked_after_window_without_progress() -> None:

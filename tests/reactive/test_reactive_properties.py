@@ -8,38 +8,17 @@ from typing import Any
 
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
-from reactive_support import PARAMS, D, N
+from reactive_support import PARAMS, D, N, avoid_st, escape_st, inputs_st, move_st, ranges_st
 
 from ark.arbiter.arbiter import DEFAULT_BEHAVIOURS, arbitrate
 from ark.arbiter.governor import govern, max_safe_speed, stop_distance
 from ark.behaviours import avoid, escape
-from ark.behaviours.avoid import AvoidMode, AvoidState
+from ark.behaviours.avoid import AvoidState
 from ark.behaviours.common import Inputs, free_distance
-from ark.behaviours.escape import EscapeMode, EscapeState
-from ark.behaviours.move import MoveMode, MoveState
+from ark.behaviours.escape import EscapeState
 from ark.verify.ops import FLOAT
 
 SETTINGS = settings(max_examples=150, deadline=None)
-rng_range = st.floats(PARAMS.sonar_min_range, PARAMS.sonar_max_range)
-ranges_st = st.lists(st.one_of(rng_range, st.floats(PARAMS.sonar_min_range, 1.0)), min_size=N, max_size=N).map(tuple)
-coord = st.floats(-10, 10)
-
-
-@st.composite
-def inputs_st(draw: Any) -> Inputs[float, bool]:
-    """Any float inputs."""
-    gx, gy = draw(coord), draw(coord)
-    return Inputs(draw(ranges_st), draw(coord), draw(coord), draw(st.floats(-0.2, 0.5)), draw(st.floats(0, 100)),
-                  gx, gy, math.atan2(gy, gx), draw(st.floats(-math.pi, math.pi)), draw(st.booleans()),
-                  draw(st.booleans()))
-
-
-escape_st = st.builds(EscapeState, st.sampled_from(list(EscapeMode)), coord, coord, st.floats(0, 100),
-                      st.sampled_from((1.0, -1.0)), st.floats(0, math.pi))
-avoid_st = st.builds(AvoidState, st.sampled_from(list(AvoidMode)), st.sampled_from((1.0, -1.0)))
-move_st = st.builds(MoveState, st.sampled_from(list(MoveMode)))
-
-
 @SETTINGS
 @given(escape_st, avoid_st, move_st, inputs_st())
 def test_reactive_priority_and_totality(es: Any, av: Any, mv: Any, inp: Inputs[float, bool]) -> None:

@@ -88,3 +88,18 @@ def test_sim_bad_input_exits_2_with_a_message(tmp_path: Path, capsys: pytest.Cap
                                 "people": [{"path": [[3, 1], [3, 3]], "speed": 5}]}))
     assert main(["sim", str(fast)]) == 2
     assert "person_speed" in capsys.readouterr().err
+
+
+def test_sim_errors_name_the_file_and_field(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """SIM-13: an inline world's error names the JSON path inside it; a bad map file gets line and column."""
+    inline = tmp_path / "inline.json"
+    inline.write_text(json.dumps({"world": {"landscape": "x", "bounds": [[0, 5], [0, 5]], "obstacles": [
+        {"name": "w", "kind": "wall", "start": [1], "end": [2, 2]}]}, "start": [1, 1], "goals": [[2, 2]]}))
+    assert main(["sim", str(inline)]) == 2
+    assert capsys.readouterr().err.strip() == f"{inline}: error: world.obstacles[0].start: expected two numbers"
+    (tmp_path / "bad.ark").write_text("landscape x;\nunit meter;\nwidth 0 to 5;\nheight 0 to 5;\nbegin\n"
+                                      "  obstacle w: wall; extent (1, 1) to (2; end;\nend.\n")
+    mapped = tmp_path / "mapped.json"
+    mapped.write_text(json.dumps({"map": "bad.ark", "start": [1, 1], "goals": [[2, 2]]}))
+    assert main(["sim", str(mapped)]) == 2
+    assert capsys.readouterr().err.startswith(f"{tmp_path / 'bad.ark'}:6:")

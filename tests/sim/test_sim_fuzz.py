@@ -49,6 +49,13 @@ def test_failures_are_shrunk_written_and_replayable(tmp_path: Path, capsys: pyte
     assert code in (0, 1) and json.loads(capsys.readouterr().out)["trace_sha256"]
 
 
+def test_campaign_fuzzes_a_user_controller_over_workers(tmp_path: Path) -> None:
+    """SIM-16: a user's controller factory (module-level, so picklable) runs in the worker processes too."""
+    result = run_campaign(4, workers=2, seed=3, corpus=tmp_path, controller=blind)
+    assert result.failures and result.written
+    assert all(Path(p).exists() for p in result.written)
+
+
 def test_fuzz_cli_summary(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """SIM-16: ``ark fuzz --json`` prints scenarios, simulated hours, contacts, BLOCKED rate, throughput."""
     code = main(["fuzz", "--examples", "3", "--seed", "2", "--corpus", str(tmp_path), "--json"])

@@ -15,7 +15,7 @@ from ark.sim.scenario import Scenario, scenario_from_json, scenario_to_json
 from ark.sim.strategies import people, scenarios, unmodelled_obstacles, worlds
 from ark.world.model import World
 
-FAST = settings(max_examples=4, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+FAST = settings(max_examples=6, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 
 
 @FAST

@@ -6,7 +6,7 @@ import math
 from collections.abc import Sequence
 
 import pytest
-from sim_testkit import blind
+from sim_testkit import CHARGE, blind
 
 import ark.params
 from ark.arbiter.controller import ReactiveController
@@ -183,3 +183,29 @@ def test_a_scheduled_door_closes_and_the_sonar_sees_it() -> None:
         robot.wait(P.control_period)
     assert robot.latest.true.ranges[0] == pytest.approx(3.0 - 1.5 - P.radius - s.wall_thickness / 2, abs=1e-6)
     assert sim.obstacles[int(robot.latest.true.obstacle[0])].name == "d"
+
+
+def test_governor_property_uses_the_passive_bound_when_people_are_about() -> None:
+    """SIM-10: with people the shipped controller runs its governor passive, and the property checks that bound."""
+    s = Scenario(start=(1.0, 3.0, 0.0), goals=((6.5, 3.0, None),), world=ROOM,
+                 boxes=(Box("box", (3.5, 3.0), (0.4, 1.0)),), people=(Person("p", ((7.0, 1.0), (7.0, 5.0)), 0.5),),
+                 duration=8.0)
+    result = simulate(s)
+    assert result.passive
+    assert check(result, ("governor",)) == []
+    static = simulate(s, controller=lambda p: ReactiveController(p, passive=False))
+    assert not static.passive
+    # the static governor lets the robot go faster than the passive bound allows: the property catches it
+    static.passive = True
+    assert [f.prop for f in check(static, ("governor",))] == ["governor"]
+
+
+@pytest.mark.xfail(strict=True, reason="known: a reading clamped at sonar.min_range still counts as ~0.145 m of free "
+                                       "corridor, so the governor allows 0.28 m/s at the blanking distance and a "
+                                       "behaviour that drives straight at a box touches it")
+def test_governor_alone_stops_a_charging_robot_short_of_a_sensed_box() -> None:
+    """SIM-9: under the honest governor, even a behaviour that always charges must not touch a box it senses."""
+    s = Scenario(start=(1.0, 3.0, 0.0), goals=((6.5, 3.0, None),), world=ROOM,
+                 boxes=(Box("box", (3.0, 3.0), (0.4, 0.4)),), duration=8.0)
+    result = simulate(s, controller=lambda p: ReactiveController(p, behaviours=(CHARGE,)))
+    assert check(result, ("sensed-contact", "governor")) == []

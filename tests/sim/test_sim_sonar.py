@@ -6,6 +6,7 @@ import math
 from typing import Any
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -132,3 +133,15 @@ def test_robot_sonar_age_is_one_period() -> None:
         age = robot.read_odometry().stamp - robot.read_sonar().stamp
         assert math.isclose(age, P.control_period, abs_tol=1e-12)
         assert age + P.control_period <= P.reaction_latency + 1e-12
+
+
+def test_sonar_ray_queries_see_obstacles_never_the_robot() -> None:
+    """SIM-1: the obstacle filter lets a ray through the robot's own body to the wall behind it."""
+    scenario = Scenario(start=(4.0, 3.0, 0.0), goals=((5.0, 3.0, None),), world=ROOM)
+    sim = SimWorld(ROOM, scenario)
+    SimRobot(sim, P, Pose(4.0, 3.0, 0.0))
+    hit = sim.space.segment_query_first((1.0, 3.0), (7.9, 3.0), 0.0, OBSTACLE_FILTER)
+    assert hit is None  # nothing but the robot lies on this ray
+    hit = sim.space.segment_query_first((1.0, 3.0), (9.0, 3.0), 0.0, OBSTACLE_FILTER)
+    assert hit is not None
+    assert hit.point.x == pytest.approx(8.0 - scenario.wall_thickness / 2)

@@ -1,0 +1,162 @@
+"""The end-to-end demo: the paper's Figures 3 and 8 task, executed with replanning, in under a minute.
+
+On ``maps/york-lab.ark``: from RoboticsLab out through lab_door, up the ramp and along the hall to the office
+"Jenkin", planned with the occupancy (clearance) metric. The simulation adds what the map does not know: a
+railing along the hall's south wall and a person walking the west end of the hall, and ``hall_fire_door``
+shut on the first route. The robot waits at the fire door, the controller reports BLOCKED, the supervisor
+walls the door off and replans the longer way through the common room and the north corridor.
+
+:func:`run_demo` writes ``figure.png`` (as the paper's Figure 8: the map, planned and replanned paths, the
+actual path, the sonar hits that made avoid (dots) and escape (circles) act, the blockages), ``events.jsonl``
+(the supervisor's event log), ``report.md`` and ``report.json`` (plan cost and certificate, proofs status,
+replans, times) and prints a summary. It returns 0 when the task succeeded, else 1.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+import time
+from pathlib import Path
+from typing import Any
+
+from ark.executor.task import TaskRun, run_in_process, summary
+from ark.params import load
+from ark.types import Pose
+
+__all__ = ["DEMO_MAP", "demo_scenario", "proofs_status", "run_demo"]
+
+DEMO_MAP = Path(__file__).resolve().parents[2] / "maps" / "york-lab.ark"
+PROOF_REPORT = Path(__file__).resolve().parents[2] / "proofs" / "REPORT.md"
+
+
+def demo_scenario(world: Any, start: Pose) -> Any:
+    """The demo's simulated extras: the hall railing, the walking person, the shut fire door."""
+    from ark.sim.scenario import DoorSchedule, Person, Railing, Scenario
+
+    return Scenario(
+        start=(start.x, start.y, math.degrees(start.theta)),
+        world=world,
+        railings=(Railing("hall_railing", (34.3, 19.6), (35.6, 19.9)),),
+        people=(Person("walker", ((27.5, 20.2), (31.5, 20.2)), 0.5),),
+        doors=(DoorSchedule("hall_fire_door", ((0.0, "closed"),)),),
+        seed=1,
+        duration=600.0,
+    )
+
+
+def proofs_status(path: Path = PROOF_REPORT) -> str:
+    """The headline of the latest ``ark prove`` report, or a note that none is available."""
+    if not path.exists():
+        return "not available (run `ark prove`)"
+    match = re.search(r"\*\*(\d+) of (\d+) obligations proved\*\*", path.read_text(encoding="utf-8"))
+    if match is None:
+        return f"unreadable ({path.name} has no summary line)"
+    return f"{match.group(1)} of {match.group(2)} obligations proved ({path.parent.name}/{path.name})"
+
+
+def _figure(run: TaskRun, out: Path) -> Path:
+    from matplotlib.patches import Circle
+
+    from ark.world.model import Wall
+    from ark.world.render import make_figure, save_figure
+
+    session = run.session
+    result = run.result
+    fig, ax = make_figure(session.world, title=f"{session.world.landscape}: RoboticsLab -> Jenkin, "
+                                               f"{result.outcome.value}, {len(result.replans)} replan(s)")
+    for rail in session.scenario.railings:
+        ax.plot([rail.start[0], rail.end[0]], [rail.start[1], rail.end[1]], color="#b5651d", lw=2.5,
+                label="unmodelled railing")
+    for person in session.scenario.people:
+        xs, ys = zip(*person.path, strict=True)
+        ax.plot(xs, ys, color="#9b59b6", lw=1.0, ls=":", label="person's walk")
+    styles = [("#1f77b4", "first plan"), ("#2ca02c", "replanned")]
+    for i, route in enumerate(r for r in result.routes if r.ok):
+        color, label = styles[min(i, 1)]
+        ax.plot([p.x for p in route.poses], [p.y for p in route.poses], ls="--", lw=1.2, color=color,
+                label=label if i < 2 else None)
+    for replan in result.replans:
+        item = replan.blockage.item
+        if isinstance(item, Wall):
+            ax.plot([item.start[0], item.end[0]], [item.start[1], item.end[1]], color="red", lw=3,
+                    label="blockage added")
+        else:
+            ax.add_patch(Circle(item.center, item.radius, color="red", label="blockage added"))
+    if session.path:
+        ax.plot([p[1] for p in session.path], [p[2] for p in session.path], color="black", lw=1.4,
+                label="actual path")
+    if session.avoid_hits:
+        xs, ys = zip(*session.avoid_hits, strict=True)
+        ax.scatter(xs, ys, s=4, color="black", label="sonar hits (avoid)")
+    if session.escape_hits:
+        xs, ys = zip(*session.escape_hits, strict=True)
+        ax.scatter(xs, ys, s=30, facecolors="none", edgecolors="black", label="sonar hits (escape)")
+    handles, labels = ax.get_legend_handles_labels()
+    unique = dict(zip(labels, handles, strict=True))
+    ax.legend(unique.values(), unique.keys(), loc="upper right", fontsize=7)
+    return save_figure(fig, out)
+
+
+def _report_md(doc: dict[str, Any]) -> str:
+    first = doc["first_plan"]
+    final = doc["final_plan"]
+    lines = [
+        "# ark demo: RoboticsLab -> Jenkin on york-lab.ark",
+        "",
+        f"- outcome: **{doc['outcome']}** ({doc['reason']})",
+        f"- first plan ({doc['metric']} metric): {first['length_m']:.2f} m, cost {first['cost']:.3f}, "
+        f"certificate `{first['certificate']['kind']}` "
+        f"({'checked' if first['certificate']['checked'] else 'NOT checked'}, "
+        f"{first['certificate']['labelled_states']} labelled states), planned in {first['plan_ms']:.0f} ms",
+        f"- final plan: {final['reason']}, {final['length_m']:.2f} m, certificate `{final['certificate']['kind']}` "
+        f"({'checked' if final['certificate']['checked'] else 'NOT checked'})",
+        f"- replans: {doc['replans']} (bound: {doc['replan_bound']} free cells); "
+        f"background plan used {doc['speculative_hits']} time(s); BLOCKED -> new plan "
+        f"{', '.join(f'{v:.1f} ms' for v in doc['replan_latency_ms']) or '-'}",
+    ]
+    for b in doc["blockages"]:
+        lines.append(f"  - t = {b['t']:.1f} s, {b['cause']}: blocked {b['door'] or b['kind']} "
+                     f"({b['cells_removed']} cells)")
+    lines += [
+        f"- proofs: {doc['proofs']}",
+        f"- simulated: {doc['robot_time_s']:.1f} s robot time; contacts: {doc['contacts']}; "
+        f"behaviours won: {doc['winners']}",
+        f"- wall time: {doc['total_wall_s']:.2f} s (task {doc['wall_time_s']:.2f} s)",
+        "",
+        "Files: `figure.png` (as the paper's Figure 8), `events.jsonl` (the supervisor's event log), "
+        "`report.json`.",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def run_demo(out_dir: str | Path = "demo-out") -> int:
+    """Run the demo task and write its outputs into ``out_dir``; returns 0 on SUCCESS, else 1."""
+    from ark.world.parser import load_world
+
+    t0 = time.monotonic()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    params = load()
+    world = load_world(DEMO_MAP)
+    lab, jenkin = world.place("RoboticsLab"), world.place("Jenkin")
+    start = Pose(lab.x, lab.y, 0.0)
+    run = run_in_process(world, start, Pose(jenkin.x, jenkin.y), params, scenario=demo_scenario(world, start),
+                         metric="clearance", log_path=out / "events.jsonl")
+    doc = summary(run)
+    doc.update(
+        metric="clearance",
+        proofs=proofs_status(),
+        contacts=run.session.contacts,
+        winners=dict(sorted(run.session.winners.items())),
+    )
+    figure = _figure(run, out / "figure.png")
+    doc["total_wall_s"] = round(time.monotonic() - t0, 3)
+    (out / "report.json").write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
+    (out / "report.md").write_text(_report_md(doc), encoding="utf-8")
+    print(f"demo: {doc['outcome']} ({doc['reason']}); {doc['replans']} replan(s) "
+          f"[{', '.join(b['door'] or b['kind'] for b in doc['blockages'])}], "
+          f"{doc['robot_time_s']:.0f} s simulated in {doc['total_wall_s']:.1f} s; proofs: {doc['proofs']}")
+    print(f"demo: wrote {figure}, {out / 'events.jsonl'}, {out / 'report.md'}")
+    return 0 if doc["outcome"] == "SUCCESS" else 1

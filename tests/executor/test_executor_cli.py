@@ -1,0 +1,108 @@
+"""``ark run`` and ``ark serve`` end to end, a server killed mid-task, and the demo."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from executor_worlds import two_door_world
+
+from ark.cli import main
+from ark.world.printer import print_world
+
+ARK = [sys.executable, "-m", "ark.cli"]
+
+
+@pytest.fixture(scope="module")
+def map_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    path = tmp_path_factory.mktemp("maps") / "two-doors.ark"
+    path.write_text(print_world(two_door_world()), encoding="utf-8")
+    return path
+
+
+def test_run_in_process_replans(map_file: Path, capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    """EXEC-16: ``ark run`` in process: door_a (unknown in the map) is shut in the simulation, one replan, SUCCESS."""
+    log = tmp_path / "events.jsonl"
+    code = main(["run", str(map_file), "--from", "Start", "--to", "Goal", "--json", "--log", str(log)])
+    report = json.loads(capsys.readouterr().out)
+    assert code == 0, report
+    assert report["outcome"] == "SUCCESS"
+    assert [b["door"] for b in report["blockages"]] == ["door_a"]
+    assert report["first_plan"]["certificate"]["checked"] is True
+    kinds = [json.loads(line)["kind"] for line in log.read_text().splitlines()]
+    assert "replan" in kinds and kinds[-1] == "done"
+
+
+def test_run_bad_input_exits_2(map_file: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """EXEC-16: an unknown place or a missing map is bad input (exit 2) with a clear message."""
+    assert main(["run", str(map_file), "--from", "Nowhere", "--to", "Goal"]) == 2
+    assert "Nowhere" in capsys.readouterr().err
+    assert main(["run", str(map_file) + ".missing", "--from", "Start", "--to", "Goal"]) == 2
+    assert main(["run", str(map_file), "--to", "Goal", "--connect", "localhost"]) == 2
+
+
+def _serve(map_file: Path, speed: float) -> tuple[subprocess.Popen[str], int]:
+    proc = subprocess.Popen([*ARK, "serve", "--world", str(map_file), "--start", "Start", "--port", "0",
+                             "--speed", str(speed)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert proc.stdout is not None
+    line = proc.stdout.readline()
+    assert line.startswith("serving on "), line + (proc.stderr.read() if proc.stderr else "")
+    return proc, int(line.rsplit(":", 1)[1])
+
+
+def test_run_against_a_server(map_file: Path) -> None:
+    """EXEC-8, PROTO-1: ``ark run --connect`` drives ``ark serve`` over TCP to SUCCESS."""
+    proc, port = _serve(map_file, 25.0)
+    try:
+        done = subprocess.run([*ARK, "run", str(map_file), "--to", "Goal", "--connect", f"127.0.0.1:{port}",
+                               "--time-scale", "25", "--json"], capture_output=True, text=True, timeout=120)
+    finally:
+        proc.kill()
+        proc.wait(10)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert json.loads(done.stdout)["outcome"] == "SUCCESS"
+
+
+def test_server_killed_mid_task(map_file: Path) -> None:
+    """EXEC-7: killing the server mid-task makes ``ark run`` end with a clear failure (exit 1), never hang."""
+    proc, port = _serve(map_file, 2.0)
+    runner = subprocess.Popen([*ARK, "run", str(map_file), "--to", "Goal", "--connect", f"127.0.0.1:{port}",
+                               "--time-scale", "2", "--timeout", "2"], stdout=subprocess.PIPE,
+                              stderr=subprocess.PIPE, text=True)
+    time.sleep(3.0)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait(10)
+    start = time.monotonic()
+    out, err = runner.communicate(timeout=30)
+    assert runner.returncode == 1, out + err
+    assert "FAILED" in out + err and "lost" in out + err
+    assert time.monotonic() - start < 15
+
+
+def test_serve_bad_input_exits_2(tmp_path: Path) -> None:
+    """PROTO-7: ``ark serve`` on a missing map or a bad option exits 2 with a message."""
+    assert main(["serve", "--world", str(tmp_path / "none.ark"), "--port", "0"]) == 2
+    assert main(["serve", "--world", str(tmp_path / "none.ark"), "--port", "70000"]) == 2
+
+
+def test_demo_writes_its_outputs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """EXEC-17: the demo succeeds with one replan around hall_fire_door and writes figure, log and report."""
+    from ark.executor.demo import run_demo
+
+    assert run_demo(tmp_path / "out") == 0
+    out = tmp_path / "out"
+    for name in ("figure.png", "events.jsonl", "report.md", "report.json"):
+        assert (out / name).stat().st_size > 0
+    report = json.loads((out / "report.json").read_text())
+    assert report["outcome"] == "SUCCESS"
+    assert [b["door"] for b in report["blockages"]] == ["hall_fire_door"]
+    assert report["first_plan"]["certificate"]["checked"] is True
+    assert report["contacts"] == 0
+    assert report["total_wall_s"] < 60
+    assert "SUCCESS" in capsys.readouterr().out

@@ -1,0 +1,179 @@
+"""Door transit: geometry, mode transitions, both interpretations, and doors in the simulator."""
+
+from __future__ import annotations
+
+import math
+import random
+from typing import Any
+
+import pytest
+import z3
+from executor_worlds import two_door_world
+
+from ark.arbiter.governor import stop_distance
+from ark.behaviours.common import Inputs, derive
+from ark.behaviours.door_transit import DoorMode, DoorState, door_geometry, door_transit
+from ark.errors import InvalidArgument
+from ark.executor.doorways import crossings, through_doors
+from ark.executor.simsession import SimSession
+from ark.params import RobotParams, load
+from ark.sim.scenario import DoorSchedule, Scenario
+from ark.types import Pose, Status
+from ark.verify.ops import FLOAT
+from ark.verify.z3_ops import Z3Ops, bind, evaluate_like, fresh_like
+from ark.world.model import Door
+
+P = load()
+D = derive(P, FLOAT)
+DOOR = Door("d", (4.0, 1.0), (4.0, 2.0), "open")  # 1 m wide, on the line x = 4, midpoint (4, 1.5)
+BEHAVIOUR = door_transit([DOOR], P)
+G = door_geometry([DOOR], P)[0]
+
+
+def _inputs(x: float, y: float, *, front: float = 10.0, left: float = 10.0, right: float = 10.0,
+            bearing: float = 0.0, goal_dist: float = 2.0) -> Inputs[float, bool]:
+    ranges = [P.sonar_max_range] * P.sonar_count
+    ranges[0] = front
+    ranges[3], ranges[9] = left, right  # bearings +90 and -90 degrees
+    return Inputs(tuple(ranges), x, y, 0.0, 1.0, goal_dist * math.cos(bearing), goal_dist * math.sin(bearing),
+                  bearing, 0.0, True, False)
+
+
+def _step(inputs: Inputs[float, bool], mode: DoorMode = DoorMode.IDLE) -> tuple[Any, Any]:
+    return BEHAVIOUR.step(DoorState(mode, 0.0), inputs, D, FLOAT)
+
+
+def test_geometry_follows_the_parameters() -> None:
+    """EXEC-10: zone depth, door speed and wait distance come from robot.toml by the stated formulas."""
+    assert G.zone_depth == pytest.approx(P.avoid_distance + stop_distance(P.max_speed, D, FLOAT) + 2 * P.radius)
+    clearance = (1.0 - 2 * P.radius) / 2
+    assert G.speed == pytest.approx(P.max_speed * min(1.0, clearance / P.avoid_distance))
+    assert G.speed < P.max_speed
+    assert G.wait_distance == pytest.approx(P.avoid_distance + stop_distance(G.speed, D, FLOAT) + P.governor_margin)
+    assert G.wait_distance > P.avoid_distance  # it stops before avoid would react to the door
+    closed = Door("c", (0.0, 0.0), (1.0, 0.0), "closed")
+    narrow = Door("n", (0.0, 0.0), (0.2, 0.0), "open")
+    assert door_geometry([closed, narrow], P) == ()
+    with pytest.raises(InvalidArgument):
+        door_transit([closed], P)
+
+
+def test_idle_outside_every_zone() -> None:
+    """EXEC-10: away from doors door transit does not want control (move drives)."""
+    state, proposal = _step(_inputs(1.0, 1.5))
+    assert state.mode == DoorMode.IDLE and proposal.active is False
+    _, beside = _step(_inputs(3.5, 2.6))  # in front of the wall next to the door, not of the opening
+    assert beside.active is False
+
+
+def test_passing_slows_to_door_speed() -> None:
+    """EXEC-10: in the zone with the doorway clear it drives through at the door speed, aimed at the goal."""
+    state, proposal = _step(_inputs(3.4, 1.5))
+    assert state.mode == DoorMode.PASSING and proposal.active is True
+    assert proposal.v == pytest.approx(G.speed)
+    _, turning = _step(_inputs(3.4, 1.5, bearing=0.6))
+    assert turning.v == 0.0 and turning.omega > 0  # not yet aimed through: turn in place first
+
+
+def test_waits_before_a_closed_door() -> None:
+    """EXEC-10: the door seen ahead within the wait distance, echo on the door's line: stop and wait."""
+    normal = G.wait_distance + P.radius - 0.02  # the robot's centre from the door line
+    front = normal - P.radius  # what the front sonar reads from the door face
+    state, proposal = _step(_inputs(4.0 - normal, 1.5, front=front))
+    assert state.mode == DoorMode.WAITING
+    assert proposal.active is True and proposal.v == 0.0 and proposal.omega == 0.0
+
+
+def test_oblique_echo_or_goal_behind_is_not_a_closed_door() -> None:
+    """EXEC-10: a nearer echo than the door line's (a jamb seen obliquely is farther) or a goal behind the
+    robot does not make it wait."""
+    normal = 0.8
+    state, _ = _step(_inputs(4.0 - normal, 1.5, front=normal / math.cos(P.front_half_angle) + 0.05))
+    assert state.mode == DoorMode.PASSING  # the echo is beyond the door line: the doorway is open
+    state, proposal = _step(_inputs(4.0 - normal, 1.5, front=normal - P.radius, bearing=math.pi))
+    assert state.mode == DoorMode.PASSING and proposal.v == 0.0  # goal behind: turn round, do not wait
+
+
+def test_centring_turns_towards_the_roomier_side() -> None:
+    """EXEC-10: between the jambs, the side sonars steer towards the middle of the doorway."""
+    _, towards_left = _step(_inputs(4.0, 1.4, left=0.45, right=0.25))
+    _, towards_right = _step(_inputs(4.0, 1.6, left=0.25, right=0.45))
+    _, centred = _step(_inputs(4.0, 1.5, left=0.35, right=0.35))
+    assert towards_left.omega > 0 > towards_right.omega
+    assert centred.omega == pytest.approx(0.0, abs=1e-12)
+
+
+def test_both_interpretations_agree() -> None:
+    """EXEC-10: the transition is written against ops: on random inputs z3 (under a model) equals floats."""
+    rng = random.Random(7)
+    zd = derive(P, Z3Ops())
+    for _ in range(20):
+        args = (DoorState(float(rng.choice(list(DoorMode))), rng.uniform(0, 5)),
+                _inputs(rng.uniform(2.5, 5.5), rng.uniform(0.5, 2.5), front=rng.uniform(0.2, 3.0),
+                        left=rng.uniform(0.2, 1.0), right=rng.uniform(0.2, 1.0), bearing=rng.uniform(-3, 3)))
+        expected = BEHAVIOUR.step(*args, D, FLOAT)
+        ops = Z3Ops()
+        symbolic = fresh_like(args, ops, "a")
+        term = BEHAVIOUR.step(*symbolic, zd, ops)
+        solver = z3.Solver()
+        solver.add(ops.assumptions(), *bind(symbolic, args))
+        assert solver.check() == z3.sat
+        got = evaluate_like(term, solver.model())
+        assert float(got[0].mode) == float(expected[0].mode)
+        assert bool(got[1].active) == bool(expected[1].active)
+        assert float(got[1].v) == pytest.approx(expected[1].v, abs=1e-9)
+        assert float(got[1].omega) == pytest.approx(expected[1].omega, abs=1e-9)
+
+
+def test_waypoints_cross_doors_on_the_centre_line() -> None:
+    """EXEC-11: a path through a door gets two subgoals on the door's centre line, before and after it."""
+    poses = [Pose(3.0 + 0.1 * i, 1.2 + 0.03 * i, 0.0) for i in range(21)]  # an oblique crossing at y ~ 1.5
+    found = crossings(poses, [DOOR])
+    assert [c.door.name for c in found] == ["d"] and found[0].index == 10
+    subgoals = through_doors([Pose(3.9, 1.47, 0.0), poses[-1]], poses, [DOOR], P, lambda x, y: True)
+    depth = P.radius + P.avoid_distance
+    assert subgoals[0] == Pose(4.0 - depth, 1.5, 0.0)
+    assert subgoals[1] == Pose(4.0 + depth, 1.5, 0.0)
+    assert subgoals[-1] == poses[-1]
+    unchanged = through_doors([poses[-1]], poses, [DOOR], P, lambda x, y: False)  # waypoints not free: keep
+    assert unchanged == (poses[-1],)
+
+
+def _run(params: RobotParams, schedule: tuple[tuple[float, str], ...], seconds: float,
+         until: Status = Status.GOAL) -> SimSession:
+    """Drive from (1.5, 1.5) towards (6.5, 1.5) through door_a until GETSTAT says ``until`` or time runs out."""
+    world = two_door_world()
+    start = Pose(1.5, 1.5, 0.0)
+    scenario = Scenario(start=(1.5, 1.5, 0.0), world=world, doors=(DoorSchedule("door_a", schedule),))
+    session = SimSession.create(world, params, start, scenario)
+    session.controller.setgoal([Pose(6.5, 1.5, 0.0)])  # straight through door_a's middle
+    while session.sim.time < seconds and session.controller.getstat() is not until:
+        session.loop.cycle()
+    return session
+
+
+def test_sim_open_door_is_passed_without_avoid(params: RobotParams) -> None:
+    """EXEC-10: through an open 1 m door, door transit takes the robot across and avoid never has to act."""
+    session = _run(params, ((0.0, "open"),), 30.0)
+    assert session.controller.getstat() is Status.GOAL
+    assert session.winners.get("door_transit", 0) > 0
+    assert session.winners.get("avoid", 0) == 0
+    assert session.contacts == 0
+
+
+def test_sim_waits_for_a_door_that_opens(params: RobotParams) -> None:
+    """EXEC-10: a shut door that opens within the waiting time: the robot waits at a safe distance, then goes."""
+    session = _run(params, ((0.0, "closed"), (8.0, "open")), 40.0)
+    assert session.controller.getstat() is Status.GOAL
+    stopped = [x for t, x, _ in session.path if 6.0 <= t <= 8.0]
+    assert stopped and max(stopped) < 4.0 - P.radius - P.avoid_distance  # waited outside avoid's threshold
+    assert session.contacts == 0
+
+
+def test_sim_door_closing_in_the_robots_face(params: RobotParams) -> None:
+    """EXEC-12: a door panel sliding shut across the robot's way while it approaches: the robot stops short
+    (door transit and the governor), no contact, and the controller reports BLOCKED while it stays shut."""
+    session = _run(params, ((0.0, "open"), (4.5, "closed")), 30.0, until=Status.BLOCKED)
+    assert session.contacts == 0
+    assert session.controller.getstat() is Status.BLOCKED
+    assert session.robot.pose.x < 4.0 - P.radius

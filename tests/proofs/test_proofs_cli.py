@@ -1,0 +1,56 @@
+"""`ark prove`: table, JSON, --only, exit codes, and the REPORT.md staleness check."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from ark.cli import main
+from ark.verify import report
+
+
+def test_only_and_json(capsys: pytest.CaptureFixture[str]) -> None:
+    """--only selects by obligation or spec ID; --json gives every part; exit 0 when proved."""
+    assert main(["prove", "--only", "SAFE-3", "--only", "ARB-3/dominance", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert {o["id"] for o in doc["obligations"]} == {"SAFE-3/top-speed", "ARB-3/dominance"}
+    assert doc["ok"] and all(o["result"] == "proved" and o["parts"] for o in doc["obligations"])
+
+
+def test_table(capsys: pytest.CaptureFixture[str]) -> None:
+    """The table lists ID, statement, result and seconds."""
+    assert main(["prove", "--only", "SAFE-1/bound"]) == 0
+    out = capsys.readouterr().out
+    assert "SAFE-1/bound" in out and "proved" in out and "1/1 obligations proved" in out
+
+
+def test_unknown_id_is_bad_input(capsys: pytest.CaptureFixture[str]) -> None:
+    """An --only ID that names nothing exits 2 with a clear message."""
+    assert main(["prove", "--only", "NO-SUCH"]) == 2
+    assert "no obligation or spec ID NO-SUCH" in capsys.readouterr().err
+
+
+def test_failed_proof_exits_1(capsys: pytest.CaptureFixture[str]) -> None:
+    """A seeded fault makes `ark prove` exit 1 and print the counterexample."""
+    from ark.verify import mutants
+
+    m = next(m for m in mutants.catalogue() if m.id == "governor-disabled")
+    with m.patch():
+        assert main(["prove", "--only", "ARB-3"]) == 1
+    assert "counterexample" in capsys.readouterr().out
+
+
+def test_check_report_detects_stale(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                    capsys: pytest.CaptureFixture[str]) -> None:
+    """--check-report fails on a stale report and leaves it untouched; a plain run rewrites it."""
+    stale = tmp_path / "REPORT.md"
+    stale.write_text("| OLD/1 | X-1 | gone | proved | 0.1 |\n", encoding="utf-8")
+    monkeypatch.setattr(report, "REPORT_PATH", stale)
+    assert main(["prove", "--check-report", "--no-trace"]) == 1
+    assert "stale" in capsys.readouterr().err
+    assert "OLD/1" in stale.read_text(encoding="utf-8")
+    assert main(["prove", "--no-trace"]) == 0
+    rows = report.parse_rows(stale.read_text(encoding="utf-8"))
+    assert "OLD/1" not in {r.id for r in rows} and "SAFE-1/bound" in {r.id for r in rows}
