@@ -32,18 +32,20 @@ def free_behaviours(n: int, tag: str) -> tuple[tuple[common.Behaviour, ...], lis
     return tuple(make(k) for k in range(n)), props
 
 
-def _arbitrate_free(n: int, tag: str) -> tuple[Symbolic, Any, list[tuple[Any, Any, Any]]]:
+def _arbitrate_free(n: int, tag: str, *, passive: bool = False) -> tuple[Symbolic, Any, list[tuple[Any, Any, Any]],
+                                                                        tuple[Any, ...]]:
+    """The shipped arbiter over ``n`` free behaviours: (query, arbitration, proposal variables, sonar ranges)."""
     s = fresh(tag)
     behaviours, props = free_behaviours(n, tag)
-    inputs = s.inputs(s.ranges())
-    _, arb = arbiter.arbitrate(behaviours, [0] * n, inputs, s.d, s.ops)
-    return s, arb, props
+    ranges = s.ranges()
+    _, arb = arbiter.arbitrate(behaviours, [0] * n, s.inputs(ranges), s.d, s.ops, passive=passive)
+    return s, arb, props, ranges
 
 
 def _priority_queries() -> list[Query]:
     queries = []
     for n in (3, 4):
-        s, arb, props = _arbitrate_free(n, f"pri{n}")
+        s, arb, props, _ = _arbitrate_free(n, f"pri{n}")
         for i in range(n):
             first = [*[z3.Not(props[j][0]) for j in range(i)], props[i][0]]
             queries.append(Query.valid(f"{n} behaviours: behaviour {i} active and all above idle => it wins",
@@ -65,7 +67,7 @@ def _priority_queries() -> list[Query]:
 
 def _totality_queries() -> list[Query]:
     n = 4
-    s, arb, props = _arbitrate_free(n, "tot")
+    s, arb, props, _ = _arbitrate_free(n, "tot")
     one_of = z3.Or(*[z3.And(arb.winner == i, props[i][0], arb.v == props[i][1], arb.omega == props[i][2])
                      for i in range(n)], z3.And(arb.winner == n, arb.v == 0, arb.omega == 0))
     # determinism: two evaluations of the default arbiter on the same symbolic state and inputs agree
@@ -83,29 +85,31 @@ def _totality_queries() -> list[Query]:
 
 
 def _dominance_queries() -> list[Query]:
-    s, arb, _ = _arbitrate_free(4, "dom")
+    s, arb, _, ranges = _arbitrate_free(4, "dom")
     d, ops = s.d, s.ops
     g = arb.governed
-    ranges = arb_ranges(s)
     ahead = common.free_distance(ranges, d.ahead_terms, d, ops)
     behind = common.free_distance(ranges, d.behind_terms, d, ops)
     p = s.p
     limits = z3.And(g.v <= p.exact("motion.max_speed"), g.v >= -p.exact("motion.max_reverse_speed"),
                     g.omega <= p.exact("motion.max_turn_rate"), g.omega >= -p.exact("motion.max_turn_rate"))
+    # the passive governor (moving obstacles) on the same free proposals
+    sp, arb_p, _, ranges_p = _arbitrate_free(4, "domp", passive=True)
+    gp = arb_p.governed
+    ahead_p = common.free_distance(ranges_p, sp.d.ahead_terms, sp.d, sp.ops)
     return [
         Query.valid("the command is within the governor's bounds", s.all_hyps(),
                     z3.And(g.v <= g.v_ahead, g.v >= -g.v_behind)),
+        Query.valid("clamped is true exactly when the governed command differs from the proposal", s.all_hyps(),
+                    g.clamped == z3.Or(g.v != arb.v, g.omega != arb.omega)),
+        Query.valid("passive governor: the command's passive stop distance fits in the free distance ahead",
+                    [*sp.all_hyps(), gp.v > 0], governor.stop_distance(gp.v, sp.d, sp.ops, passive=True) <= ahead_p),
         Query.valid("the command is within the command limits", s.all_hyps(), limits),
         Query.valid("forward: the command's stop distance fits in the free distance ahead",
                     [*s.all_hyps(), g.v > 0], governor.stop_distance(g.v, d, ops) <= ahead),
         Query.valid("reverse: the command's stop distance fits in the free distance behind",
                     [*s.all_hyps(), g.v < 0], governor.stop_distance(-g.v, d, ops) <= behind),
     ]
-
-
-def arb_ranges(s: Symbolic) -> tuple[Any, ...]:
-    """The sonar range variables of a query built by :func:`_arbitrate_free` (named r0..r11)."""
-    return tuple(z3.Real(f"r{i}") for i in range(s.p.sonar_count))
 
 
 def obligations() -> list[Obligation]:
@@ -120,5 +124,6 @@ def obligations() -> list[Obligation]:
                      "equal inputs give equal commands", anything, _totality_queries),
         from_queries("ARB-3/dominance", ["ARB-3"],
                      "whatever the behaviours output, the command never exceeds the governor's bound (ahead and "
-                     "behind) nor the command limits", anything, _dominance_queries),
+                     "behind, static and passive) nor the command limits; clamped says exactly when it changed",
+                     anything, _dominance_queries),
     ]

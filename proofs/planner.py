@@ -26,7 +26,7 @@ NODES = 5
 STEPS = 5
 
 
-def _walks(n: int, steps: int, edge: Any, start: int, goal: int) -> list[tuple[int, list[list[Any]]]]:
+def _walks(n: int, steps: int) -> list[tuple[int, list[list[Any]]]]:
     """For each length 1..steps, one-hot position variables of a walk from ``start`` to ``goal``."""
     out = []
     for length in range(1, steps + 1):
@@ -70,7 +70,7 @@ def _label_queries() -> list[Query]:
             cond.append(z3.Implies(lab[v], z3.Or(*[z3.And(lab[u], edge[u][v], d[v] == d[u] + cost[u][v], d[u] < d[v])
                                                    for u in range(n) if u != v])))
     queries = []
-    for length, at in _walks(n, STEPS, edge, start, goal):
+    for length, at in _walks(n, STEPS):
         walk = _walk_constraints(at, n, edge, start, goal)
         queries.append(Query.valid(f"labels passing the conditions: no walk of {length} moves costs less than d*",
                                    [*cond, *walk], _walk_cost(at, n, cost) >= dstar))
@@ -84,7 +84,7 @@ def _reached_queries() -> list[Query]:
     cond = [inside[start], z3.Not(inside[goal])]
     cond += [z3.Implies(z3.And(inside[a], edge[a][b]), inside[b]) for a in range(n) for b in range(n)]
     queries = []
-    for length, at in _walks(n, STEPS, edge, start, goal):
+    for length, at in _walks(n, STEPS):
         walk = _walk_constraints(at, n, edge, start, goal)
         # the walk's existence contradicts the closed set: valid means "no such walk" (goal False)
         queries.append(Query.valid(f"a closed reached set without the goal: no walk of {length} moves reaches it",

@@ -222,5 +222,5 @@ def obligations() -> list[Obligation]:
                      "the float governor is at most 1e-14 m (free distance) and 1e-12 m/s (speed bound) less "
                      "conservative than the real one, far inside the governor margin",
                      "IEEE-754 binary64 round-to-nearest, standard error model (|e| <= 2^-53); no overflow",
-                     _float_queries, slow=True),
+                     _float_queries),
     ]

@@ -1,4 +1,4 @@
-"""``ark fuzz [--examples N] [--workers W] [--seed S] [--scheduler ADDRESS] [--json]``: a fuzzing campaign.
+"""``ark fuzz [--examples N] [--workers W] [--seed S] [--scheduler ADDRESS] [--specular] [--json]``: a campaign.
 
 Runs Hypothesis-generated scenarios (``ark.sim.strategies.scenarios``) in parallel processes, or on a Dask
 distributed cluster with ``--scheduler tcp://host:8786``; shrunk failures are written to ``--corpus``
@@ -27,6 +27,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--corpus", default="corpus", help="folder for shrunk failures (default corpus/)")
     parser.add_argument("--props", default="sensed-contact,moving-contact,governor",
                         help="comma-separated properties to check (also: liveness)")
+    parser.add_argument("--specular", action="store_true", help="turn specular loss on in every scenario")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
 
@@ -43,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
         return 2
     try:
         result = run_campaign(args.examples, workers=args.workers, seed=args.seed, scheduler=args.scheduler,
-                              props=props, corpus=args.corpus,
+                              props=props, corpus=args.corpus, specular=args.specular,
                               progress=None if args.quiet or args.json else progress_bar)
     except (ArkError, OSError) as exc:
         print(f"ark fuzz: error: {exc}", file=sys.stderr)

@@ -79,6 +79,10 @@ def run(args: argparse.Namespace) -> int:
     """Run the obligations (or the mutants); returns the exit code."""
     from ark.verify import registry, report, trace
 
+    if not registry.PROOFS_DIR.is_dir():
+        print(f"ark prove: error: the proof modules are not here ({registry.PROOFS_DIR}): run from a source checkout",
+              file=sys.stderr)
+        return 2
     if args.mutants:
         return _run_mutants(args.json)
     obligations = registry.load_obligations()

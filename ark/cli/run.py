@@ -3,7 +3,8 @@
 In process, the reactive layer runs over the simulator (``--scenario`` adds its unmodelled obstacles, people
 and door schedules); with ``--connect`` the supervisor drives an ``ark serve`` over the wire protocol
 (``--from`` is then sent with SETPOS; without it the server's GETPOS is the start). Prints the outcome,
-replans and times (``--json`` for the full report); ``--log`` writes the event log as JSON lines.
+replans and times (``--json`` for the full report); ``--log`` writes the event log as JSON lines and, in
+process, ``--plot`` draws the run.
 Exit 0 on SUCCESS, 1 on CANNOT_COMPLETE or FAILED, 2 on bad input.
 """
 
@@ -32,6 +33,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="with --connect: the server's --speed (robot seconds per wall second)")
     parser.add_argument("--timeout", type=float, default=5.0, help="with --connect: seconds to wait for a reply")
     parser.add_argument("--log", metavar="FILE", help="write the event log (JSON lines)")
+    parser.add_argument("--plot", metavar="OUT", help="in process: draw the run (.png or .svg), as Figure 8")
     parser.add_argument("--json", action="store_true", help="print the full report as JSON")
 
 
@@ -49,6 +51,8 @@ def run(args: argparse.Namespace) -> int:
         goal = parse_pose(world, args.goal, "--to")
         start = parse_pose(world, args.start, "--from") if args.start else None
         config = SupervisorConfig(concurrent=not args.sequential)
+        if args.connect and args.plot:
+            raise ArkError("--plot draws an in-process run; it cannot be used with --connect")
         if args.connect:
             host, port = parse_address(args.connect)
             with RemoteReactive(host, port, timeout=args.timeout, time_scale=args.time_scale) as link:
@@ -64,6 +68,10 @@ def run(args: argparse.Namespace) -> int:
                 scenario = load_scenario(args.scenario).with_(world=world)
             task = run_in_process(world, start, goal, params, scenario=scenario, metric=args.metric,
                                   resolution=args.resolution, config=config, log_path=args.log)
+            if args.plot:
+                from ark.executor.demo import draw_task
+
+                draw_task(task, args.plot)
     except LinkError as exc:
         print(f"ark run: FAILED: {exc}", file=sys.stderr)
         return 1

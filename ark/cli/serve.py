@@ -3,7 +3,8 @@
 Runs the reactive controller (escape > avoid > door transit > move, under the governor) over a simulated
 robot and serves the line protocol of ``spec/PROTOCOL.md`` (SETPOS, GETPOS, SETGOAL, GETSTAT, GETTIME) on
 ``--host``:``--port``. Simulated time runs at ``--speed`` times wall time. Prints ``serving on HOST:PORT``
-once listening; stops on Ctrl-C (exit 0). Exit 2 on a bad map, scenario or option.
+once listening; stops on Ctrl-C (exit 0). Exit 2 on a bad map, scenario, option or a port in use; exit 1
+if the reactive loop stops on an error.
 """
 
 from __future__ import annotations
@@ -75,7 +76,10 @@ def run(args: argparse.Namespace) -> int:
         asyncio.run(main())
     except KeyboardInterrupt:
         return 0
-    except OSError as exc:
+    except OSError as exc:  # e.g. the port is taken
         print(f"ark serve: error: {exc}", file=sys.stderr)
         return 2
+    except ArkError as exc:  # the reactive loop stopped on a refused value: report it, do not hang or trace
+        print(f"ark serve: the reactive loop stopped: {exc}", file=sys.stderr)
+        return 1
     return 0

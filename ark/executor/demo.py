@@ -25,7 +25,7 @@ from ark.executor.task import TaskRun, run_in_process, summary
 from ark.params import load
 from ark.types import Pose
 
-__all__ = ["DEMO_MAP", "demo_scenario", "proofs_status", "run_demo"]
+__all__ = ["DEMO_MAP", "demo_scenario", "draw_task", "proofs_status", "run_demo"]
 
 DEMO_MAP = Path(__file__).resolve().parents[2] / "maps" / "york-lab.ark"
 PROOF_REPORT = Path(__file__).resolve().parents[2] / "proofs" / "REPORT.md"
@@ -56,7 +56,8 @@ def proofs_status(path: Path = PROOF_REPORT) -> str:
     return f"{match.group(1)} of {match.group(2)} obligations proved ({path.parent.name}/{path.name})"
 
 
-def _figure(run: TaskRun, out: Path) -> Path:
+def draw_task(run: TaskRun, out: str | Path, *, title: str | None = None) -> Path:
+    """Draw an in-process task as the paper's Figure 8 (map, planned and actual paths, sonar hits, blockages)."""
     from matplotlib.patches import Circle
 
     from ark.world.model import Wall
@@ -64,8 +65,8 @@ def _figure(run: TaskRun, out: Path) -> Path:
 
     session = run.session
     result = run.result
-    fig, ax = make_figure(session.world, title=f"{session.world.landscape}: RoboticsLab -> Jenkin, "
-                                               f"{result.outcome.value}, {len(result.replans)} replan(s)")
+    fig, ax = make_figure(session.world, title=title or f"{session.world.landscape}: {result.outcome.value}, "
+                                                        f"{len(result.replans)} replan(s)")
     for rail in session.scenario.railings:
         ax.plot([rail.start[0], rail.end[0]], [rail.start[1], rail.end[1]], color="#b5651d", lw=2.5,
                 label="unmodelled railing")
@@ -151,7 +152,8 @@ def run_demo(out_dir: str | Path = "demo-out") -> int:
         contacts=run.session.contacts,
         winners=dict(sorted(run.session.winners.items())),
     )
-    figure = _figure(run, out / "figure.png")
+    figure = draw_task(run, out / "figure.png", title="york_lab: RoboticsLab -> Jenkin, "
+                       f"{run.result.outcome.value}, {len(run.result.replans)} replan(s)")
     doc["total_wall_s"] = round(time.monotonic() - t0, 3)
     (out / "report.json").write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
     (out / "report.md").write_text(_report_md(doc), encoding="utf-8")
@@ -160,3 +162,9 @@ def run_demo(out_dir: str | Path = "demo-out") -> int:
           f"{doc['robot_time_s']:.0f} s simulated in {doc['total_wall_s']:.1f} s; proofs: {doc['proofs']}")
     print(f"demo: wrote {figure}, {out / 'events.jsonl'}, {out / 'report.md'}")
     return 0 if doc["outcome"] == "SUCCESS" else 1
+
+
+if __name__ == "__main__":  # pragma: no cover - ``python -m ark.executor.demo [OUT_DIR]``
+    import sys
+
+    sys.exit(run_demo(sys.argv[1] if len(sys.argv) > 1 else "demo-out"))

@@ -11,9 +11,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from ark.arbiter.arbiter import DEFAULT_BEHAVIOURS, with_behaviour
 from ark.arbiter.controller import ReactiveController
-from ark.behaviours.door_transit import door_geometry, door_transit
+from ark.executor.controller import controller_for
 from ark.executor.loop import ReactiveLoop
 from ark.params import RobotParams
 from ark.sim.robot import SimRobot
@@ -22,18 +21,7 @@ from ark.sim.world import SimWorld
 from ark.types import Command, Decision, Percept, Pose
 from ark.world.model import World
 
-__all__ = ["SimSession", "controller_for"]
-
-
-def controller_for(world: World, params: RobotParams, *, passive: bool = False) -> ReactiveController:
-    """The executor's reactive controller: escape > avoid > door transit > move, under the governor.
-
-    Door transit is left out when the world has no door the robot fits through.
-    """
-    behaviours = DEFAULT_BEHAVIOURS
-    if door_geometry(world.doors, params):
-        behaviours = with_behaviour(DEFAULT_BEHAVIOURS, door_transit(world.doors, params), after="avoid")
-    return ReactiveController(params, behaviours, passive=passive)
+__all__ = ["SimSession", "controller_for"]  # controller_for: re-exported from ark.executor.controller
 
 
 @dataclass

@@ -31,7 +31,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-from ark.errors import ArkError, InvalidArgument
+from ark.errors import InvalidArgument, ProtocolError
 from ark.executor.events import EventLog
 from ark.executor.interface import ReactiveLink
 from ark.executor.planning import Blockage, Route, RoutePlanner
@@ -56,7 +56,8 @@ class SupervisorConfig:
     ``time_factor`` and ``time_slack`` give each segment its allowance (``time_slack=None``: the
     controller's ``blocked_window``); ``poll_period`` (``None``: three control periods) is how often the
     reactive layer is polled; ``concurrent`` switches the background replanner on; ``max_replans``
-    (``None``: the free-cell bound of the grid) caps replans.
+    (``None``: the free-cell bound of the grid) caps replans; ``stall_timeout`` is how many wall seconds the
+    robot clock may stand still before the task is abandoned (a frozen reactive layer that still answers).
     """
 
     time_factor: float = 2.0
@@ -64,11 +65,12 @@ class SupervisorConfig:
     poll_period: float | None = None
     concurrent: bool = True
     max_replans: int | None = None
+    stall_timeout: float = 10.0
 
     def __post_init__(self) -> None:
         if not self.time_factor >= 1.0:
             raise InvalidArgument(f"time_factor must be >= 1, got {self.time_factor!r}")
-        for name in ("time_slack", "poll_period"):
+        for name in ("time_slack", "poll_period", "stall_timeout"):
             value = getattr(self, name)
             if value is not None and not (math.isfinite(value) and value > 0):
                 raise InvalidArgument(f"{name} must be > 0, got {value!r}")
@@ -163,8 +165,9 @@ class Supervisor:
     def run(self, planner: RoutePlanner, link: ReactiveLink, *, start: Pose | None = None) -> TaskResult:
         """Carry out the task of ``planner`` (its goal) over ``link``; SETPOS ``start`` first if given.
 
-        Never raises for a lost link: a :class:`~ark.errors.ArkError` or ``OSError`` from the link ends the
-        task with FAILED and the reason.
+        Never raises for a lost link: an ``OSError`` (the client's ``LinkError``) or a refused request
+        (:class:`~ark.errors.ProtocolError`) ends the task with FAILED and the reason, and so does a robot clock
+        that stops advancing for ``config.stall_timeout`` seconds of wall time.
         """
         wall0 = time.monotonic()
         self._routes: list[Route] = []
@@ -176,9 +179,12 @@ class Supervisor:
         pool = concurrent.futures.ThreadPoolExecutor(1, "ark-replan") if self.config.concurrent else None
         try:
             outcome, reason = self._execute(planner, link, start, limit, pool)
-        except (ArkError, OSError) as exc:
+        except OSError as exc:  # includes the client's LinkError: a dead, closed or silent server
             outcome, reason = Outcome.FAILED, f"reactive layer lost: {exc}"
             self.log.emit("link_lost", self._t, reason=str(exc))
+        except ProtocolError as exc:  # the reactive layer answered ERR to a request of ours
+            outcome, reason = Outcome.FAILED, f"reactive layer refused a request: {exc}"
+            self.log.emit("link_refused", self._t, reason=str(exc))
         finally:
             if pool is not None:
                 pool.shutdown(wait=True, cancel_futures=True)
@@ -226,11 +232,16 @@ class Supervisor:
         poll = self.config.poll_period or 3 * self.params.control_period
         spec: _Speculation | None = None
         progress = self._send(link, route, pose)
+        clock_seen = (self._t, time.monotonic())
         while True:
             link.wait(poll)
             status = link.getstat()
             pose = link.getpos()
             self._t = link.now()
+            if self._t != clock_seen[0]:
+                clock_seen = (self._t, time.monotonic())
+            elif time.monotonic() - clock_seen[1] > self.config.stall_timeout:
+                return Outcome.FAILED, f"the robot clock stopped at t = {self._t:.3f} s"
             self._path.append((self._t, pose))
             if self.on_poll is not None:
                 self.on_poll(self._t, pose, status)

@@ -36,7 +36,7 @@ from ark.errors import InvalidArgument
 from ark.planner.certificate import Certificate, Verdict, check
 from ark.planner.grid import DEFAULT_UNKNOWN_DOOR_COST, Footprint, Grid
 from ark.planner.lattice import LatticeSpec, heading_angles, move_vectors, nearest_heading, state_index, state_parts
-from ark.planner.metrics import CLEARANCE_DECAY, CLEARANCE_WEIGHT, build_lattice
+from ark.planner.metrics import CLEARANCE_DECAY, CLEARANCE_WEIGHT, METRICS, build_lattice
 from ark.planner.peephole import Segment, segments_of, subgoals
 from ark.planner.peephole import smooth as smooth_subgoals
 from ark.planner.search import shortest, uncertainty
@@ -214,6 +214,8 @@ def plan(
     """
     t0 = time.perf_counter()
     timings: dict[str, float] = {}
+    if metric not in METRICS:
+        raise InvalidArgument(f"unknown metric {metric!r} (choose from {', '.join(METRICS)})")
     _check_size(map_, resolution, headings, max_states)
     grid = _to_grid(map_, resolution, headings, footprint, margin, unknown_door_cost, closed_doors, unknown_as_occupied)
     t1 = time.perf_counter()

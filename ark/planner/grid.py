@@ -15,12 +15,13 @@ cost by their ``cost`` in every cell whose centre lies inside the polygon (the l
 Outside the map counts as occupied for the footprint, so a plan never leaves the map.
 
 The distance field is the exact Euclidean distance (metres) from each cell centre to the centre of the
-nearest occupied cell, the cells just outside the map counting as occupied. Free space for heading k: no occupied cell (and no cell outside
-the map) meets the footprint placed at the cell centre with heading k, inflated by ``margin``. For the
-circular footprint this is exact at cell level (a cell is kept only if no occupied square is nearer than
-radius + margin), so every free pose keeps the whole footprint clear of every rasterised structure.
-A polygon footprint uses the conservative test "cell centre within margin + half a cell diagonal of the
-polygon"; rotations of a polygon footprint check only the two end headings (state this when using one).
+nearest occupied cell, the cells just outside the map counting as occupied. Free space for heading k: no
+occupied cell (and no cell outside the map) meets the footprint placed at the cell centre with heading k,
+inflated by ``margin``. For the circular footprint this is exact at cell level (a cell is kept only if no
+occupied square is nearer than radius + margin), so every free pose keeps the whole footprint clear of every
+rasterised structure. A polygon footprint uses the conservative test "cell centre within margin + half a
+cell diagonal of the polygon", with the polygon swept over the angles half-way to both neighbouring headings,
+so turning in place between two free states keeps it clear too.
 """
 
 from __future__ import annotations
@@ -142,17 +143,28 @@ def footprint_kernels(footprint: Footprint, margin: float, res: float, headings:
     poly = [(float(x), float(y)) for x, y in footprint]
     if len(poly) < 3:
         raise InvalidArgument("a polygon footprint needs at least 3 vertices")
-    slack = margin + res * math.sqrt(2) / 2
-    n = math.ceil((max(math.hypot(x, y) for x, y in poly) + slack) / res) + 1
+    radius = max(math.hypot(x, y) for x, y in poly)
+    # Heading k's footprint is the polygon swept over the angles half-way to both neighbouring headings, so a
+    # rotation k -> k +- 1 (legal when both states are free) is covered by the two states' kernels. Angles are
+    # sampled every `step` radians; a point of the sweep is then within radius * step / 2 of a sample.
+    step = min(0.05, res / (2 * radius))
+    slack = margin + res * math.sqrt(2) / 2 + radius * step / 2
+    n = math.ceil((radius + slack) / res) + 1
     grid = res * np.arange(-n, n + 1, dtype=np.float64)
     X, Y = np.meshgrid(grid, grid)
+    angles = heading_angles(headings).tolist()
     kernels = []
-    for theta in heading_angles(headings).tolist():
-        ct, st = math.cos(theta), math.sin(theta)
-        rot = [(ct * x - st * y, st * x + ct * y) for x, y in poly]
-        near = _inside_polygon(grid, grid, rot)
-        for i in range(len(rot)):
-            near |= _segment_distance(X, Y, rot[i], rot[(i + 1) % len(rot)]) <= slack
+    for k, theta in enumerate(angles):
+        before = (theta - angles[k - 1]) % (2 * math.pi)
+        after = (angles[(k + 1) % headings] - theta) % (2 * math.pi)
+        samples = np.arange(theta - before / 2, theta + after / 2 + step, step)
+        near = np.zeros(X.shape, dtype=bool)
+        for a in samples.tolist():
+            ct, st = math.cos(a), math.sin(a)
+            rot = [(ct * x - st * y, st * x + ct * y) for x, y in poly]
+            near |= _inside_polygon(grid, grid, rot)
+            for i in range(len(rot)):
+                near |= _segment_distance(X, Y, rot[i], rot[(i + 1) % len(rot)]) <= slack
         rr, cc = np.nonzero(near)
         kernels.append([(int(c) - n, int(r) - n) for r, c in zip(rr, cc, strict=True)])
     return kernels

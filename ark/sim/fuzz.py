@@ -49,15 +49,18 @@ class ChunkResult:
 
 
 def run_chunk(seed: int, examples: int, props: tuple[str, ...] = DEFAULT_PROPS,
-              controller: ControllerFactory | None = None) -> ChunkResult:
-    """One Hypothesis run of ``examples`` scenarios from ``seed``; stops and shrinks at the first failure."""
+              controller: ControllerFactory | None = None, specular: bool = False) -> ChunkResult:
+    """One Hypothesis run of ``examples`` scenarios from ``seed``; stops and shrinks at the first failure.
+
+    ``specular`` turns specular loss on in every scenario.
+    """
     out = ChunkResult(seed)
     last: list[tuple[Scenario, list[Failure]]] = []
 
     @hypothesis_seed(seed)
     @settings(max_examples=examples, database=None, deadline=None, derandomize=False, print_blob=False,
               suppress_health_check=list(HealthCheck), phases=(Phase.generate, Phase.shrink))
-    @given(scenarios())
+    @given(scenarios(specular=specular))
     def prop(s: Scenario) -> None:
         r = simulate(s, controller=controller)
         failures = check(r, props)
@@ -81,7 +84,7 @@ def run_chunk(seed: int, examples: int, props: tuple[str, ...] = DEFAULT_PROPS,
     return out
 
 
-def _run_chunk_args(args: tuple[int, int, tuple[str, ...], ControllerFactory | None]) -> ChunkResult:
+def _run_chunk_args(args: tuple[int, int, tuple[str, ...], ControllerFactory | None, bool]) -> ChunkResult:
     return run_chunk(*args)
 
 
@@ -121,14 +124,14 @@ def _chunks(examples: int, seed: int) -> list[tuple[int, int]]:
 
 
 def _results(jobs: list[tuple[int, int]], props: tuple[str, ...], workers: int, scheduler: str | None,
-             controller: ControllerFactory | None) -> Iterator[ChunkResult]:
-    args = [(s, n, props, controller) for s, n in jobs]
+             controller: ControllerFactory | None, specular: bool) -> Iterator[ChunkResult]:
+    args = [(s, n, props, controller, specular) for s, n in jobs]
     if scheduler is not None:
         try:
             from distributed import Client, as_completed
         except ImportError:
             raise InvalidArgument("--scheduler needs the 'dist' extra (dask[distributed])") from None
-        with Client(scheduler) as client:  # type: ignore[no-untyped-call]
+        with Client(scheduler, timeout=10) as client:  # type: ignore[no-untyped-call]
             futures = client.map(_run_chunk_args, args, pure=False)
             for future in as_completed(futures):  # type: ignore[no-untyped-call]
                 yield future.result()
@@ -159,11 +162,11 @@ def write_failure(data: dict[str, Any], corpus: str | Path) -> Path:
 def run_campaign(examples: int, *, workers: int = 1, seed: int = 0, scheduler: str | None = None,
                  props: tuple[str, ...] = DEFAULT_PROPS, corpus: str | Path | None = "corpus",
                  progress: Callable[[int, int], None] | None = None,
-                 controller: ControllerFactory | None = None) -> CampaignResult:
+                 controller: ControllerFactory | None = None, specular: bool = False) -> CampaignResult:
     """Run ``examples`` scenarios; write shrunk failures to ``corpus`` (None: do not write).
 
     ``controller`` builds the controller under test (default: the shipped one); with ``workers`` or a
-    ``scheduler`` it must be picklable (a module-level function).
+    ``scheduler`` it must be picklable (a module-level function). ``specular`` turns specular loss on.
     """
     if examples < 1:
         raise InvalidArgument(f"--examples must be at least 1, got {examples}")
@@ -173,7 +176,7 @@ def run_campaign(examples: int, *, workers: int = 1, seed: int = 0, scheduler: s
     started = time.perf_counter()
     total = ChunkResult(seed)
     failures: list[dict[str, Any]] = []
-    for done, chunk in enumerate(_results(jobs, props, workers, scheduler, controller), start=1):
+    for done, chunk in enumerate(_results(jobs, props, workers, scheduler, controller, specular), start=1):
         total.scenarios += chunk.scenarios
         total.sim_seconds += chunk.sim_seconds
         for k, v in chunk.contacts.items():

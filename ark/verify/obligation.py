@@ -89,7 +89,6 @@ class Obligation:
     statement: str
     assumptions: str
     run: Callable[[], Outcome] = field(compare=False, repr=False)
-    slow: bool = False  # excluded from the quick test run (still part of ``ark prove``)
     kind: str = "z3"  # "z3" (queries) or "check" (model checking, oracle comparison)
 
 
@@ -138,7 +137,6 @@ def from_queries(
     build: Callable[[], Sequence[Query]],
     *,
     timeout_ms: int = solver.DEFAULT_TIMEOUT_MS,
-    slow: bool = False,
 ) -> Obligation:
     """An obligation discharged by the z3 queries ``build()`` returns (each with its vacuity check)."""
 
@@ -151,7 +149,7 @@ def from_queries(
             parts.extend(_run_query(q, timeout_ms))
         return parts
 
-    return Obligation(oid, tuple(spec_ids), statement, assumptions, lambda: _guarded(body), slow)
+    return Obligation(oid, tuple(spec_ids), statement, assumptions, lambda: _guarded(body))
 
 
 def from_check(
@@ -160,12 +158,10 @@ def from_check(
     statement: str,
     assumptions: str,
     check: Callable[[], Sequence[Part]],
-    *,
-    slow: bool = False,
 ) -> Obligation:
     """An obligation discharged by ``check()`` (model checking, oracle comparison), which reports its parts.
 
     ``check`` must include its own vacuity part (e.g. that the states it quantifies over were reached).
     """
-    return Obligation(oid, tuple(spec_ids), statement, assumptions, lambda: _guarded(lambda: list(check())), slow,
+    return Obligation(oid, tuple(spec_ids), statement, assumptions, lambda: _guarded(lambda: list(check())),
                       "check")

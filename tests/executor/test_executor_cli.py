@@ -29,7 +29,9 @@ def map_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_run_in_process_replans(map_file: Path, capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     """EXEC-16: ``ark run`` in process: door_a (unknown in the map) is shut in the simulation, one replan, SUCCESS."""
     log = tmp_path / "events.jsonl"
-    code = main(["run", str(map_file), "--from", "Start", "--to", "Goal", "--json", "--log", str(log)])
+    plot = tmp_path / "run.png"
+    code = main(["run", str(map_file), "--from", "Start", "--to", "Goal", "--json", "--log", str(log),
+                 "--plot", str(plot)])
     report = json.loads(capsys.readouterr().out)
     assert code == 0, report
     assert report["outcome"] == "SUCCESS"
@@ -37,6 +39,7 @@ def test_run_in_process_replans(map_file: Path, capsys: pytest.CaptureFixture[st
     assert report["first_plan"]["certificate"]["checked"] is True
     kinds = [json.loads(line)["kind"] for line in log.read_text().splitlines()]
     assert "replan" in kinds and kinds[-1] == "done"
+    assert plot.stat().st_size > 0
 
 
 def test_run_bad_input_exits_2(map_file: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -45,6 +48,7 @@ def test_run_bad_input_exits_2(map_file: Path, capsys: pytest.CaptureFixture[str
     assert "Nowhere" in capsys.readouterr().err
     assert main(["run", str(map_file) + ".missing", "--from", "Start", "--to", "Goal"]) == 2
     assert main(["run", str(map_file), "--to", "Goal", "--connect", "localhost"]) == 2
+    assert main(["run", str(map_file), "--to", "Goal", "--connect", "localhost:1", "--plot", "x.png"]) == 2
 
 
 def _serve(map_file: Path, speed: float) -> tuple[subprocess.Popen[str], int]:
@@ -106,3 +110,28 @@ def test_demo_writes_its_outputs(tmp_path: Path, capsys: pytest.CaptureFixture[s
     assert report["contacts"] == 0
     assert report["total_wall_s"] < 60
     assert "SUCCESS" in capsys.readouterr().out
+
+
+def test_serve_a_scenario_speaks_the_protocol(tmp_path: Path) -> None:
+    """PROTO-1: ``ark serve --scenario`` puts the robot at the scenario's start and answers over TCP."""
+    from ark.executor.client import RemoteReactive
+
+    scenario = tmp_path / "scenario.json"
+    york = Path(__file__).resolve().parents[2] / "maps" / "york-lab.ark"
+    scenario.write_text(json.dumps({"map": str(york), "start": [33.4, 17.0, -90], "goals": [[35.0, 15.45]],
+                                    "railings": [{"name": "r", "start": [35.8, 16.4], "end": [36.6, 17.4]}]}))
+    proc = subprocess.Popen([*ARK, "serve", "--scenario", str(scenario), "--port", "0", "--speed", "5"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout is not None
+        line = proc.stdout.readline()
+        assert line.startswith("serving on "), line
+        with RemoteReactive("127.0.0.1", int(line.rsplit(":", 1)[1]), timeout=5.0) as link:
+            pose = link.getpos()
+            assert (round(pose.x, 3), round(pose.y, 3)) == (33.4, 17.0)
+            t0 = link.now()
+            time.sleep(0.3)
+            assert link.now() > t0  # the simulation runs behind the server
+    finally:
+        proc.kill()
+        proc.wait(10)

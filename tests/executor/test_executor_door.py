@@ -171,9 +171,10 @@ def test_sim_waits_for_a_door_that_opens(params: RobotParams) -> None:
 
 
 def test_sim_door_closing_in_the_robots_face(params: RobotParams) -> None:
-    """EXEC-12: a door panel sliding shut across the robot's way while it approaches: the robot stops short
-    (door transit and the governor), no contact, and the controller reports BLOCKED while it stays shut."""
-    session = _run(params, ((0.0, "open"), (4.5, "closed")), 30.0, until=Status.BLOCKED)
-    assert session.contacts == 0
-    assert session.controller.getstat() is Status.BLOCKED
-    assert session.robot.pose.x < 4.0 - P.radius
+    """EXEC-12: a door panel sliding shut across the robot's way while it approaches (at several moments): the
+    robot stops short, no contact, and the controller reports BLOCKED while the door stays shut."""
+    for closing in (3.0, 4.5, 6.5):
+        session = _run(params, ((0.0, "open"), (closing, "closed")), 30.0, until=Status.BLOCKED)
+        assert session.contacts == 0
+        assert session.controller.getstat() is Status.BLOCKED
+        assert session.robot.pose.x < 4.0 - P.radius

@@ -216,3 +216,32 @@ def test_config_is_validated() -> None:
         SupervisorConfig(time_factor=0.5)
     with pytest.raises(ValueError, match="poll_period"):
         SupervisorConfig(poll_period=-1.0)
+
+
+class FrozenLink(StuckLink):
+    """A reactive layer that answers every request but whose robot clock never moves."""
+
+    def wait(self, seconds: float) -> None:
+        time.sleep(0.005)
+
+
+def test_frozen_clock_ends_the_task(world: World, params: RobotParams) -> None:
+    """EXEC-7: a reactive layer that answers but whose clock has stopped ends the task FAILED, not in a hang."""
+    start = time.monotonic()
+    config = SupervisorConfig(stall_timeout=0.3, concurrent=False)
+    result = Supervisor(params, config).run(_planner(world, params, resolution=0.1), FrozenLink(START, Status.MOVING))
+    assert result.outcome is Outcome.FAILED and "clock stopped" in result.reason
+    assert time.monotonic() - start < 5.0
+
+
+def test_refused_request_is_a_failure(world: World, params: RobotParams) -> None:
+    """EXEC-7: a reactive layer that refuses SETGOAL (ERR) ends the task FAILED with its reason."""
+    from ark.errors import ProtocolError
+
+    class Refusing(StuckLink):
+        def setgoal(self, goals: Sequence[Pose]) -> None:
+            raise ProtocolError("server refused SETGOAL: out of range")
+
+    result = Supervisor(params, SupervisorConfig(concurrent=False)).run(
+        _planner(world, params, resolution=0.1), Refusing(START, Status.MOVING))
+    assert result.outcome is Outcome.FAILED and "refused" in result.reason

@@ -40,6 +40,28 @@ def _clearance(world: World, p: tuple[float, float], closed: tuple[str, ...] = (
     return best
 
 
+def _inside(p: tuple[float, float], poly: list[tuple[float, float]]) -> bool:
+    """Whether p is strictly inside the convex polygon (vertices counter-clockwise)."""
+    n = len(poly)
+    edges = [(poly[i], poly[(i + 1) % n]) for i in range(n)]
+    return all((q[0] - o[0]) * (p[1] - o[1]) - (q[1] - o[1]) * (p[0] - o[0]) > 0 for o, q in edges)
+
+
+def _segment_meets_polygon(a: tuple[float, float], b: tuple[float, float], poly: list[tuple[float, float]]) -> bool:
+    """Whether the segment a-b touches the convex polygon (crosses an edge or lies inside)."""
+    def cross(o: tuple[float, float], p: tuple[float, float], q: tuple[float, float]) -> float:
+        return (p[0] - o[0]) * (q[1] - o[1]) - (p[1] - o[1]) * (q[0] - o[0])
+
+    if _inside(a, poly) or _inside(b, poly):
+        return True
+    n = len(poly)
+    for i in range(n):
+        c, d = poly[i], poly[(i + 1) % n]
+        if cross(a, b, c) * cross(a, b, d) <= 0 and cross(c, d, a) * cross(c, d, b) <= 0:
+            return True
+    return False
+
+
 def _assert_clear(result: ark.PlanResult, world: World, closed: tuple[str, ...] = ()) -> None:
     half_diag = result.grid.resolution * math.sqrt(2) / 2
     for pose in result.poses:
@@ -111,9 +133,13 @@ def test_plan_2_polygon_footprint_is_clear_at_every_heading() -> None:
     assert result.ok and result.checked
     for pose in result.poses:
         ct, st = math.cos(pose.theta), math.sin(pose.theta)
-        for x, y in rect:
-            corner = (pose.x + ct * x - st * y, pose.y + st * x + ct * y)
-            assert _clearance(world, corner) > 0
+        poly = [(pose.x + ct * x - st * y, pose.y + st * x + ct * y) for x, y in rect]
+        for o in world.obstacles:
+            if isinstance(o, Wall):
+                assert not _segment_meets_polygon(o.start, o.end, poly), (pose, o.name)
+            else:
+                gap = min(_segment_distance(o.center, poly[i], poly[(i + 1) % 4]) for i in range(4))
+                assert gap > o.radius and not _inside(o.center, poly), (pose, o.name)
     circle = ark.plan(world, "West", "East", resolution=0.1, headings=8)
     assert circle.ok and result.grid.free.sum() < circle.grid.free.sum()  # the rectangle reaches farther
     assert not np.array_equal(result.grid.free[0], result.grid.free[2])  # and its free space depends on heading
@@ -288,3 +314,48 @@ def test_plan_5_uncertainty_prefers_the_route_past_landmarks() -> None:
     assert u is not None
     worst_short = max(float(u[short.grid.cell_of(p.x, p.y)]) for p in short.poses)  # type: ignore[index]
     assert safe.bottleneck < worst_short
+
+
+def test_plan_2_polygon_turns_in_place_keep_clear() -> None:
+    """PLAN-2: a rectangular robot turning in place at a corridor corner sweeps no wall (every rotation's sweep,
+    sampled densely, stays clear)."""
+    rect = [(0.28, 0.12), (-0.28, 0.12), (-0.28, -0.12), (0.28, -0.12)]
+    walls = (
+        Wall("s", (0.0, 0.0), (4.0, 0.0)), Wall("e", (4.0, 0.0), (4.0, 4.0)),
+        Wall("n", (0.0, 0.75), (3.25, 0.75)), Wall("w", (3.25, 0.75), (3.25, 4.0)),
+    )
+    world = World("corner", (0.0, 4.0), (0.0, 4.0), obstacles=walls)
+    result = ark.plan(world, (0.5, 0.375, 0.0), (3.625, 3.5, 90.0), resolution=0.025, headings=8, footprint=rect)
+    assert result.ok and result.checked
+    turns = 0
+    for a, b in zip(result.poses[:-1], result.poses[1:], strict=True):
+        if (a.x, a.y) != (b.x, b.y):
+            continue
+        turns += 1
+        delta = math.remainder(b.theta - a.theta, 2 * math.pi)
+        for t in np.linspace(0.0, 1.0, 41):
+            th = a.theta + t * delta
+            ct, st = math.cos(th), math.sin(th)
+            poly = [(a.x + ct * x - st * y, a.y + st * x + ct * y) for x, y in rect]
+            assert not any(_segment_meets_polygon(w.start, w.end, poly) for w in walls), (a, th)
+    assert turns >= 2
+
+
+def test_plan_2_polygon_cannot_turn_where_only_the_sweep_hits() -> None:
+    """PLAN-2: in a corridor where a rectangle fits at 45 and at 90 degrees but not in between, it is not allowed
+    to turn from one to the other."""
+    rect = [(0.28, 0.12), (-0.28, 0.12), (-0.28, -0.12), (0.28, -0.12)]
+    # 0.605 m wide: the rectangle spans 0.566 m across at 45 degrees, 0.56 m at 90, 0.609 m at 66.8
+    walls = (Wall("s", (0.0, 0.0025), (4.0, 0.0025)), Wall("n", (0.0, 0.6075), (4.0, 0.6075)))
+    world = World("narrow", (0.0, 4.0), (0.0, 0.8), obstacles=walls)
+    here = (3.005, 0.305)  # a cell centre at 0.01 m
+
+    def clear(theta_deg: float) -> bool:
+        th = math.radians(theta_deg)
+        ct, st = math.cos(th), math.sin(th)
+        poly = [(here[0] + ct * x - st * y, here[1] + st * x + ct * y) for x, y in rect]
+        return not any(_segment_meets_polygon(w.start, w.end, poly) for w in walls)
+
+    assert clear(45.0) and clear(90.0) and not clear(66.8)  # the end poses fit, the sweep between does not
+    result = ark.plan(world, (0.505, 0.305, 0.0), (*here, 90.0), resolution=0.01, headings=8, footprint=rect)
+    assert result.reason in ("unreachable", "goal-in-collision") and result.checked

@@ -54,3 +54,19 @@ def test_check_report_detects_stale(tmp_path: Path, monkeypatch: pytest.MonkeyPa
     assert main(["prove", "--no-trace"]) == 0
     rows = report.parse_rows(stale.read_text(encoding="utf-8"))
     assert "OLD/1" not in {r.id for r in rows} and "SAFE-1/bound" in {r.id for r in rows}
+
+
+def test_mutants_verb(monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    """--mutants prints each mutant's fate and the mutation score; a surviving mutant makes it exit 1."""
+    from ark.verify import mutants
+
+    full = mutants.catalogue()
+    some = [m for m in full if m.id in ("governor-disabled", "passive-V-dropped")]
+    monkeypatch.setattr(mutants, "catalogue", lambda: some)
+    assert main(["prove", "--mutants", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["score"] == 100.0 and doc["total"] == 2
+    harmless = mutants.Mutant("harmless", "changes nothing", some[0].patch, ("SAFE-3/top-speed",))
+    monkeypatch.setattr(mutants, "catalogue", lambda: [harmless])
+    assert main(["prove", "--mutants"]) == 1
+    assert "SURVIVED" in capsys.readouterr().out

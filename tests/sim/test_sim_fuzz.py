@@ -64,5 +64,7 @@ def test_fuzz_cli_summary(tmp_path: Path, capsys: pytest.CaptureFixture[str]) ->
     assert doc["scenarios"] == 3 and doc["simulated_hours"] > 0 and doc["throughput"] > 0
     assert set(doc["contacts"]) == {"sensed", "unsensed", "moving"}
     assert 0.0 <= doc["blocked_rate"] <= 1.0
+    assert main(["fuzz", "--examples", "2", "--specular", "--corpus", str(tmp_path), "--quiet"]) in (0, 1)
+    assert "scenarios" in capsys.readouterr().out
     assert main(["fuzz", "--examples", "0"]) == 2
     assert main(["fuzz", "--props", "nonsense"]) == 2

@@ -31,6 +31,7 @@ def test_generated_scenarios_keep_every_property(s: Scenario) -> None:
 @given(scenarios(specular=True, moving=False, max_goals=1, max_duration=30.0))
 def test_generated_scenarios_with_specular_loss_report_no_sensed_contact(s: Scenario) -> None:
     """SIM-8: with specular loss every contact is classed (never dropped), and none with a sensed obstacle."""
+    assert s.specular_deg is not None
     result = simulate(s)
     assert sum(result.counts().values()) == len(result.contacts)
     assert check(result, ("sensed-contact",)) == []

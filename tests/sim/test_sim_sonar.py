@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 import ark.params
@@ -60,6 +60,8 @@ def test_cone_matches_a_dense_ray_fan(scene: dict[str, object]) -> None:
     x, y, t = scene["pose"]  # type: ignore[misc]
     ring = SonarRing(P)
     pose = Pose(x / 10, y / 10, math.radians(t * 10))
+    # a robot overlapping an obstacle is no scene to measure (pymunk's rays report 0 from inside a shape)
+    assume(sim.space.point_query_nearest((pose.x, pose.y), P.radius + 0.05, OBSTACLE_FILTER) is None)
     reading = ring.true_ranges(pose.x, pose.y, pose.theta, *sim.sonar_arrays())
     apex, dirs = ring.geometry(pose.x, pose.y, pose.theta)
     half = P.sonar_beam_width / 2
