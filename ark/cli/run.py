@@ -1,10 +1,10 @@
 """``ark run MAP --from A --to B [--connect HOST:PORT]``: the certified executor, in process or remote.
 
 In process, the reactive layer runs over the simulator (``--scenario`` adds its unmodelled obstacles, people
-and door schedules); with ``--connect`` the supervisor drives an ``ark serve`` over the wire protocol
-(``--from`` is then sent with SETPOS; without it the server's GETPOS is the start). Prints the outcome,
-replans and times (``--json`` for the full report); ``--log`` writes the event log as JSON lines and, in
-process, ``--plot`` draws the run.
+and door schedules; a door the map leaves ``unknown`` is shut in the simulation unless scheduled). With
+``--connect`` the supervisor drives an ``ark serve`` over the wire protocol (``--from`` is then sent with
+SETPOS; without it the server's GETPOS is the start). Prints the outcome, replans and times (``--json`` for
+the full report); ``--log`` writes the event log as JSON lines and, in process, ``--plot`` draws the run.
 Exit 0 on SUCCESS, 1 on CANNOT_COMPLETE or FAILED, 2 on bad input.
 """
 

@@ -233,6 +233,7 @@ class Supervisor:
         spec: _Speculation | None = None
         progress = self._send(link, route, pose)
         clock_seen = (self._t, time.monotonic())
+        last_status: Status | None = None
         while True:
             link.wait(poll)
             status = link.getstat()
@@ -245,8 +246,10 @@ class Supervisor:
             self._path.append((self._t, pose))
             if self.on_poll is not None:
                 self.on_poll(self._t, pose, status)
+            if status is not last_status:
+                self.log.emit("status", self._t, status=status.value, pose=pose, segment=progress.index)
+                last_status = status
             if status is Status.GOAL and self._at_goal(pose, route):
-                self.log.emit("status", self._t, status=status.value, pose=pose)
                 return Outcome.SUCCESS, "at the goal"
             if self._advance(progress, pose):
                 # hand the reactive layer the remaining list afresh: its no-progress window then measures
@@ -259,7 +262,7 @@ class Supervisor:
                     spec = self._speculate(pool, planner, pose, progress.route, spec, still)
                 continue
             cause = "BLOCKED" if status is Status.BLOCKED else "segment timeout"
-            self.log.emit("status", self._t, status=status.value, cause=cause, pose=pose, segment=progress.index)
+            self.log.emit("failure", self._t, cause=cause, status=status.value, pose=pose, segment=progress.index)
             if len(self._replans) >= limit:
                 return Outcome.FAILED, f"replan limit {limit} reached"
             detected = time.monotonic()

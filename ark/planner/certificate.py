@@ -135,7 +135,7 @@ def _move_cost(  # pragma: no cover
     return -1.0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _path_costs(  # pragma: no cover
     free: BoolArray,
     fwd: BoolArray,
@@ -161,7 +161,7 @@ def _path_costs(  # pragma: no cover
     return out
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _inconsistent(  # pragma: no cover
     fwd: BoolArray, weight: FloatArray, step_cost: FloatArray, vectors: IntArray, h: FloatArray, tol: float
 ) -> int:
@@ -179,7 +179,7 @@ def _inconsistent(  # pragma: no cover
     return -1
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _check_labels(  # pragma: no cover
     free: BoolArray,
     fwd: BoolArray,
@@ -240,7 +240,7 @@ def _check_labels(  # pragma: no cover
     return 0, -1
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _check_closed(  # pragma: no cover
     free: BoolArray,
     fwd: BoolArray,

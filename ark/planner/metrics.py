@@ -46,7 +46,7 @@ FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _visible_from(occupied: BoolArray, lr: float, lc: float, reach: float, out: BoolArray) -> None:  # pragma: no cover
     """Mark the cells within ``reach`` cells of (lr, lc) that a ray from it reaches before any occupied cell.
 

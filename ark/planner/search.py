@@ -8,7 +8,8 @@ what the certificate needs: the labels of the settled states (``inf`` elsewhere)
 ``lattice.bottleneck`` value over every cell a path to it passes through, and the least such over all paths.
 
 Both compile with numba (``cache=True``): one signature each, so the first call in a fresh cache pays for the
-compile once and later runs load it from disk.
+compile once and later runs load it from disk. The kernels release the GIL (``nogil=True``), so a replan in a
+background thread does not stall the thread driving the robot.
 """
 
 from __future__ import annotations
@@ -70,7 +71,7 @@ def _sift_down(hk: FloatArray, hs: Int32Array, pos: Int32Array, i: int, n: int) 
     pos[s] = i
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _cell_heuristic(  # pragma: no cover
     forward: BoolArray,
     weight: FloatArray,
@@ -143,7 +144,7 @@ def _cell_heuristic(  # pragma: no cover
                 h[u] = last
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _dijkstra(  # pragma: no cover
     free: BoolArray,
     forward: BoolArray,

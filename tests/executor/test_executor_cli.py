@@ -73,13 +73,17 @@ def test_run_against_a_server(map_file: Path) -> None:
     assert json.loads(done.stdout)["outcome"] == "SUCCESS"
 
 
-def test_server_killed_mid_task(map_file: Path) -> None:
+def test_server_killed_mid_task(map_file: Path, tmp_path: Path) -> None:
     """EXEC-7: killing the server mid-task makes ``ark run`` end with a clear failure (exit 1), never hang."""
     proc, port = _serve(map_file, 2.0)
+    log = tmp_path / "events.jsonl"
     runner = subprocess.Popen([*ARK, "run", str(map_file), "--to", "Goal", "--connect", f"127.0.0.1:{port}",
-                               "--time-scale", "2", "--timeout", "2"], stdout=subprocess.PIPE,
+                               "--time-scale", "2", "--timeout", "2", "--log", str(log)], stdout=subprocess.PIPE,
                               stderr=subprocess.PIPE, text=True)
-    time.sleep(3.0)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not (log.exists() and '"subgoals"' in log.read_text()):
+        time.sleep(0.1)  # wait until the task is under way: the goals have been sent
+    time.sleep(0.5)
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait(10)
     start = time.monotonic()

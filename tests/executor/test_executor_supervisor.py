@@ -245,3 +245,36 @@ def test_refused_request_is_a_failure(world: World, params: RobotParams) -> None
     result = Supervisor(params, SupervisorConfig(concurrent=False)).run(
         _planner(world, params, resolution=0.1), Refusing(START, Status.MOVING))
     assert result.outcome is Outcome.FAILED and "refused" in result.reason
+
+
+def _ramp_world() -> World:
+    """The two-door world with a steep ramp (cost 5) just beyond door_a, on the short route."""
+    from dataclasses import replace
+
+    from ark.world.model import Region
+
+    ramp = Region("ramp", "ramp", ((4.2, 0.0), (5.2, 0.0), (5.2, 2.6), (4.2, 2.6)), 5.0)
+    return replace(two_door_world(door_a="open"), regions=(ramp,))
+
+
+def _on_ramp(x: float, y: float) -> bool:
+    return 4.2 <= x <= 5.2 and 0.0 <= y <= 2.6
+
+
+def test_ramp_is_crossed_only_when_no_other_route(params: RobotParams) -> None:
+    """EXEC-18: with both doors open the route avoids the ramp; with door_b shut the replan crosses it."""
+    world = _ramp_world()
+    runs = {}
+    for closed in ((), ("door_b",)):
+        session = _session(world, params, closed=closed)
+        result = Supervisor(params).run(_planner(world, params), session.loop)
+        assert result.outcome is Outcome.SUCCESS, result.reason
+        runs[closed] = (result, session)
+    open_result, open_session = runs[()]
+    assert open_result.replans == ()
+    assert not any(_on_ramp(p.x, p.y) for p in open_result.routes[0].poses)
+    assert not any(_on_ramp(x, y) for _, x, y in open_session.path)
+    shut_result, shut_session = runs[("door_b",)]
+    assert [r.blockage.door for r in shut_result.replans] == ["door_b"]
+    assert any(_on_ramp(p.x, p.y) for p in shut_result.final_route.poses)
+    assert any(_on_ramp(x, y) for _, x, y in shut_session.path)

@@ -170,3 +170,18 @@ def test_plan_9_certificate_kind_is_recorded(optimal: ark.PlanResult, unreachabl
     assert isinstance(optimal.certificate, Certificate)
     assert optimal.certificate.kind == "optimal" and unreachable.certificate.kind == "unreachable"
     assert optimal.certificate.labelled_states > len(optimal.poses)
+
+
+def test_plan_9_a_faulty_search_never_yields_an_ok_plan(monkeypatch: pytest.MonkeyPatch) -> None:
+    """PLAN-9: if the search returned a wrong answer, plan() reports the rejected certificate instead of a plan."""
+    from ark.planner import api, search
+
+    def broken(lattice, starts, goal_cell, goal_k=-1):  # type: ignore[no-untyped-def]
+        out = search.shortest(lattice, starts, goal_cell, goal_k)
+        out.labels[np.isfinite(out.labels) & (out.labels > 0)] *= 0.9  # claims every state is 10 % cheaper
+        return out
+
+    monkeypatch.setattr(api, "shortest", broken)
+    result = ark.plan(two_rooms(), "West", "East", resolution=0.1, headings=8)
+    assert not result.ok and result.reason.startswith("certificate-rejected") and not result.checked
+    assert result.poses == ()

@@ -9,9 +9,11 @@ import planner_oracle as oracle
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+import ark
 from ark.planner.certificate import Certificate, check
 from ark.planner.lattice import LatticeSpec, move_vectors, swept_offsets
 from ark.planner.search import shortest, uncertainty
+from ark.world.model import Cylinder, Wall, World
 
 SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
@@ -133,3 +135,37 @@ def test_plan_3_heading_vectors_are_the_issued_ones() -> None:
     assert [tuple(v) for v in move_vectors(4).tolist()] == oracle.VECTORS[4]
     assert [tuple(v) for v in move_vectors(8).tolist()] == oracle.VECTORS[8]
     assert [tuple(v) for v in move_vectors(16).tolist()] == oracle.VECTORS[16]
+
+
+@st.composite
+def small_worlds(draw: st.DrawFn) -> tuple[World, tuple[float, float], tuple[float, float]]:
+    """Random 2 m x 1.5 m worlds with a few walls and pillars, and two random points."""
+    coord = st.floats(0.05, 1.95)
+    items: list[Wall | Cylinder] = []
+    for i in range(draw(st.integers(0, 3))):
+        items.append(Wall(f"w{i}", (draw(coord), draw(coord) * 0.75), (draw(coord), draw(coord) * 0.75)))
+    for i in range(draw(st.integers(0, 2))):
+        items.append(Cylinder(f"c{i}", (draw(coord), draw(coord) * 0.75), draw(st.floats(0.05, 0.3))))
+    world = World("random", (0.0, 2.0), (0.0, 1.5), obstacles=tuple(items))
+    return world, (draw(coord), draw(coord) * 0.75), (draw(coord), draw(coord) * 0.75)
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(small_worlds(), st.sampled_from(["steps", "shortest", "clearance"]), st.sampled_from([4, 8, 16]))
+def test_plan_8_pipeline_cost_equals_oracle_on_random_worlds(
+    case: tuple[World, tuple[float, float], tuple[float, float]], metric: str, headings: int
+) -> None:
+    """PLAN-8: through ark.plan (rasterise, resolve endpoints, search, check), the answer matches csgraph."""
+    world, a, b = case
+    result = ark.plan(world, a, b, metric=metric, resolution=0.1, headings=headings, footprint=0.12)
+    assert result.checked, result.reason
+    if result.reason not in ("ok", "unreachable"):
+        return
+    lat = result.lattice
+    assert lat is not None
+    cert = result.certificate
+    expected = oracle.best_cost(lat.free, lat.weight, lat.step_cost, lat.turn_cost, cert.starts, cert.goal_cell, -1)
+    if result.ok:
+        assert math.isclose(result.cost, expected, rel_tol=1e-9, abs_tol=1e-12)
+    else:
+        assert expected == math.inf
