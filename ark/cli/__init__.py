@@ -56,8 +56,22 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = parser.parse_args(args_in[1:])
     except SystemExit as exc:  # argparse exits 2 on bad usage, 0 on --help
         return int(exc.code or 0)
-    code: int = module.run(args)
+    try:
+        code: int = module.run(args)
+    except BrokenPipeError:
+        # the reader went away (``ark plan ... | head``): not an error of ours, and no traceback
+        _silence_stdout()
+        return 0
     return code
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null so the interpreter's final flush cannot raise again."""
+    import os
+
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, sys.stdout.fileno())
+    os.close(devnull)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -1,8 +1,11 @@
 """The supervisor's event log: plans, subgoals, statuses and replans, with times, as JSON lines.
 
-Each event is one JSON object per line with at least ``kind`` (a short name such as ``plan``, ``subgoals``,
-``status``, ``replan``, ``done``), ``t`` (robot time in seconds, the clock of the reactive layer) and
-``wall`` (seconds of wall time since the log was opened). Poses are written as ``[x, y, theta_deg]``.
+Each event is one JSON object per line with at least ``kind``, ``t`` (robot time in seconds, the clock of the
+reactive layer) and ``wall`` (seconds of wall time since the log was opened). Poses are written as
+``[x, y, theta_deg]``. The supervisor's kinds: ``plan`` (ok, reason, cost, length, certificate, planning time),
+``subgoals`` (the list sent), ``subgoal`` (a subgoal passed), ``status`` (GETSTAT changed), ``failure``
+(BLOCKED or a segment timeout), ``replan`` (cause, blockage, cells removed, latency, whether the background
+plan was used), ``link_lost`` / ``link_refused`` and ``done`` (outcome, replans, bound, times).
 """
 
 from __future__ import annotations
