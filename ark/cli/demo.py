@@ -1,8 +1,12 @@
-"""``ark demo``: validate every bundled map and render each one to ``demo-out/<name>.png``.
+"""``ark demo``: the main job on the bundled maps.
 
-The bundled maps are the ``.ark`` files in ``maps/`` and the ROS map_server maps ``maps/ros/*/*.yaml``
-(rendered under their folder's name). One line is printed per map; the exit code is 1 if any map fails
-to load or render, 2 if the maps folder does not exist.
+1. Validate every bundled map and render each one to ``demo-out/<name>.png`` (the ``.ark`` files in
+   ``maps/`` and the ROS map_server maps ``maps/ros/*/*.yaml``, rendered under their folder's name).
+2. Run the end-to-end task of the paper's Figures 3 and 8 on ``york-lab.ark`` (RoboticsLab to Jenkin,
+   occupancy metric, an unmodelled railing, a walking person, a shut fire door that forces a replan):
+   see :mod:`ark.executor.demo`. ``--maps-only`` skips it.
+
+The exit code is 1 if any map fails or the task does not succeed, 2 if the maps folder does not exist.
 """
 
 from __future__ import annotations
@@ -38,6 +42,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="folder of bundled maps (default: the repository's maps/)")
     parser.add_argument("--out", type=Path, default=Path("demo-out"), metavar="DIR",
                         help="folder for the rendered pictures (default: demo-out)")
+    parser.add_argument("--maps-only", action="store_true",
+                        help="only validate and render the maps; skip the end-to-end task")
 
 
 def bundled_maps(maps_dir: Path) -> list[tuple[str, Path]]:
@@ -100,4 +106,10 @@ def run(args: argparse.Namespace) -> int:
     failed = sum(not r.ok for r in results)
     print(f"{len(results) - failed}/{len(results)} maps valid and rendered in {time.perf_counter() - start:.1f} s "
           f"(pictures in {args.out})")
-    return 1 if failed else 0
+    if failed:
+        return 1
+    if args.maps_only:
+        return 0
+    from ark.executor.demo import run_demo
+
+    return run_demo(args.out / "task")

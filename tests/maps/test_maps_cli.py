@@ -65,7 +65,7 @@ def test_rend3_show_missing_file_and_usage(tmp_path: Path, capsys: pytest.Captur
 
 def test_rend4_demo_renders_every_bundled_map(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """REND-4: ark demo validates and renders every bundled map, one line each, and exits 0."""
-    assert main(["demo", "--out", str(tmp_path)]) == 0
+    assert main(["demo", "--maps-only", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     names = [p.stem for p in MAPS.glob("*.ark")] + [p.parent.name for p in MAPS.glob("ros/*/*.yaml")]
     for name in names:
