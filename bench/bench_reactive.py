@@ -42,6 +42,8 @@ def _twin_free(r: tuple[float, ...], terms: tuple[SonarTerm[float], ...], k: Der
     best = k.max_range
     for t in terms:
         x = r[t.index]
+        if x <= k.blanking:  # an echo within the blanking distance: no room at all
+            return 0.0
         if t.cut is None or x <= t.cut:
             best = min(best, t.offset + t.gain * x)
     return best
@@ -85,14 +87,22 @@ def _twin_escape(s: EscapeState[float], i: Inputs[float, bool], k: Derived[float
 
 def _twin_avoid(s: AvoidState[float], i: Inputs[float, bool], k: Derived[float]) -> tuple[Any, Proposal[float, bool]]:
     r = i.ranges
-    seen = any(r[j] < limit for j, limit in zip(k.forward, k.avoid_threshold, strict=True))
-    direction = s.direction
+    ahead = _twin_free(r, k.ahead_terms, k)
+    seen = ahead < k.avoid_distance or any(r[j] < limit for j, limit in zip(k.flank, k.flank_threshold, strict=True))
+    direction, since = s.direction, s.since
     if s.mode == AvoidMode.IDLE and seen:
         left = min([r[j] for j in k.forward_left])
         right = min([r[j] for j in k.forward_right])
-        direction = 1.0 if left >= right else -1.0
-    return (AvoidState(AvoidMode.TURNING if seen else AvoidMode.IDLE, direction),
-            Proposal(seen, 0.0, direction * k.max_turn_rate))
+        kept, other = (left, right) if direction == 1.0 else (right, left)
+        if other > kept + k.avoid_hysteresis:
+            direction = -direction
+    if seen or (s.mode == AvoidMode.TURNING and ahead < k.avoid_clear):
+        return AvoidState(AvoidMode.TURNING, direction, since), Proposal(True, 0.0, direction * k.max_turn_rate)
+    if s.mode == AvoidMode.TURNING:
+        return AvoidState(AvoidMode.PASSING, direction, i.stamp), Proposal(True, k.max_speed, 0.0)
+    if s.mode == AvoidMode.PASSING and i.stamp - since < k.avoid_pass_time:
+        return AvoidState(AvoidMode.PASSING, direction, since), Proposal(True, k.max_speed, 0.0)
+    return AvoidState(AvoidMode.IDLE, direction, since), Proposal(False, 0.0, 0.0)
 
 
 def _twin_move(s: MoveState[float], i: Inputs[float, bool], k: Derived[float]) -> tuple[Any, Proposal[float, bool]]:
@@ -134,11 +144,12 @@ def _samples(rng: random.Random, n: int) -> list[tuple[tuple[Any, ...], Inputs[f
     """Random behaviour states and inputs that exercise every mode."""
     out = []
     for _ in range(n):
-        ranges = tuple(10.7 if rng.random() < 0.3 else rng.uniform(0.15, 1.5) for _ in range(12))
+        ranges = tuple(10.7 if rng.random() < 0.3 else 0.15 if rng.random() < 0.03 else rng.uniform(0.15, 1.5)
+                       for _ in range(12))
         gx, gy = rng.uniform(-4, 4), rng.uniform(-4, 4)
         states = (EscapeState(rng.choice(list(EscapeMode)), rng.uniform(-1, 1), rng.uniform(-1, 1), 0.0,
                               1.0, rng.uniform(0, 3)),
-                  AvoidState(rng.choice(list(AvoidMode)), rng.choice((1.0, -1.0))),
+                  AvoidState(rng.choice(list(AvoidMode)), rng.choice((1.0, -1.0)), rng.uniform(0, 4)),
                   MoveState(rng.choice(list(MoveMode))))
         out.append((states, Inputs(ranges, rng.uniform(-1, 1), rng.uniform(-1, 1), 0.2, rng.uniform(0, 4), gx, gy,
                                    math.atan2(gy, gx), rng.uniform(-3, 3), True, rng.random() < 0.5)))

@@ -32,13 +32,12 @@ def free_behaviours(n: int, tag: str) -> tuple[tuple[common.Behaviour, ...], lis
     return tuple(make(k) for k in range(n)), props
 
 
-def _arbitrate_free(n: int, tag: str, *, passive: bool = False) -> tuple[Symbolic, Any, list[tuple[Any, Any, Any]],
-                                                                        tuple[Any, ...]]:
+def _arbitrate_free(n: int, tag: str) -> tuple[Symbolic, Any, list[tuple[Any, Any, Any]], tuple[Any, ...]]:
     """The shipped arbiter over ``n`` free behaviours: (query, arbitration, proposal variables, sonar ranges)."""
     s = fresh(tag)
     behaviours, props = free_behaviours(n, tag)
     ranges = s.ranges()
-    _, arb = arbiter.arbitrate(behaviours, [0] * n, s.inputs(ranges), s.d, s.ops, passive=passive)
+    _, arb = arbiter.arbitrate(behaviours, [0] * n, s.inputs(ranges), s.d, s.ops)
     return s, arb, props, ranges
 
 
@@ -93,17 +92,11 @@ def _dominance_queries() -> list[Query]:
     p = s.p
     limits = z3.And(g.v <= p.exact("motion.max_speed"), g.v >= -p.exact("motion.max_reverse_speed"),
                     g.omega <= p.exact("motion.max_turn_rate"), g.omega >= -p.exact("motion.max_turn_rate"))
-    # the passive governor (moving obstacles) on the same free proposals
-    sp, arb_p, _, ranges_p = _arbitrate_free(4, "domp", passive=True)
-    gp = arb_p.governed
-    ahead_p = common.free_distance(ranges_p, sp.d.ahead_terms, sp.d, sp.ops)
     return [
         Query.valid("the command is within the governor's bounds", s.all_hyps(),
                     z3.And(g.v <= g.v_ahead, g.v >= -g.v_behind)),
         Query.valid("clamped is true exactly when the governed command differs from the proposal", s.all_hyps(),
                     g.clamped == z3.Or(g.v != arb.v, g.omega != arb.omega)),
-        Query.valid("passive governor: the command's passive stop distance fits in the free distance ahead",
-                    [*sp.all_hyps(), gp.v > 0], governor.stop_distance(gp.v, sp.d, sp.ops, passive=True) <= ahead_p),
         Query.valid("the command is within the command limits", s.all_hyps(), limits),
         Query.valid("forward: the command's stop distance fits in the free distance ahead",
                     [*s.all_hyps(), g.v > 0], governor.stop_distance(g.v, d, ops) <= ahead),
@@ -124,6 +117,6 @@ def obligations() -> list[Obligation]:
                      "equal inputs give equal commands", anything, _totality_queries),
         from_queries("ARB-3/dominance", ["ARB-3"],
                      "whatever the behaviours output, the command never exceeds the governor's bound (ahead and "
-                     "behind, static and passive) nor the command limits; clamped says exactly when it changed",
+                     "behind) nor the command limits; clamped says exactly when it changed",
                      anything, _dominance_queries),
     ]

@@ -51,10 +51,6 @@ def default_states(s: Symbolic, tag: str) -> tuple[tuple[Any, ...], list[Any]]:
     return tuple(states), hyps
 
 
-def _threshold(value: float) -> Any:
-    return z3.RealVal(repr(value))
-
-
 def _escape_queries() -> list[Query]:
     s = fresh("esc")
     p, d, ops = s.p, s.d, s.ops
@@ -93,17 +89,18 @@ def _avoid_queries() -> list[Query]:
     inputs = s.inputs(ranges)
     states, ok = default_states(s, "avd")
     _, arb = arbiter.arbitrate(arbiter.DEFAULT_BEHAVIOURS, states, inputs, d, ops)
-    forward = [i for i, b in enumerate(p.sonar_bearings) if abs(b) <= p.forward_half_angle + 1e-12]
-    near = z3.Or(*[ranges[i] < _threshold(p.avoid_distance * math.cos(p.sonar_bearings[i])) for i in forward])
+    ahead = common.free_distance(ranges, d.ahead_terms, d, ops)
+    near = ahead < p.exact("behaviour.avoid_distance")
     a_state, a_ok = avoid_state("avd1")
     _, a_prop = avoid.AVOID.step(a_state, inputs, d, ops)
     hyps = [*s.all_hyps(), *ok]
     return [
-        Query.valid("avoid never proposes a forward speed", [*hyps, *a_ok], a_prop.v <= 0),
-        Query.valid("an obstacle within the avoid distance on a forward sonar => avoid takes control",
-                    [*hyps, *a_ok, near], a_prop.active),
-        Query.valid("an obstacle within the avoid distance on a forward sonar => the arbitrated command "
-                    "has no forward speed", [*hyps, near], z3.And(arb.v <= 0, arb.governed.v <= 0)),
+        Query.valid("avoid proposes forward speed only when the corridor ahead is free beyond the avoid distance",
+                    [*hyps, *a_ok, a_prop.v > 0], z3.Not(near)),
+        Query.valid("an obstacle within the avoid distance ahead => avoid takes control, with no forward speed",
+                    [*hyps, *a_ok, near], z3.And(a_prop.active, a_prop.v <= 0)),
+        Query.valid("an obstacle within the avoid distance ahead => the arbitrated command has no forward speed",
+                    [*hyps, near], z3.And(arb.v <= 0, arb.governed.v <= 0)),
     ]
 
 
@@ -141,8 +138,8 @@ def obligations() -> list[Obligation]:
                      "and takes control when an obstacle is directly in front within the escape distance",
                      anything, _escape_queries),
         from_queries("BEH/avoid", ["BEH-6"],
-                     "avoid never commands forward speed; with an obstacle within the avoid distance on a forward "
-                     "sonar the arbitrated command has no forward speed", anything, _avoid_queries),
+                     "avoid never commands forward speed while an obstacle is within the avoid distance ahead; then "
+                     "it takes control and the arbitrated command has no forward speed", anything, _avoid_queries),
         from_queries("BEH/move", ["BEH-7", "BEH-8"],
                      "move's command is within the limits, idle without a goal, stops within the goal tolerance, and "
                      "reports a goal reached only within the goal (and heading) tolerance",

@@ -151,7 +151,8 @@ def obligations() -> list[Obligation]:
         from_check("CTL-LIVE/model", ["CTL-LIVE"],
                    "explicit-state model check of the controller abstraction: deadlock-free, never idle short of the "
                    "goal, and from every state GOAL or BLOCKED within a bounded number of cycles",
-                   f"sonar sectors clear/near/very near, goal bearing classes, every mode and counter; window "
+                   f"sonar sectors clear/clearing/near/very near, goal bearing classes, every mode, timer and counter; "
+                   f"window "
                    f"{MC_WINDOW_CYCLES} periods, {MC_LEVELS} progress levels; any environment", _model_check),
         from_queries("CTL-LIVE/latch", ["CTL-LIVE", "CTL-6"],
                      "BLOCKED stays until progress or new goals; new goals clear it when there is room",

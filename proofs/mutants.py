@@ -52,11 +52,6 @@ def _no_governor(v: Any, omega: Any, ranges: Any, d: Any, ops: Any, *, passive: 
     return governor.Governed(v, omega, ops.false, d.max_speed, d.max_reverse_speed)
 
 
-def _threat_skipping_first(ranges: Any, d: Any, ops: Any) -> Any:
-    pairs = list(zip(d.forward, d.avoid_threshold, strict=True))[1:]
-    return ops.or_(*(ops.lt(ranges[i], limit) for i, limit in pairs))
-
-
 def _never_blocked(original: Callable[..., Any]) -> Callable[..., Any]:
     def step(state: Any, **kw: Any) -> Any:
         out = original(state, **kw)
@@ -102,8 +97,8 @@ def mutants() -> list[Mutant]:
                _derived(lambda d, p, ops: {"qb_passive": d.qb, "qc_passive": d.qc}), ("SAFE-2/passive",)),
         Mutant("escape-ignores-rear", "escape backs up without checking the rear sonars",
                _derived(lambda d, p, ops: {"rear_needed": ops.const(0)}), ("BEH/escape",)),
-        Mutant("avoid-skips-a-sonar", "off by one: avoid's threat test skips the first forward sonar",
-               lambda: swap(avoid, "threat", _threat_skipping_first), ("BEH/avoid",)),
+        Mutant("avoid-threshold-wrong", "avoid reacts at the escape distance instead of the avoid distance",
+               _derived(lambda d, p, ops: {"avoid_distance": d.escape_distance}), ("BEH/avoid",)),
         Mutant("move-tolerance-halved", "move compares against half the goal tolerance",
                _derived(lambda d, p, ops: {"goal_tol_sq": ops.mul(d.goal_tol_sq, 0.25)}), ("BEH/move",)),
         Mutant("blocked-never-fires", "the BLOCKED rule never fires",

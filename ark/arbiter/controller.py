@@ -13,7 +13,9 @@ Targets: ``goals`` are the remaining goals; move steers to ``goals[0]``. Reachin
 last) pops it; the last goal reached becomes the *hold* pose, which move then keeps the robot at.
 SETPOS(P) clears the goals and makes P the hold pose. Status: ``BLOCKED`` when the rule of
 :mod:`ark.arbiter.progress` holds; else ``GOAL`` when no goals remain and the hold pose is reached;
-else ``MOVING``.
+else ``MOVING``. The rule sees a goal (``has_goal``) while goals remain or the hold pose is not
+reached, so a robot resting at its last goal is never BLOCKED; when a goal is popped, the new window
+opens at the distance to the next goal.
 """
 
 from __future__ import annotations
@@ -177,17 +179,22 @@ def cycle(config: ControllerConfig, state: ControllerState,
     m = config.move_index
     at_target = new_states[m].mode == _MOVE_IDLE if m >= 0 else reached(inputs, d, FLOAT)
     goal_changed = state.goal_changed
+    dist = math.hypot(inputs.goal_dx, inputs.goal_dy)
     if at_target and goals:
         goals = goals[1:]
         if not goals:
             hold = target
         goal_changed = True
+        # the new window measures progress towards the goal now current, not the one just reached
+        current = goals[0] if goals else hold
+        dist = math.hypot(current.x - estimate.x, current.y - estimate.y)
 
     k = config.escape_index
     escape_started = k >= 0 and state.behaviour_states[k].mode == _IDLE and new_states[k].mode != _IDLE
     prog = state.progress if state.progress is not None else progress.init(percept.stamp, FLOAT)
-    prog = progress.step(prog, dist=math.hypot(inputs.goal_dx, inputs.goal_dy), stamp=percept.stamp,
-                         has_goal=True, goal_changed=goal_changed, escape_started=escape_started,
+    # holding still at the reached (last) goal is nothing to do, not a lack of progress
+    prog = progress.step(prog, dist=dist, stamp=percept.stamp, has_goal=bool(goals) or not at_target,
+                         goal_changed=goal_changed, escape_started=escape_started,
                          no_room=progress.boxed_in(inputs.ranges, d, FLOAT), d=d, ops=FLOAT)
     if prog.blocked:
         status = Status.BLOCKED

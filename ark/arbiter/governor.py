@@ -11,16 +11,21 @@ acceleration margin ``(A/b) tau v + (A/b + 1) A tau^2 / 2``. With moving obstacl
 forward speed to the largest ``v >= 0`` with ``stop_distance(v) + margin <= d_ahead`` and the reverse
 speed likewise with ``d_behind``, where ``d_ahead`` / ``d_behind`` are the free corridor distances of
 :func:`ark.behaviours.common.free_distance`; it also limits ``v`` and ``omega`` to the command limits.
+
+A moving obstacle need not come from the corridor: with ``passive`` the governor also bounds the speed
+by every sonar, whatever its bearing (:func:`passive_speed`): the robot must be able to stop before an
+obstacle closing at ``V`` from that echo reaches it, counting its own displacement towards the echo.
+A reading at or below the sonar's minimum range counts as range 0 in both bounds.
 """
 
 from __future__ import annotations
 
 from typing import Any, Generic, NamedTuple, TypeVar
 
-from ark.behaviours.common import Derived, clamp, free_distance
+from ark.behaviours.common import Derived, PassiveTerm, blanked, clamp, free_distance
 from ark.verify.ops import Ops
 
-__all__ = ["Governed", "govern", "max_safe_speed", "stop_distance"]
+__all__ = ["Governed", "govern", "max_safe_speed", "passive_speed", "stop_distance"]
 
 R = TypeVar("R")
 B = TypeVar("B")
@@ -44,6 +49,18 @@ def max_safe_speed(free: R, d: Derived[R], ops: Ops[R, Any], *, passive: bool = 
     return ops.max(d.zero, ops.mul(ops.sub(root, qb), d.max_brake))
 
 
+def passive_speed(ranges: tuple[R, ...], terms: tuple[PassiveTerm[R], ...], d: Derived[R], ops: Ops[R, Any]) -> R:
+    """The largest speed every sonar allows with obstacles closing at ``V`` (see :class:`PassiveTerm`).
+
+    The minimum over sonars of ``max(0, (r - reach) * scale)``, ``r`` the sensed range (0 in the blanking
+    distance); 0 when even standing still does not fit. Valid up to the direction's speed limit, which
+    :func:`govern` applies as well.
+    """
+    # one max and one blanking test for the lot, not one per sonar: the same value, a much smaller formula
+    speed = ops.max(d.zero, ops.min_n([ops.mul(ops.sub(ranges[t.index], t.reach), t.scale) for t in terms]))
+    return ops.ite(ops.or_(*[blanked(ranges[t.index], d, ops) for t in terms]), d.zero, speed)
+
+
 class Governed(NamedTuple, Generic[R, B]):
     """The governor's output: the command, whether it differs from the proposal, and the speed limits used."""
 
@@ -56,11 +73,17 @@ class Governed(NamedTuple, Generic[R, B]):
 
 def govern(v: R, omega: R, ranges: tuple[R, ...], d: Derived[R], ops: Ops[R, B], *,
            passive: bool = False) -> Governed[R, B]:
-    """Clamp a proposed ``(v, omega)`` to the command limits and to the stopping-distance bound."""
+    """Clamp a proposed ``(v, omega)`` to the command limits and to the stopping-distance bound.
+
+    With ``passive`` the bounds are also limited by :func:`passive_speed` over every sonar.
+    """
     v_ahead = ops.min(d.max_speed, max_safe_speed(free_distance(ranges, d.ahead_terms, d, ops), d, ops,
                                                   passive=passive))
     v_behind = ops.min(d.max_reverse_speed, max_safe_speed(free_distance(ranges, d.behind_terms, d, ops), d, ops,
                                                            passive=passive))
+    if passive:  # moving obstacles may come from any side, not only along the corridor
+        v_ahead = ops.min(v_ahead, passive_speed(ranges, d.passive_ahead, d, ops))
+        v_behind = ops.min(v_behind, passive_speed(ranges, d.passive_behind, d, ops))
     v_out = clamp(v, ops.neg(v_behind), v_ahead, ops)
     omega_out = clamp(omega, ops.neg(d.max_turn_rate), d.max_turn_rate, ops)
     clamped = ops.or_(ops.not_(ops.eq(v_out, v)), ops.not_(ops.eq(omega_out, omega)))

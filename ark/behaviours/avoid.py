@@ -1,16 +1,26 @@
-"""The avoid behaviour: stops the robot and turns it away from an object seen on a forward sonar.
+"""The avoid behaviour: stops the robot and turns it away from an object in, or entering, its swept corridor.
 
 Modes (an explicit state machine):
 
-* ``IDLE``: inactive. A forward-facing sonar ``i`` (``|bearing_i| <= forward_half_angle``) *sees a
-  threat* when its range is below ``avoid_distance * cos(bearing_i)`` (a disc of diameter
-  ``avoid_distance`` ahead of the robot, so a wall passing alongside does not trigger). On a threat go
-  to ``TURNING``, choosing the side with more room: left (+1) when the nearest forward-left range is at
-  least the nearest forward-right range, else right (-1).
-* ``TURNING``: speed 0, turn at ``max_turn_rate`` in the chosen direction (kept while turning, so the
-  robot does not dither); back to ``IDLE`` once no forward sonar sees a threat.
+* ``IDLE``: inactive. Avoid *sees a threat* (:func:`threat`) when the free distance ahead along the
+  robot's swept corridor (:func:`ark.behaviours.common.free_distance`, the governor's own bound) is below
+  ``avoid_distance``, or when a *flank* sonar (a forward sonar whose beam leaves the corridor within the
+  blanking distance: the +-60 degree ones) reads below ``avoid_distance * cos(bearing)`` (something beside
+  the corridor's mouth, about to enter it, such as a door panel sliding across). An echo on the other
+  forward beams that lies outside the corridor (a door frame or a wall passing alongside) is no threat,
+  however near. On a threat go to ``TURNING``, committed to a side: the side of the previous avoidance
+  (initially left), unless the nearest forward range on the other side exceeds that side's by more than
+  the robot's radius (then the other side).
+* ``TURNING``: speed 0, turn at ``max_turn_rate`` in the chosen direction (kept while turning); it stays
+  active until no threat is seen and the corridor is free beyond ``avoid_distance + radius``
+  (hysteresis), then goes to ``PASSING``.
+* ``PASSING``: turn 0, forward at ``max_speed`` (the governor clamps it) for ``avoid_distance /
+  max_speed`` seconds of percept time, then ``IDLE``; a threat sends it back to ``TURNING`` the same way.
+  Without it move would turn straight back into what was just avoided, and the two would alternate
+  in place.
 
-Avoid never proposes a forward speed.
+Avoid proposes a forward speed only in ``PASSING`` and never while it sees a threat; the safety
+argument is the governor's, not avoid's.
 """
 
 from __future__ import annotations
@@ -18,7 +28,7 @@ from __future__ import annotations
 import enum
 from typing import Any, Generic, NamedTuple, TypeVar
 
-from ark.behaviours.common import Behaviour, Derived, Inputs, Proposal
+from ark.behaviours.common import Behaviour, Derived, Inputs, Proposal, free_distance
 from ark.verify.ops import Ops
 
 __all__ = ["AVOID", "AvoidMode", "AvoidState", "away", "init", "step", "threat"]
@@ -32,34 +42,52 @@ class AvoidMode(enum.IntEnum):
 
     IDLE = 0
     TURNING = 1
+    PASSING = 2
 
 
 class AvoidState(NamedTuple, Generic[R]):
-    """Mode and turn direction (+1 left, -1 right)."""
+    """Mode, turn direction (+1 left, -1 right; remembered from one avoidance to the next) and the stamp at
+    which ``PASSING`` began."""
 
     mode: R
     direction: R
+    since: Any = 0.0
 
 
 # module constants: an enum member lookup costs more than a global one
-_IDLE, _TURNING = AvoidMode.IDLE, AvoidMode.TURNING
+_IDLE, _TURNING, _PASSING = AvoidMode.IDLE, AvoidMode.TURNING, AvoidMode.PASSING
 
 
 def init(d: Derived[R], ops: Ops[R, Any]) -> AvoidState[R]:
     """Avoid starts ``IDLE``."""
-    return AvoidState(ops.const(AvoidMode.IDLE), ops.const(1))
+    return AvoidState(ops.const(AvoidMode.IDLE), ops.const(1), ops.const(0))
 
 
 def threat(ranges: tuple[R, ...], d: Derived[R], ops: Ops[R, B]) -> B:
-    """Whether some forward-facing sonar reads below its avoid threshold."""
-    return ops.or_(*[ops.lt(ranges[i], limit) for i, limit in zip(d.forward, d.avoid_threshold, strict=True)])
+    """Whether something sensed lies in the swept corridor within the avoid distance, or on a flank sonar within
+    ``avoid_distance * cos(bearing)`` (beside the corridor's mouth, about to enter it)."""
+    return ops.or_(ops.lt(free_distance(ranges, d.ahead_terms, d, ops), d.avoid_distance),
+                   *[ops.lt(ranges[i], limit) for i, limit in zip(d.flank, d.flank_threshold, strict=True)])
+
+
+def _rooms(ranges: tuple[R, ...], d: Derived[R], ops: Ops[R, B]) -> tuple[R, R]:
+    left = ops.min_n([ranges[i] for i in d.forward_left]) if d.forward_left else d.max_range
+    right = ops.min_n([ranges[i] for i in d.forward_right]) if d.forward_right else d.max_range
+    return left, right
 
 
 def away(ranges: tuple[R, ...], d: Derived[R], ops: Ops[R, B]) -> R:
     """+1 (left) when the nearest forward-left range is at least the nearest forward-right one, else -1."""
-    left = ops.min_n([ranges[i] for i in d.forward_left]) if d.forward_left else d.max_range
-    right = ops.min_n([ranges[i] for i in d.forward_right]) if d.forward_right else d.max_range
+    left, right = _rooms(ranges, d, ops)
     return ops.ite(ops.ge(left, right), d.one, d.minus_one)
+
+
+def committed(previous: R, ranges: tuple[R, ...], d: Derived[R], ops: Ops[R, B]) -> R:
+    """The side to turn to: ``previous`` unless the other side has more room by over ``avoid_hysteresis``."""
+    left, right = _rooms(ranges, d, ops)
+    was_left = ops.eq(previous, d.one)
+    kept, other = ops.ite(was_left, left, right), ops.ite(was_left, right, left)
+    return ops.ite(ops.gt(other, ops.add(kept, d.avoid_hysteresis)), ops.neg(previous), previous)
 
 
 def step(state: AvoidState[R], inputs: Inputs[R, B], d: Derived[R],
@@ -67,10 +95,21 @@ def step(state: AvoidState[R], inputs: Inputs[R, B], d: Derived[R],
     """One cycle of avoid (see the module docstring for the transitions)."""
     ranges = inputs.ranges
     seen = threat(ranges, d, ops)
+    turning = ops.eq(state.mode, _TURNING)
+    still = ops.and_(turning, ops.lt(free_distance(ranges, d.ahead_terms, d, ops), d.avoid_clear))
+    active = ops.or_(seen, still)
     start = ops.and_(ops.eq(state.mode, _IDLE), seen)
-    direction = ops.select(start, lambda: away(ranges, d, ops), lambda: state.direction)
-    new_state = AvoidState(ops.ite(seen, _TURNING, _IDLE), direction)
-    proposal = Proposal(seen, d.zero, ops.mul(direction, d.max_turn_rate))
+    direction = ops.select(start, lambda: committed(state.direction, ranges, d, ops), lambda: state.direction)
+    # a turn that has cleared the corridor is followed by a short pass straight ahead, so move does not turn
+    # straight back into what was just avoided
+    cleared = ops.and_(turning, ops.not_(active))
+    passing = ops.and_(ops.not_(active), ops.or_(cleared, ops.and_(
+        ops.eq(state.mode, _PASSING), ops.lt(ops.sub(inputs.stamp, state.since), d.avoid_pass_time))))
+    mode = ops.ite(active, _TURNING, ops.ite(passing, _PASSING, _IDLE))
+    since = ops.ite(cleared, inputs.stamp, state.since)
+    new_state = AvoidState(mode, direction, since)
+    proposal = Proposal(ops.or_(active, passing), ops.ite(passing, d.max_speed, d.zero),
+                        ops.ite(active, ops.mul(direction, d.max_turn_rate), d.zero))
     return new_state, proposal
 
 

@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from fractions import Fraction
 from typing import Any, Generic, NamedTuple, TypeVar
 
 from ark.params import RobotParams
@@ -32,8 +33,10 @@ __all__ = [
     "Behaviour",
     "Derived",
     "Inputs",
+    "PassiveTerm",
     "Proposal",
     "SonarTerm",
+    "blanked",
     "clamp",
     "derive",
     "free_distance",
@@ -96,18 +99,63 @@ class SonarTerm(Generic[R]):
     cut: R | None
 
 
+def _corridor_cut(p: RobotParams, rel: float) -> float:
+    """The range beyond which a beam at relative bearing ``rel`` lies wholly outside the swept corridor."""
+    inner = rel - p.sonar_beam_width / 2.0
+    return math.inf if inner <= 0.0 else p.radius * (1.0 - math.sin(rel)) / math.sin(inner)
+
+
 def _sonar_terms(p: RobotParams, backwards: bool, ops: Ops[R, Any]) -> tuple[SonarTerm[R], ...]:
     radius, half = p.radius, p.sonar_beam_width / 2.0
     terms = []
     for i, bearing in enumerate(p.sonar_bearings):
         rel = abs(math.remainder(bearing - (math.pi if backwards else 0.0), 2.0 * math.pi))
-        inner = rel - half
-        cut = math.inf if inner <= 0.0 else radius * (1.0 - math.sin(rel)) / math.sin(inner)
+        cut = _corridor_cut(p, rel)
         if rel >= math.pi / 2.0 or cut <= 0.0:
             continue  # this beam never sees into the corridor on this side
         gain = math.cos(min(rel + half, math.pi / 2.0))
         terms.append(SonarTerm(i, ops.const(radius * math.cos(rel) - radius), ops.const(gain),
                                None if math.isinf(cut) else ops.const(cut)))
+    return tuple(terms)
+
+
+@dataclass(frozen=True, slots=True)
+class PassiveTerm(Generic[R]):
+    """How one sonar bounds the speed along a direction of travel when obstacles move (passive safety).
+
+    An echo at range ``r`` on relative bearing ``b'`` (from the direction of travel) may be an obstacle
+    closing at up to ``V``. Within ``tau + (v + A tau) / b`` the robot has stopped; by then the obstacle
+    has come ``V v / b + (A/b + 1) tau V`` nearer and the robot has moved at most ``S(v) = v^2 / (2b) +
+    (A/b + 1)(A tau^2 / 2 + tau v)`` along its way, of which at most ``c = max(0, cos(max(0, |b'| -
+    w/2)))`` points towards the echo (the obstacle point's direction from the centre lies within the
+    beam). The gap from the rim to the echo is at least ``g r`` with ``g = cos(w/2)`` (the transducer
+    sits on the rim). Below the speed limit ``u`` of that direction ``v^2 <= u v``, so ``S(v) <= (u /
+    (2b) + (A/b + 1) tau) v + (A/b + 1) A tau^2 / 2``, and the quadratic need is bounded by a line:
+    ``qb v + qc <= g r`` with ``qb = c (u / (2b) + (A/b + 1) tau) + V / b`` and ``qc = c (A/b + 1) A tau^2 / 2
+    + (A/b + 1) tau V + margin``. Stored as ``reach = qc / g`` and ``scale = g / qb``: the speed bound is
+    ``max(0, (r - reach) * scale)`` (linear, so no square root for the proofs).
+    """
+
+    index: int
+    reach: R
+    scale: R
+
+
+def _passive_terms(p: RobotParams, backwards: bool, ops: Ops[R, Any]) -> tuple[PassiveTerm[R], ...]:
+    a, b, tau = p.exact("motion.max_accel"), p.exact("motion.max_brake"), p.exact("timing.reaction_latency")
+    big_v, margin = p.exact("safety.person_speed"), p.exact("safety.governor_margin")
+    limit = p.exact("motion.max_reverse_speed" if backwards else "motion.max_speed")
+    ab1 = a / b + 1
+    half = p.sonar_beam_width / 2.0
+    g = Fraction(math.cos(half))
+    terms = []
+    for i, bearing in enumerate(p.sonar_bearings):
+        rel = abs(math.remainder(bearing - (math.pi if backwards else 0.0), 2.0 * math.pi))
+        off = max(0.0, rel - half)
+        c = Fraction(math.cos(off)) if off < math.pi / 2.0 else Fraction(0)
+        qb = c * (limit / (2 * b) + ab1 * tau) + big_v / b
+        qc = c * ab1 * a * tau * tau / 2 + ab1 * tau * big_v + margin
+        terms.append(PassiveTerm(i, ops.const(qc / g), ops.const(g / qb)))
     return tuple(terms)
 
 
@@ -121,7 +169,15 @@ class Derived(Generic[R]):
     forward_left: tuple[int, ...]
     forward_right: tuple[int, ...]
     avoid_threshold: tuple[R, ...]  # per forward sonar: avoid_distance * cos(bearing)
+    avoid_distance: R  # avoid reacts to a free distance ahead below this
+    avoid_clear: R  # ... and keeps turning until it is at least this (avoid_distance + radius: hysteresis)
+    avoid_hysteresis: R  # avoid changes side only for this much more room on the other side (the radius)
+    avoid_pass_time: R  # avoid's pass straight ahead after a turn lasts this long: avoid_distance / max_speed
     ahead_terms: tuple[SonarTerm[R], ...]
+    # forward sonars whose beam leaves the swept corridor within the blanking distance (the +-60 degree ones):
+    # what they see is beside the corridor, and avoid watches them for what is about to enter it
+    flank: tuple[int, ...]
+    flank_threshold: tuple[R, ...]  # per flank sonar: avoid_distance * cos(bearing)
     behind_terms: tuple[SonarTerm[R], ...]
     zero: R
     one: R
@@ -157,6 +213,11 @@ class Derived(Generic[R]):
     qc: R
     qb_passive: R
     qc_passive: R
+    # a reading at or below this (the sonar's minimum range, as the sensor reports it) means "something within
+    # the blanking distance, exact range unknown": it counts as range 0
+    blanking: R
+    passive_ahead: tuple[PassiveTerm[R], ...]  # per sonar, for forward travel (passive safety, every direction)
+    passive_behind: tuple[PassiveTerm[R], ...]  # per sonar, for reverse travel
 
 
 def derive(p: RobotParams, ops: Ops[R, B]) -> Derived[R]:
@@ -168,6 +229,7 @@ def derive(p: RobotParams, ops: Ops[R, B]) -> Derived[R]:
     bearings = p.sonar_bearings
     front = tuple(i for i, b in enumerate(bearings) if abs(b) <= p.front_half_angle + 1e-12)
     forward = tuple(i for i, b in enumerate(bearings) if abs(b) <= p.forward_half_angle + 1e-12)
+    flank = tuple(i for i in forward if _corridor_cut(p, abs(bearings[i])) <= p.sonar_min_range)
     backup = ex("behaviour.backup_distance")
     tol = ex("behaviour.goal_tolerance")
     a, b, tau = p.exact("motion.max_accel"), p.exact("motion.max_brake"), p.exact("timing.reaction_latency")
@@ -181,7 +243,13 @@ def derive(p: RobotParams, ops: Ops[R, B]) -> Derived[R]:
         forward_left=tuple(i for i in forward if bearings[i] > 1e-12),
         forward_right=tuple(i for i in forward if bearings[i] < -1e-12),
         avoid_threshold=tuple(ops.const(p.avoid_distance * math.cos(bearings[i])) for i in forward),
+        avoid_distance=ex("behaviour.avoid_distance"),
+        avoid_clear=ops.const(p.exact("behaviour.avoid_distance") + p.exact("base.diameter") / 2),
+        avoid_hysteresis=ops.const(p.exact("base.diameter") / 2),
+        avoid_pass_time=ops.const(p.exact("behaviour.avoid_distance") / p.exact("motion.max_speed")),
         ahead_terms=_sonar_terms(p, False, ops),
+        flank=flank,
+        flank_threshold=tuple(ops.const(p.avoid_distance * math.cos(bearings[i])) for i in flank),
         behind_terms=_sonar_terms(p, True, ops),
         zero=ops.const(0),
         one=ops.const(1),
@@ -216,6 +284,11 @@ def derive(p: RobotParams, ops: Ops[R, B]) -> Derived[R]:
         qc=ops.const(qc),
         qb_passive=ops.const(qb + big_v / b),
         qc_passive=ops.const(qc + ab1 * tau * big_v),
+        # the binary64 number just above the minimum range: exact in every interpretation, and at least both the
+        # decimal minimum range (the proofs' readings) and its binary64 rounding (what the sensor clamps to)
+        blanking=ops.const(Fraction(math.nextafter(p.sonar_min_range, math.inf))),
+        passive_ahead=_passive_terms(p, False, ops),
+        passive_behind=_passive_terms(p, True, ops),
     )
 
 
@@ -224,17 +297,26 @@ def min_of(values: tuple[R, ...], ops: Ops[R, Any]) -> R:
     return ops.min_n(values)
 
 
+def blanked(r: R, d: Derived[R], ops: Ops[R, B]) -> B:
+    """Whether a reading is at or below the minimum range: something within the blanking distance, range unknown."""
+    return ops.le(r, d.blanking)
+
+
 def free_distance(ranges: tuple[R, ...], terms: tuple[SonarTerm[R], ...], d: Derived[R], ops: Ops[R, B]) -> R:
     """A lower bound on how far the robot's swept corridor is free of sensed obstacles (see :class:`SonarTerm`).
 
     The minimum of the sonar's maximum range (nothing sensed) and, for each sonar that can see into the
-    corridor, ``offset + gain * r`` when its range ``r`` is within its ``cut`` (else ``max_range``).
+    corridor, ``offset + gain * r`` when its range ``r`` is within its ``cut`` (else ``max_range``), and 0
+    when ``r`` is at or below the minimum range: the obstacle may then be anywhere in the blanking
+    distance, the corridor included.
     """
     bounds = [d.max_range]
     for t in terms:
         r = ranges[t.index]
         bound = ops.add(t.offset, ops.mul(t.gain, r))
-        bounds.append(bound if t.cut is None else ops.ite(ops.le(r, t.cut), bound, d.max_range))
+        if t.cut is not None:
+            bound = ops.ite(ops.le(r, t.cut), bound, d.max_range)
+        bounds.append(ops.ite(blanked(r, d, ops), d.zero, bound))
     return ops.min_n(bounds)
 
 

@@ -52,7 +52,10 @@ def plot_result(result: SimResult, out_path: str | Path, *, title: str | None = 
     for prev, row in zip([None, *rows[:-1]], rows, strict=True):
         # mark the hits at the cycle a behaviour took over, as the paper's figures do
         if row.winner in ("avoid", "escape") and (prev is None or prev.winner != row.winner):
-            threshold = p.avoid_distance if row.winner == "avoid" else p.escape_distance
+            # avoid reacts to a corridor distance below avoid_distance: the front beam's range then is below
+            # avoid_distance / cos(w/2)
+            threshold = p.avoid_distance / math.cos(p.sonar_beam_width / 2) if row.winner == "avoid" \
+                else p.escape_distance
             (avoid if row.winner == "avoid" else escape).extend(hit_points(row, p.sonar_bearings, p.radius, threshold))
     if avoid:
         ax.plot([q[0] for q in avoid], [q[1] for q in avoid], "o", color="black", markersize=2.5, label="avoid hits")

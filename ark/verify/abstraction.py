@@ -5,12 +5,13 @@ Abstract state (:class:`AState`): every behaviour's mode (escape, avoid, move), 
 capped at ``max_escapes``; the latched flag), the progress level ``ceil(ref / progress_epsilon)`` capped at
 ``levels``, and whether the goal was reached.
 
-Abstract input (:class:`AInput`), one per cycle: the sonar sectors discretised into clear / near (within
-the avoid threshold) / very near (within the escape distance) for the front sonars, clear / near for the
-other forward sonars, whether there is room behind (escape's test), whether every sonar is very near (boxed
-in); the goal's bearing class (within the heading tolerance, within the drive cone, outside it); whether
-escape's back-up distance or turn time has elapsed; how many cycles of percept time passed (1..K); by how
-many levels the distance to the goal dropped (0 = no progress); and whether the goal is reached.
+Abstract input (:class:`AInput`), one per cycle: the sector ahead discretised into clear / clearing (free
+distance ahead within avoid's hysteresis band) / near (within the avoid distance) / very near (a front
+sonar within the escape distance), the flank sonars into clear / near (within their avoid threshold),
+whether there is room behind (escape's test), whether every sonar is very near (boxed in); the goal's
+bearing class (within the heading tolerance, within the drive cone, outside it); whether escape's back-up
+distance or turn time, and avoid's pass time, have elapsed; how many cycles of percept time passed (1..K);
+by how many levels the distance to the goal dropped (0 = no progress); and whether the goal is reached.
 
 :func:`successors` runs the *shipped* code on a representative concrete state and percept for each abstract
 input (``arbitrate`` for the behaviours, ``progress.step`` for the BLOCKED rule, on floats) and abstracts the
@@ -34,7 +35,7 @@ from ark.verify.ops import FLOAT
 
 __all__ = ["AInput", "AState", "Abstraction", "abstract_input", "abstract_state"]
 
-CLEAR, NEAR, VERY_NEAR = 0, 1, 2
+CLEAR, NEAR, VERY_NEAR, CLEARING = 0, 1, 2, 3
 AHEAD, CONE, OUTSIDE = 0, 1, 2
 
 
@@ -69,17 +70,18 @@ class AInput:
     bearing: int
     backed: bool
     turned: bool
+    passed: bool
     dn: int
     drop: int
     reached: bool
 
     def show(self) -> str:
         """A compact description."""
-        names = ("clear", "near", "very-near")
+        names = ("clear", "near", "very-near", "clearing")
         bearing = ("ahead", "in-cone", "outside-cone")[self.bearing]
-        return (f"front={names[self.front]} side={names[self.side]} room={self.room} boxed={self.boxed} "
-                f"goal={bearing} backed={self.backed} turned={self.turned} dt={self.dn} drop={self.drop} "
-                f"reached={self.reached}")
+        return (f"front={names[self.front]} flank={names[self.side]} room={self.room} boxed={self.boxed} "
+                f"goal={bearing} backed={self.backed} turned={self.turned} passed={self.passed} dt={self.dn} "
+                f"drop={self.drop} reached={self.reached}")
 
 
 class Abstraction:
@@ -93,6 +95,7 @@ class Abstraction:
         self.max_escapes = p.max_escapes
         self.dt = p.control_period
         self.eps = p.progress_epsilon
+        self.flank = tuple(getattr(self.d, "flank", tuple(k for k in self.d.forward if k not in self.d.front)))
         # the sonars escape's room test reads (the corridor terms behind, or the rear sector when it has one)
         self.rear = tuple(sorted({t.index for t in self.d.behind_terms} | set(getattr(self.d, "rear", ()))))
         self._arb = lru_cache(maxsize=None)(self._arbitrate)
@@ -109,14 +112,15 @@ class Abstraction:
     def inputs(self, s: AState, *, timing: bool = True) -> list[AInput]:
         """Every abstract input possible in state ``s`` (``timing=False``: with dt = 1 and no drop only)."""
         out = []
-        for front, side, room, boxed, bearing, backed, turned, reached in product(
-                (CLEAR, NEAR, VERY_NEAR), (CLEAR, NEAR), (True, False), (False, True), (AHEAD, CONE, OUTSIDE),
-                (False, True), (False, True), (False, True)):
+        for front, side, room, boxed, bearing, backed, turned, passed, reached in product(
+                (CLEAR, CLEARING, NEAR, VERY_NEAR), (CLEAR, NEAR), (True, False), (False, True),
+                (AHEAD, CONE, OUTSIDE), (False, True), (False, True), (False, True), (False, True)):
             if boxed and (front != VERY_NEAR or side != NEAR or room):
                 continue  # boxed in: every sonar reads below the escape distance
             for dn in range(1, self.k + 1) if timing else (1,):
                 for drop in range(s.level + 1) if timing else (0,):
-                    out.append(AInput(front, side, room, boxed, bearing, backed, turned, dn, drop, reached))
+                    out.append(AInput(front, side, room, boxed, bearing, backed, turned, passed, dn, drop,
+                                      reached))
         return out
 
     def final(self, s: AState) -> bool:
@@ -130,14 +134,16 @@ class Abstraction:
         if i.boxed:
             return (very_near,) * p.sonar_count
         ranges = [p.sonar_max_range] * p.sonar_count
-        front = {CLEAR: p.sonar_max_range, NEAR: (p.escape_distance + p.avoid_distance) / 2,
-                 VERY_NEAR: very_near}[i.front]
+        # a front reading whose free distance ahead (gain cos(w/2)) falls in the class's band
+        gain = math.cos(p.sonar_beam_width / 2)
+        clear_at = float(getattr(d, "avoid_clear", p.avoid_distance))
+        front = {CLEAR: p.sonar_max_range, CLEARING: (p.avoid_distance + clear_at) / 2 / gain,
+                 NEAR: max(p.escape_distance, p.avoid_distance * gain * 0.8), VERY_NEAR: very_near}[i.front]
         for k in d.front:
             ranges[k] = front
         if i.side == NEAR:
-            for k in d.forward:
-                if k not in d.front:
-                    ranges[k] = very_near
+            for k in self.flank:
+                ranges[k] = very_near
         if not i.room:
             for k in self.rear:
                 ranges[k] = very_near
@@ -147,16 +153,20 @@ class Abstraction:
         d = self.d
         bearing = {AHEAD: 0.0, CONE: (self.p.heading_tolerance + math.pi / 4) / 2, OUTSIDE: 2.0}[i.bearing]
         dist = self.p.goal_tolerance / 2 if i.reached else 1.0
+        stamp = 10.0
+        pass_time = float(getattr(d, "avoid_pass_time", 1.0))
         inputs = common.Inputs(
             ranges=self._ranges(i), x=(self.p.backup_distance + 0.01) if i.backed else 0.0, y=0.0, v=0.0,
-            stamp=2.0 if i.turned else 0.0, goal_dx=dist * math.cos(bearing), goal_dy=dist * math.sin(bearing),
+            stamp=stamp, goal_dx=dist * math.cos(bearing), goal_dy=dist * math.sin(bearing),
             goal_bearing=bearing, goal_dtheta=0.0, has_goal=True, align_goal=False)
         states: list[Any] = []
         for b in arbiter.DEFAULT_BEHAVIOURS:
             if b.name == "escape":
-                states.append(escape.EscapeState(escape.EscapeMode(esc), 0.0, 0.0, 0.0, 1.0, 1.0))
+                t0 = stamp - (2.0 if i.turned else 0.0)
+                states.append(escape.EscapeState(escape.EscapeMode(esc), 0.0, 0.0, t0, 1.0, 1.0))
             elif b.name == "avoid":
-                states.append(avoid.AvoidState(avoid.AvoidMode(avd), 1.0))
+                since = stamp - (pass_time + 1.0 if i.passed else 0.0)
+                states.append(avoid.AvoidState(avoid.AvoidMode(avd), 1.0, since))
             elif b.name == "move":
                 states.append(move.MoveState(move.MoveMode(mov)))
             else:
@@ -225,15 +235,19 @@ def abstract_state(ab: Abstraction, modes: tuple[int, int, int], prog: Any, stam
                   level, done)
 
 
-def abstract_input(ab: Abstraction, esc_state: Any, inputs: Any, prev_stamp: float, ref: float, dist: float,
-                   reached: bool) -> AInput:
-    """The abstraction of one concrete cycle's inputs (``esc_state``: escape's state before the cycle)."""
+def abstract_input(ab: Abstraction, esc_state: Any, avd_state: Any, inputs: Any, prev_stamp: float, ref: float,
+                   dist: float, reached: bool) -> AInput:
+    """The abstraction of one concrete cycle's inputs (``esc_state``/``avd_state``: the states before the cycle)."""
     p, d = ab.p, ab.d
     r = inputs.ranges
-    front_min = min(r[k] for k in d.front)
-    front = VERY_NEAR if front_min < p.escape_distance else NEAR if front_min < p.avoid_distance else CLEAR
-    side = NEAR if any(r[k] < lim for k, lim in zip(d.forward, d.avoid_threshold, strict=True) if k not in d.front) \
-        else CLEAR
+    ahead = common.free_distance(r, d.ahead_terms, d, FLOAT)
+    clear_at = float(getattr(d, "avoid_clear", p.avoid_distance))
+    if min(r[k] for k in d.front) < p.escape_distance:
+        front = VERY_NEAR
+    else:
+        front = NEAR if ahead < p.avoid_distance else CLEARING if ahead < clear_at else CLEAR
+    limits = getattr(d, "flank_threshold", ())
+    side = NEAR if any(r[k] < lim for k, lim in zip(ab.flank, limits, strict=True)) else CLEAR
     if hasattr(d, "rear"):  # escape's room test: every rear sonar beyond the room it needs
         room = min(r[k] for k in d.rear) > d.rear_needed
     else:
@@ -244,8 +258,9 @@ def abstract_input(ab: Abstraction, esc_state: Any, inputs: Any, prev_stamp: flo
     dx, dy = inputs.x - esc_state.x0, inputs.y - esc_state.y0
     backed = dx * dx + dy * dy >= d.backup_sq
     turned = inputs.stamp - esc_state.t0 >= esc_state.duration
+    passed = inputs.stamp - getattr(avd_state, "since", 0.0) >= float(getattr(d, "avoid_pass_time", 1.0))
     dn = max(1, min(ab.k, round((inputs.stamp - prev_stamp) / ab.dt)))
     level = min(ab.levels, max(0, math.ceil(ref / ab.eps - 1e-9)))
     progressed = dist <= ref - ab.eps
     drop = level - min(ab.levels, max(0, math.ceil(dist / ab.eps - 1e-9))) if progressed else 0
-    return AInput(front, side, room, boxed, bearing, backed, turned, dn, max(0, drop), reached)
+    return AInput(front, side, room, boxed, bearing, backed, turned, passed, dn, max(0, drop), reached)

@@ -84,7 +84,11 @@ class Symbolic:
         )
 
     def all_hyps(self) -> list[Any]:
-        """The hypotheses plus the interpretation's side conditions (square roots)."""
+        """The hypotheses plus the interpretation's side conditions (square roots) recorded so far.
+
+        Build every term of a query (goal included) before calling this: a square root taken afterwards
+        would have an unconstrained variable.
+        """
         return [*self.hyps, self.ops.assumptions()]
 
 

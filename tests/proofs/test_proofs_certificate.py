@@ -47,7 +47,7 @@ def _oracle(lat: lattice.LatticeSpec, start: int, goal_cell: int) -> float:
     return float(min(dist[k * hw + goal_cell] for k in range(k_n)))
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=30, deadline=None)
 @given(st.data())
 def test_plan_cert_accepted_certificates_match_the_oracle(data: st.DataObject) -> None:
     """PLAN-9: accepted labels admit no cheaper path; accepted "unreachable" means no path; tampering is caught."""

@@ -45,6 +45,10 @@ def test_failed_proof_exits_1(capsys: pytest.CaptureFixture[str]) -> None:
 def test_check_report_detects_stale(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
                                     capsys: pytest.CaptureFixture[str]) -> None:
     """--check-report fails on a stale report and leaves it untouched; a plain run rewrites it."""
+    from ark.verify import registry
+
+    subset = [ob for ob in registry.load_obligations() if ob.id in ("SAFE-1/bound", "ARB-1/priority")]
+    monkeypatch.setattr(registry, "load_obligations", lambda: subset)  # the check is the same for any set
     stale = tmp_path / "REPORT.md"
     stale.write_text("| OLD/1 | X-1 | gone | proved | 0.1 |\n", encoding="utf-8")
     monkeypatch.setattr(report, "REPORT_PATH", stale)

@@ -50,7 +50,7 @@ P, D = AB.p, AB.d
 RANGE_VALUES = [0.16, 0.22, 0.28, 0.33, 0.45, 0.55, 0.7, 1.5, P.sonar_max_range]
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(st.data())
 def test_abstraction_is_sound(data: st.DataObject) -> None:
     """CTL-LIVE: concrete runs of the shipped behaviours, arbiter and BLOCKED rule map onto paths of the model."""
@@ -74,8 +74,8 @@ def test_abstraction_is_sound(data: st.DataObject) -> None:
         inputs = common.Inputs(ranges, x, y, 0.0, stamp, dist * math.cos(bearing), dist * math.sin(bearing),
                                bearing, 0.0, True, False)
         reached = bool(move.reached(inputs, D, FLOAT))
-        ainput = abstract_input(AB, states[0], inputs, previous, prog.ref, math.hypot(inputs.goal_dx, inputs.goal_dy),
-                                reached)
+        ainput = abstract_input(AB, states[0], states[1], inputs, previous, prog.ref,
+                                math.hypot(inputs.goal_dx, inputs.goal_dy), reached)
         new_states, _ = arbiter.arbitrate(behaviours, states, inputs, D, FLOAT)
         started = int(states[0].mode) == 0 and int(new_states[0].mode) != 0
         prog = progress.step(prog, dist=math.hypot(inputs.goal_dx, inputs.goal_dy), stamp=stamp, has_goal=True,

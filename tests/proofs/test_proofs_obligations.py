@@ -119,7 +119,7 @@ def _mutant(mid: str) -> mutants.Mutant:
 
 
 @pytest.mark.parametrize("mid", ["governor-disabled", "latency-dropped", "priority-swapped", "escapes-off-by-one",
-                                 "avoid-skips-a-sonar", "top-speed-too-high"])
+                                 "avoid-threshold-wrong", "top-speed-too-high"])
 def test_sample_of_mutants_is_killed_and_restored(mid: str) -> None:
     """ARB-3, SAFE-1, ARB-1, CTL-LIVE, BEH-6, SAFE-3: each seeded fault fails its obligation; the code is restored."""
     m = _mutant(mid)

@@ -66,7 +66,7 @@ def random_escape(rng: random.Random) -> EscapeState[float]:
 
 def random_avoid(rng: random.Random) -> AvoidState[float]:
     """A random avoid state in any mode."""
-    return AvoidState(rng.choice(list(AvoidMode)), rng.choice((1.0, -1.0)))
+    return AvoidState(rng.choice(list(AvoidMode)), rng.choice((1.0, -1.0)), rng.uniform(0, 20))
 
 
 def random_move(rng: random.Random) -> MoveState[float]:
@@ -91,5 +91,5 @@ def inputs_st(draw: Any) -> Inputs[float, bool]:
 
 escape_st = st.builds(EscapeState, st.sampled_from(list(EscapeMode)), coord, coord, st.floats(0, 100),
                       st.sampled_from((1.0, -1.0)), st.floats(0, math.pi))
-avoid_st = st.builds(AvoidState, st.sampled_from(list(AvoidMode)), st.sampled_from((1.0, -1.0)))
+avoid_st = st.builds(AvoidState, st.sampled_from(list(AvoidMode)), st.sampled_from((1.0, -1.0)), st.floats(0, 100))
 move_st = st.builds(MoveState, st.sampled_from(list(MoveMode)))

@@ -83,26 +83,64 @@ IDLE_AVOID = avoid.init(D, FLOAT)
 
 
 def test_reactive_avoid_idle_without_threat() -> None:
-    """BEH-6: avoid stays IDLE when every forward sonar reads at least avoid_distance * cos(bearing)."""
-    side = 2  # bearing 60 degrees: a wall alongside at 0.44 m does not trigger (threshold 0.3 m)
-    state, p = avoid.step(IDLE_AVOID, inputs(ranges_with(**{f"s{side}": 0.44})), D, FLOAT)
-    assert state.mode == AvoidMode.IDLE and not p.active
+    """BEH-6: avoid stays IDLE when nothing sensed lies in the swept corridor within the avoid distance."""
+    # a door frame or wall alongside: near echoes on the side beams, all outside the corridor
+    for near in ({"s2": 0.35}, {"s10": 0.35}, {"s1": 0.3, "s11": 0.3}, {"s3": 0.16, "s9": 0.16}, {"s0": 0.65}):
+        state, p = avoid.step(IDLE_AVOID, inputs(ranges_with(**near)), D, FLOAT)
+        assert state.mode == AvoidMode.IDLE and not p.active, near
 
 
-@pytest.mark.parametrize(("sonar", "direction"), [(1, -1.0), (11, 1.0), (0, 1.0)])
-def test_reactive_avoid_idle_to_turning_away(sonar: int, direction: float) -> None:
-    """BEH-6: a threat on a forward sonar: TURNING with speed 0, towards the side with more room."""
-    state, p = avoid.step(IDLE_AVOID, inputs(ranges_with(**{f"s{sonar}": 0.3})), D, FLOAT)
+@pytest.mark.parametrize(("near", "direction"), [({"s0": 0.3}, 1.0), ({"s1": 0.2}, -1.0), ({"s11": 0.2}, 1.0),
+                                                 ({"s0": 0.5, "s1": 0.2}, -1.0)])
+def test_reactive_avoid_idle_to_turning_away(near: dict[str, float], direction: float) -> None:
+    """BEH-6: something in the corridor within the avoid distance: TURNING with speed 0; the side is the
+    previous one (left at first) unless the other side has more room by over the robot's radius."""
+    state, p = avoid.step(IDLE_AVOID, inputs(ranges_with(**near)), D, FLOAT)
     assert state.mode == AvoidMode.TURNING and state.direction == direction
     assert p.active and p.v == 0.0 and p.omega == direction * PARAMS.max_turn_rate
 
 
+def test_reactive_avoid_commits_to_its_side() -> None:
+    """BEH-6: a new avoidance keeps the previous side unless the other side is clearly more open."""
+    after_right = AvoidState(AvoidMode.IDLE, -1.0)
+    state, _ = avoid.step(after_right, inputs(ranges_with(s0=0.3, s1=0.5, s11=0.45)), D, FLOAT)
+    assert state.direction == -1.0  # the left is a little more open: not enough to change side
+    state, _ = avoid.step(after_right, inputs(ranges_with(s0=0.3, s1=0.5, s11=0.3)), D, FLOAT)
+    assert state.direction == 1.0  # more room on the left by over the radius
+
+
 def test_reactive_avoid_keeps_direction_then_idles() -> None:
-    """BEH-6: while turning the direction is kept (no dithering); once clear avoid returns to IDLE."""
+    """BEH-6: while turning the direction is kept (no dithering); avoid returns to IDLE only once the corridor
+    is free beyond avoid_distance + radius (hysteresis)."""
     turning = AvoidState(AvoidMode.TURNING, -1.0)
-    state, p = avoid.step(turning, inputs(ranges_with(s11=0.3)), D, FLOAT)  # the right side is now nearer
+    state, p = avoid.step(turning, inputs(ranges_with(s0=0.3, s11=0.2)), D, FLOAT)  # the right side is now nearer
     assert state.mode == AvoidMode.TURNING and state.direction == -1.0 and p.omega < 0
-    state, p = avoid.step(turning, inputs(), D, FLOAT)
+    # beyond the avoid distance but within the hysteresis band: still turning
+    state, p = avoid.step(turning, inputs(ranges_with(s0=0.65)), D, FLOAT)
+    assert state.mode == AvoidMode.TURNING and p.active and p.omega < 0
+    state, p = avoid.step(turning, inputs(ranges_with(s0=0.8), stamp=3.0), D, FLOAT)
+    assert state.mode == AvoidMode.PASSING and state.direction == -1.0 and state.since == 3.0
+
+
+def test_reactive_avoid_passes_then_idles() -> None:
+    """BEH-6: after a turn has cleared the corridor, avoid drives straight ahead for avoid_distance / max_speed
+    seconds, then goes IDLE; a threat while passing turns it again to the same side."""
+    passing = AvoidState(AvoidMode.PASSING, -1.0, 3.0)
+    pass_time = PARAMS.avoid_distance / PARAMS.max_speed
+    state, p = avoid.step(passing, inputs(stamp=3.0 + pass_time / 2), D, FLOAT)
+    assert state.mode == AvoidMode.PASSING and p.active and p.v == PARAMS.max_speed and p.omega == 0.0
+    state, p = avoid.step(passing, inputs(stamp=3.0 + pass_time + 0.01), D, FLOAT)
+    assert state.mode == AvoidMode.IDLE and not p.active
+    state, p = avoid.step(passing, inputs(ranges_with(s0=0.3, s11=0.2), stamp=3.1), D, FLOAT)
+    assert state.mode == AvoidMode.TURNING and p.v == 0.0 and p.omega == -PARAMS.max_turn_rate
+
+
+def test_reactive_avoid_watches_the_flanks() -> None:
+    """BEH-6: something on a flank sonar (+-60 degrees) within avoid_distance * cos(60) is about to enter the
+    corridor: avoid turns, away from it."""
+    state, p = avoid.step(IDLE_AVOID, inputs(ranges_with(s2=0.25)), D, FLOAT)
+    assert state.mode == AvoidMode.TURNING and p.omega == -PARAMS.max_turn_rate
+    state, p = avoid.step(IDLE_AVOID, inputs(ranges_with(s2=0.35)), D, FLOAT)
     assert state.mode == AvoidMode.IDLE and not p.active
 
 

@@ -60,11 +60,15 @@ def _govern(v: Any, omega: Any, ranges: Any, d: Any, ops: Any) -> Any:
     return govern(v, omega, ranges, d, ops)
 
 
+def _govern_passive(v: Any, omega: Any, ranges: Any, d: Any, ops: Any) -> Any:
+    return govern(v, omega, ranges, d, ops, passive=True)
+
+
 def _arbitrate(states: Any, inputs: Any, d: Any, ops: Any) -> Any:
     return arbitrate(DEFAULT_BEHAVIOURS, states, inputs, d, ops)
 
 
-@pytest.mark.parametrize("name", ["escape", "avoid", "move", "arbiter", "governor", "progress"])
+@pytest.mark.parametrize("name", ["escape", "avoid", "move", "arbiter", "governor", "passive", "progress"])
 def test_reactive_interpretations_agree(name: str) -> None:
     """BEH-1: every transition gives the same result on floats and on z3 (simplified under a model)."""
     rng = random.Random(f"ops-{name}")
@@ -80,6 +84,9 @@ def test_reactive_interpretations_agree(name: str) -> None:
             _check(_arbitrate, ((random_escape(rng), random_avoid(rng), random_move(rng)), inp))
         elif name == "governor":
             _check(_govern, (rng.uniform(-0.5, 0.6), rng.uniform(-1.5, 1.5), inp.ranges))
+        elif name == "passive":  # some readings in the blanking distance, so both branches are compared
+            ranges = tuple(PARAMS.sonar_min_range if rng.random() < 0.1 else r for r in inp.ranges)
+            _check(_govern_passive, (rng.uniform(-0.5, 0.6), rng.uniform(-1.5, 1.5), ranges))
         else:
             state = progress.ProgressState(rng.uniform(0, 5), rng.uniform(0, 15), float(rng.randrange(4)),
                                            rng.random() < 0.3)

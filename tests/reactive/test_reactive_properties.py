@@ -120,10 +120,19 @@ def test_reactive_escape_never_backs_into_rear_obstacle(state: EscapeState[float
 @SETTINGS
 @given(avoid_st, inputs_st())
 def test_reactive_avoid_never_moves_forward(state: AvoidState[float], inp: Inputs[float, bool]) -> None:
-    """BEH-6: avoid never proposes forward speed, and is active exactly when a forward sonar sees a threat."""
-    _, p = avoid.step(state, inp, D, FLOAT)
-    assert p.v == 0.0
-    assert p.active == avoid.threat(inp.ranges, D, FLOAT)
+    """BEH-6: avoid proposes forward speed only in PASSING and never while it sees a threat; it turns exactly
+    when it sees a threat or, already turning, the corridor is not yet free beyond the hysteresis distance."""
+    new, p = avoid.step(state, inp, D, FLOAT)
+    ahead = free_distance(inp.ranges, D.ahead_terms, D, FLOAT)
+    flank = any(inp.ranges[i] < PARAMS.avoid_distance * math.cos(PARAMS.sonar_bearings[i]) for i in (2, 10))
+    seen = ahead < PARAMS.avoid_distance or flank
+    assert avoid.threat(inp.ranges, D, FLOAT) == seen
+    turning = seen or (state.mode == avoid.AvoidMode.TURNING and ahead < PARAMS.avoid_distance + PARAMS.radius)
+    assert (new.mode == avoid.AvoidMode.TURNING) == turning
+    if turning:
+        assert p.active and p.v == 0.0 and abs(p.omega) == PARAMS.max_turn_rate
+    if p.v != 0.0:
+        assert not seen and new.mode == avoid.AvoidMode.PASSING and p.v == PARAMS.max_speed and p.omega == 0.0
 
 
 @SETTINGS

@@ -21,6 +21,8 @@ CHARGE = Behaviour("charge", _charge_init, _charge_step)  # always full speed ah
 
 
 def blind(params: RobotParams) -> ReactiveController:
-    """A controller that charges, under a governor that believes the base brakes 100 times harder."""
-    return ReactiveController(params.replace(max_brake=100.0 * params.max_brake, governor_margin=1e-3),
+    """A controller that charges, under a governor that believes the base brakes 100 times harder (and that
+    the sonar's blanking distance is negligible, so a reading at the real minimum range still looks like room)."""
+    return ReactiveController(params.replace(max_brake=100.0 * params.max_brake, governor_margin=1e-3,
+                                             sonar_min_range=params.sonar_min_range / 100.0),
                               behaviours=(CHARGE,))

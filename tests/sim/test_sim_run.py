@@ -200,9 +200,6 @@ def test_governor_property_uses_the_passive_bound_when_people_are_about() -> Non
     assert [f.prop for f in check(static, ("governor",))] == ["governor"]
 
 
-@pytest.mark.xfail(strict=True, reason="known: a reading clamped at sonar.min_range still counts as ~0.145 m of free "
-                                       "corridor, so the governor allows 0.28 m/s at the blanking distance and a "
-                                       "behaviour that drives straight at a box touches it")
 def test_governor_alone_stops_a_charging_robot_short_of_a_sensed_box() -> None:
     """SIM-9: under the honest governor, even a behaviour that always charges must not touch a box it senses."""
     s = Scenario(start=(1.0, 3.0, 0.0), goals=((6.5, 3.0, None),), world=ROOM,
