@@ -1,23 +1,61 @@
-"""The executor's reactive controller: the shipped behaviours with door transit slotted in for a world's doors."""
+"""The executor's reactive controller: the shipped behaviours with door transit slotted in for a world's doors.
+
+For a world with doors the controller also routes every goal list it is given through the doors' centre
+lines (:func:`ark.executor.doorways.doorway_goals`): a route that reaches a doorway obliquely or hugging a
+jamb is replaced, inside the door's approach box, by a waypoint on the door's normal at a standoff before
+it and one after it, so the robot turns square at the first and door transit carries it through the middle.
+"""
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
+
 from ark.arbiter.arbiter import DEFAULT_BEHAVIOURS, with_behaviour
 from ark.arbiter.controller import ReactiveController
+from ark.behaviours.common import Behaviour
 from ark.behaviours.door_transit import door_geometry, door_transit
+from ark.errors import InvalidArgument
+from ark.executor.doorways import clear_of_structure, doorway_goals
 from ark.params import RobotParams
-from ark.world.model import World
+from ark.types import Pose
+from ark.world.model import Door, World
 
-__all__ = ["controller_for"]
+__all__ = ["DoorwayController", "controller_for"]
+
+
+class DoorwayController(ReactiveController):
+    """A reactive controller whose SETGOAL sends every goal list through ``doors`` centred and square."""
+
+    def __init__(self, params: RobotParams, behaviours: Sequence[Behaviour], doors: Sequence[Door],
+                 is_free: Callable[[float, float], bool], *, passive: bool = False) -> None:
+        super().__init__(params, behaviours, passive=passive)
+        self.doors = tuple(doors)
+        self.is_free = is_free
+
+    def setgoal(self, goal: Pose | Sequence[Pose]) -> None:
+        """SETGOAL, with each door crossing of the goal list (from the current estimate) on the door's centre line."""
+        if isinstance(goal, Pose):
+            goals: Sequence[Pose] = (goal,)
+        else:
+            try:
+                goals = tuple(goal)
+            except TypeError:
+                raise InvalidArgument(
+                    f"setgoal needs a Pose or a sequence of Poses, got {type(goal).__name__}") from None
+        if all(isinstance(g, Pose) for g in goals):
+            goals = doorway_goals(goals, self.getpos(), self.doors, self.params, self.is_free)
+        super().setgoal(goals)  # validates every pose
 
 
 def controller_for(world: World, params: RobotParams, *, passive: bool = False) -> ReactiveController:
     """Escape > avoid > door transit > move, under the governor, for ``world``'s doors.
 
-    Door transit is left out when the world has no door the robot fits through. ``passive`` makes the
-    governor allow for moving obstacles (people) no faster than ``safety.person_speed``.
+    Door transit (and the centred door crossing of goal lists) is left out when the world has no door the
+    robot fits through. ``passive`` makes the governor allow for moving obstacles (people) no faster than
+    ``safety.person_speed``.
     """
-    behaviours = DEFAULT_BEHAVIOURS
-    if door_geometry(world.doors, params):
-        behaviours = with_behaviour(DEFAULT_BEHAVIOURS, door_transit(world.doors, params), after="avoid")
-    return ReactiveController(params, behaviours, passive=passive)
+    if not door_geometry(world.doors, params):
+        return ReactiveController(params, DEFAULT_BEHAVIOURS, passive=passive)
+    behaviours = with_behaviour(DEFAULT_BEHAVIOURS, door_transit(world.doors, params), after="avoid")
+    doors = [d for d in world.doors if d.state != "closed"]
+    return DoorwayController(params, behaviours, doors, clear_of_structure(world, params), passive=passive)

@@ -6,6 +6,10 @@ the subgoals inside the door's approach box by two waypoints on the door's centr
 ``D`` after it (``D = radius + avoid_distance``), so the robot arrives aligned with the door's normal and
 drives through centred, where door transit and the side sonars keep it. A waypoint whose cell the planner
 does not hold free for some heading is not inserted (the door keeps the planner's own subgoals).
+
+The reactive layer applies the same rewrite to every goal list it is given (:func:`doorway_goals`, used by
+:func:`ark.executor.controller.controller_for`), with the world's own geometry deciding which waypoints are
+free (:func:`clear_of_structure`), so a robot driven by a raw planner route (``ark sim``) crosses centred too.
 """
 
 from __future__ import annotations
@@ -14,11 +18,13 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
+import numpy as np
+
 from ark.params import RobotParams
 from ark.types import Pose
-from ark.world.model import Door
+from ark.world.model import Door, Wall, World
 
-__all__ = ["Crossing", "crossings", "through_doors"]
+__all__ = ["Crossing", "clear_of_structure", "crossings", "doorway_goals", "through_doors"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -42,16 +48,24 @@ def _frame(door: Door, x: float, y: float) -> tuple[float, float, float]:
 def crossings(poses: Sequence[Pose], doors: Sequence[Door]) -> list[Crossing]:
     """Where the path ``poses`` crosses each door's segment, in path order."""
     found: list[Crossing] = []
+    if len(poses) < 2:
+        return found
+    xy = np.array([(p.x, p.y) for p in poses], dtype=float)
     for door in doors:
-        if math.dist(door.start, door.end) == 0:
+        (ax, ay), (bx, by) = door.start, door.end
+        length = math.hypot(bx - ax, by - ay)
+        if length == 0:
             continue
-        for i in range(len(poses) - 1):
-            a0, n0, h = _frame(door, poses[i].x, poses[i].y)
-            a1, n1, _ = _frame(door, poses[i + 1].x, poses[i + 1].y)
-            if (n0 < 0) != (n1 < 0) and n0 != n1:
-                t = n0 / (n0 - n1)
-                if abs(a0 + t * (a1 - a0)) <= h:
-                    found.append(Crossing(door, i, 1.0 if n1 > n0 else -1.0))
+        ux, uy = (bx - ax) / length, (by - ay) / length
+        rx, ry = xy[:, 0] - (ax + bx) / 2, xy[:, 1] - (ay + by) / 2
+        along, normal = ux * rx + uy * ry, ux * ry - uy * rx
+        n0, n1, a0, a1 = normal[:-1], normal[1:], along[:-1], along[1:]
+        # a step whose ends lie on opposite sides of the door's line, meeting it within the opening
+        changes = np.flatnonzero(((n0 < 0) != (n1 < 0)) & (n0 != n1))
+        for i in changes:
+            t = n0[i] / (n0[i] - n1[i])
+            if abs(a0[i] + t * (a1[i] - a0[i])) <= length / 2:
+                found.append(Crossing(door, int(i), 1.0 if n1[i] > n0[i] else -1.0))
     return sorted(found, key=lambda c: c.index)
 
 
@@ -91,7 +105,50 @@ def through_doors(
 
 def _in_box(door: Door, g: Pose, depth: float) -> bool:
     along, normal, half = _frame(door, g.x, g.y)
-    return abs(along) <= half and abs(normal) <= depth
+    # a hair of slack keeps waypoints already on the box's edge inside it, so a second rewrite changes nothing
+    return abs(along) <= half and abs(normal) <= depth + 1e-9
+
+
+def _segment_distance(x: float, y: float, a: tuple[float, float], b: tuple[float, float]) -> float:
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    span = dx * dx + dy * dy
+    t = 0.0 if span == 0 else max(0.0, min(1.0, ((x - a[0]) * dx + (y - a[1]) * dy) / span))
+    return math.hypot(x - a[0] - t * dx, y - a[1] - t * dy)
+
+
+def clear_of_structure(world: World, params: RobotParams) -> Callable[[float, float], bool]:
+    """Whether the robot centred at ``(x, y)`` keeps ``governor_margin`` off every modelled obstacle and closed door."""
+    clearance = params.radius + params.governor_margin
+    segments = [(w.start, w.end) for w in world.obstacles if isinstance(w, Wall)]
+    segments += [(d.start, d.end) for d in world.doors if d.state == "closed"]
+    circles = [(c.center, c.radius) for c in world.obstacles if not isinstance(c, Wall)]
+
+    def free(x: float, y: float) -> bool:
+        if not (world.x_range[0] + clearance <= x <= world.x_range[1] - clearance
+                and world.y_range[0] + clearance <= y <= world.y_range[1] - clearance):
+            return False
+        return (all(_segment_distance(x, y, a, b) >= clearance for a, b in segments)
+                and all(math.dist((x, y), c) - r >= clearance for c, r in circles))
+
+    return free
+
+
+def doorway_goals(goals: Sequence[Pose], start: Pose, doors: Sequence[Door], params: RobotParams,
+                  is_free: Callable[[float, float], bool]) -> tuple[Pose, ...]:
+    """The goal list ``goals`` (driven from ``start``) crossing every door of ``doors`` on its centre line.
+
+    The polyline from ``start`` through the goals stands for the path, so a goal list that already crosses
+    centred (one from :func:`through_doors`) comes back unchanged. A door whose approach box the robot is
+    already in (give or take twice the goal tolerance) is left alone: it has passed the standoff waypoint,
+    and sending it back there would undo it.
+    """
+    if not goals:
+        return tuple(goals)
+    depth = params.radius + params.avoid_distance
+    # within a goal tolerance (twice, for the estimate's drift) of the box: the standoff counts as reached
+    reached = depth + 2.0 * params.goal_tolerance
+    ahead = [d for d in doors if math.dist(d.start, d.end) > 0 and not _in_box(d, start, reached)]
+    return through_doors(goals, (start, *goals), ahead, params, is_free)
 
 
 def _first_beyond(subgoals: Sequence[Pose], poses: Sequence[Pose], index: int) -> int:

@@ -17,7 +17,9 @@ and polls GETSTAT, GETPOS and the robot clock every ``poll_period`` seconds of r
   as many replans as free cells at the start; every segment has a deadline; so the task ends, with SUCCESS
   at the goal or CANNOT_COMPLETE carrying the planner's certificate that no path remains.
 * Concurrent replanning: while a segment executes, a background thread plans the alternative that assumes
-  the segment fails just ahead of the robot's latest pose. When failure comes at that pose the supervisor
+  the segment fails just ahead of the robot, for each pose where the robot comes to a stop (standing for
+  a thirtieth of ``blocked_window``): BLOCKED needs that whole window without progress, so it finds the
+  robot there. A driving robot's key changes every cell, and plans for it would go unused. When failure comes at that pose the supervisor
   switches to the precomputed plan at once; otherwise it plans then.
 """
 
@@ -234,6 +236,7 @@ class Supervisor:
         progress = self._send(link, route, pose)
         clock_seen = (self._t, time.monotonic())
         last_status: Status | None = None
+        still_since = self._t
         while True:
             link.wait(poll)
             status = link.getstat()
@@ -258,7 +261,10 @@ class Supervisor:
             timed_out = self._t > progress.deadline
             if status is not Status.BLOCKED and not timed_out:
                 if pool is not None:
-                    still = len(self._path) > 1 and _same_place(self._path[-2][1], pose)
+                    if len(self._path) < 2 or not _same_place(self._path[-2][1], pose):
+                        still_since = self._t
+                    # standing for a tenth of the no-progress window: a stop, not a pause between two motions
+                    still = self._t - still_since >= self.params.blocked_window / 30
                     spec = self._speculate(pool, planner, pose, progress.route, spec, still)
                 continue
             cause = "BLOCKED" if status is Status.BLOCKED else "segment timeout"
@@ -290,6 +296,7 @@ class Supervisor:
                 link.setgoal([pose])  # hold position: nothing left to try
                 return Outcome.CANNOT_COMPLETE, f"no path after {len(self._replans)} replans: {route.reason}"
             progress = self._send(link, route, pose)
+            still_since = self._t  # the robot sets off on the new route: not a stop to plan for
 
     def _send(self, link: ReactiveLink, route: Route, pose: Pose) -> _Progress:
         goals = list(route.subgoals)
@@ -347,13 +354,20 @@ class Supervisor:
         route: Route,
         spec: _Speculation | None,
         still: bool,
-    ) -> _Speculation:
-        """Keep the background replan current: for the robot's latest pose once the last one is done, and at
-        once when the robot has stopped (a stopped robot is where BLOCKED or a timeout will find it; a stale
-        plan still running is then abandoned to the queue)."""
+    ) -> _Speculation | None:
+        """Keep the background replan where failure is likely to find the robot, planning as little as that needs.
+
+        A robot standing still is where BLOCKED (no progress for ``blocked_window``) or a timeout will find
+        it: a stop at a new pose gets its replan at once (an earlier one not yet started is dropped). While
+        the robot drives, its key changes every cell, so a plan per polled pose would keep the worker (and,
+        for the planner's Python parts, the interpreter) busy with plans that are never used: the last one
+        is kept until the robot stops again.
+        """
+        if not still:
+            return spec
         key = planner.blockage_key(pose, route)
-        if spec is not None and (spec.key == key or not (spec.future.done() or still)):
-            return spec  # up to date, or still busy with an earlier pose while the robot moves on
+        if spec is not None and spec.key == key:
+            return spec  # up to date
         if spec is not None:
             spec.future.cancel()  # drops it if it has not started
         future = pool.submit(_plan_blocked, planner, pose, route)

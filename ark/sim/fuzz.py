@@ -15,7 +15,7 @@ import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import seed as hypothesis_seed
@@ -26,7 +26,8 @@ from ark.sim.runner import ControllerFactory, simulate
 from ark.sim.scenario import Scenario, scenario_to_json
 from ark.sim.strategies import scenarios
 
-__all__ = ["DEFAULT_PROPS", "CampaignResult", "ChunkResult", "run_campaign", "run_chunk", "write_failure"]
+__all__ = ["DEFAULT_PROPS", "CampaignResult", "ChunkResult", "load_factory", "run_campaign", "run_chunk",
+           "write_failure"]
 
 DEFAULT_PROPS = ("sensed-contact", "moving-contact", "governor")
 CHUNK = 4  # scenarios per Hypothesis run: small, so progress is smooth and a failure shrinks early
@@ -146,6 +147,33 @@ def _results(jobs: list[tuple[int, int]], props: tuple[str, ...], workers: int, 
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
     with multiprocessing.get_context(method).Pool(workers) as pool:
         yield from pool.imap_unordered(_run_chunk_args, args)
+
+
+def load_factory(spec: str) -> ControllerFactory:
+    """The controller factory named ``module:factory`` (``module`` importable, ``factory`` possibly dotted).
+
+    The factory is called with the :class:`~ark.params.RobotParams` and returns the controller under test
+    (anything with ``setpos``, ``setgoal``, ``getstat`` and ``step``, as :class:`ark.executor.loop.Controller`).
+    Raises :class:`ark.errors.InvalidArgument` with the reason when the spec cannot be resolved.
+    """
+    module_name, sep, attr = spec.partition(":")
+    if not sep or not module_name or not attr:
+        raise InvalidArgument(f"expected MODULE:FACTORY, got {spec!r}")
+    import importlib
+
+    try:
+        target: object = importlib.import_module(module_name)
+    except ImportError as exc:
+        raise InvalidArgument(f"cannot import module {module_name!r}: {exc}") from None
+    except Exception as exc:  # the user's module raised while importing: report it, do not crash
+        raise InvalidArgument(f"importing {module_name!r} failed: {type(exc).__name__}: {exc}") from None
+    for part in attr.split("."):
+        if not hasattr(target, part):
+            raise InvalidArgument(f"module {module_name!r} has no attribute {attr!r}")
+        target = getattr(target, part)
+    if not callable(target):
+        raise InvalidArgument(f"{spec!r} is not callable (a factory takes the robot parameters)")
+    return cast(ControllerFactory, target)
 
 
 def write_failure(data: dict[str, Any], corpus: str | Path) -> Path:

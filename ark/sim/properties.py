@@ -1,7 +1,8 @@
 """The properties a simulated run must have, checked on its result (shared by the tests and ``ark fuzz``).
 
 * ``sensed-contact``: no contact with a static obstacle that gave an echo at least the latency bound before it;
-* ``moving-contact``: with people, a contact happens only while the robot is stopped (not translating);
+* ``moving-contact``: with people or moving doors, a contact happens only while the robot is stopped (not
+  translating);
 * ``governor``: every commanded forward speed lies within the governor's bound for the percept it came from
   (computed by :func:`ark.arbiter.governor.govern` itself, static or passive as the controller ran);
 * ``liveness``: GETSTAT reaches GOAL or BLOCKED within :func:`time_bound` of the path length (the bound the
@@ -79,7 +80,7 @@ def check(result: SimResult, props: tuple[str, ...] = PROPERTIES) -> list[Failur
     if "moving-contact" in props:
         for c in result.contacts:
             if c.cls == "moving" and not c.stopped:
-                out.append(Failure("moving-contact", f"touched person {c.obstacle!r} at t={c.time:.3f} s while "
+                out.append(Failure("moving-contact", f"touched {c.kind} {c.obstacle!r} at t={c.time:.3f} s while "
                                                      f"moving at {c.v:.3f} m/s ({c.closing:+.3f} m/s towards them)"))
     if "governor" in props:
         bad = governor_violations(result)

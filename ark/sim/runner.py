@@ -8,7 +8,8 @@ A contact at time ``t`` is *sensed* when the obstacle gave an echo (was the near
 within range) in every ring fired from ``t - tau - H`` to ``t - tau``, where ``tau`` is the reaction
 latency and ``H = max_speed / max_brake + tau`` the longest time the robot needs to stop: the controller
 had it in view for a whole stopping time, and the latency bound to react. Otherwise the contact is
-*unsensed* (never seen, lost to specular reflection, or seen too late); contacts with people are *moving*.
+*unsensed* (never seen, lost to specular reflection, or seen too late); contacts with people, and with a
+scheduled door that moved at some time from ``t - tau - H`` to ``t``, are *moving*.
 """
 
 from __future__ import annotations
@@ -160,8 +161,9 @@ def simulate(
     sim = SimWorld(world, scenario)
     robot = SimRobot(sim, p, start, seed=scenario.seed, noise=scenario.noise, specular_deg=scenario.specular_deg,
                      odometry_drift=scenario.odometry_drift, substeps=scenario.substeps)
-    # with people about, the governor allows for them (passive safety); a custom factory decides for itself
-    ctl = controller(p) if controller is not None else default_controller(world, p, passive=bool(scenario.people))
+    # with people or moving doors about, the governor allows for them (passive safety); a custom factory decides
+    moving = bool(scenario.people or scenario.doors)  # people, and doors that move on a schedule
+    ctl = controller(p) if controller is not None else default_controller(world, p, passive=moving)
     ctl.setpos(start)
     ctl.setgoal(goals)
     loop = ReactiveLoop(robot, ctl, p)
@@ -200,7 +202,8 @@ def _classify(sim: SimWorld, robot: SimRobot, p: RobotParams, t: float, ident: i
     first = robot.first_sensed.get(ident)
     seen_until = t - p.reaction_latency
     closing = 0.0
-    if info.moving:
+    # a door in motion within the stopping time before the contact is a moving obstacle, like a person
+    if info.moving or sim.door_moved(ident, seen_until - stopping_time(p), t):
         cls = "moving"
         for person, pid, _ in sim.people:
             if pid == ident:

@@ -10,14 +10,20 @@ Shape (every length in metres, times in seconds, angles in degrees)::
      "boxes": [{"name", "center": [x, y], "size": [w, h], "angle": deg}],
      "railings": [{"name", "start": [x, y], "end": [x, y], "thickness": m}],
      "people": [{"name", "path": [[x, y], ...], "speed": m/s, "radius": m, "start_time": s}],
-     "doors": [{"door": name, "events": [[t, "open" | "closed"], ...]}],
+     "doors": [{"door": name, "events": [[t, "open" | "closed"], ...],
+                "kind": "sliding" | "hinged", "hinge": "start" | "end", "swing": "left" | "right",
+                "speed": m/s}],        # kind and the rest optional: a sliding door at 0.3 m/s
      "seed": int, "duration": s, "wall_thickness": m, "noise": 1.0, "specular_deg": null | deg,
      "odometry_drift": [scale_v, scale_omega], "substeps": int,   # physics steps per control period
      "metric": "shortest"}                 # the planner's metric, when "goal" is given
 
 Boxes and railings are unmodelled static obstacles; people walk their waypoint path back and forth
-at ``speed`` (at most the parameter ``safety.person_speed``). Errors are :class:`ark.errors.ScenarioError`
-naming the file and the field.
+at ``speed`` (at most the parameter ``safety.person_speed``). A scheduled door of the map either slides
+along its own line (``sliding``, the default) or is a panel turning about its ``hinge`` end (``hinged``),
+opening by a quarter turn towards the ``swing`` side: ``left`` or ``right`` of the map's door line seen
+from its start towards its end. ``speed`` is how fast the door moves: the sliding speed, or the hinged
+panel's tip speed (the passive governor's guarantee assumes it is at most ``safety.person_speed``).
+Errors are :class:`ark.errors.ScenarioError` naming the file and the field.
 """
 
 from __future__ import annotations
@@ -48,6 +54,8 @@ Target = tuple[float, float, float | None] | str  # (x, y, theta_deg or None) or
 DEFAULT_WALL_THICKNESS = 0.05  # a thin partition; the map gives centre lines only
 DEFAULT_RAILING_THICKNESS = 0.02
 DEFAULT_PERSON_RADIUS = 0.25
+DEFAULT_DOOR_SPEED = 0.3  # m/s: a door slides open or shut in a few seconds
+DOOR_KINDS = ("sliding", "hinged")
 
 
 @dataclass(frozen=True, slots=True)
@@ -94,6 +102,10 @@ class DoorSchedule:
 
     door: str
     events: tuple[tuple[float, str], ...]
+    kind: str = "sliding"  # or "hinged": a panel turning about its hinge
+    hinge: str = "start"  # a hinged door's hinge: the map door's "start" or "end"
+    swing: str = "left"  # the side a hinged door opens to, seen from the door's start towards its end
+    speed: float = DEFAULT_DOOR_SPEED  # sliding speed, or the hinged panel's tip speed (m/s)
 
 
 @dataclass(frozen=True)
@@ -186,6 +198,11 @@ class _Reader:
             raise self.fail(where, "expected a non-empty string")
         return data
 
+    def choice(self, data: object, where: str, options: tuple[str, ...]) -> str:
+        if data not in options:
+            raise self.fail(where, "expected one of " + ", ".join(f'"{o}"' for o in options))
+        return str(data)
+
     def pair(self, data: object, where: str) -> tuple[float, float]:
         items = self.seq(data, where)
         if len(items) != 2:
@@ -258,7 +275,7 @@ def scenario_from_json(data: object, path: str = "<scenario>") -> Scenario:
     doors = []
     for i, item in enumerate(r.seq(top.get("doors", []), "doors")):
         w = f"doors[{i}]"
-        o = r.obj(item, w, ("door", "events"), ("door", "events"))
+        o = r.obj(item, w, ("door", "events", "kind", "hinge", "swing", "speed"), ("door", "events"))
         events = []
         for j, ev in enumerate(r.seq(o["events"], f"{w}.events")):
             pair = r.seq(ev, f"{w}.events[{j}]")
@@ -267,7 +284,11 @@ def scenario_from_json(data: object, path: str = "<scenario>") -> Scenario:
             events.append((r.num(pair[0], f"{w}.events[{j}][0]", nonneg=True), str(pair[1])))
         if [t for t, _ in events] != sorted(t for t, _ in events):
             raise r.fail(f"{w}.events", "events must be in time order")
-        doors.append(DoorSchedule(r.text(o["door"], f"{w}.door"), tuple(events)))
+        doors.append(DoorSchedule(r.text(o["door"], f"{w}.door"), tuple(events),
+                                  r.choice(o.get("kind", "sliding"), f"{w}.kind", DOOR_KINDS),
+                                  r.choice(o.get("hinge", "start"), f"{w}.hinge", ("start", "end")),
+                                  r.choice(o.get("swing", "left"), f"{w}.swing", ("left", "right")),
+                                  r.num(o.get("speed", DEFAULT_DOOR_SPEED), f"{w}.speed", positive=True)))
     seed = top.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise r.fail("seed", "expected a non-negative integer")
@@ -323,7 +344,8 @@ def scenario_to_json(s: Scenario) -> dict[str, Any]:
     out["railings"] = [asdict(r) | {"start": list(r.start), "end": list(r.end)} for r in s.railings]
     out["people"] = [{"name": p.name, "path": [list(q) for q in p.path], "speed": p.speed, "radius": p.radius,
                       "start_time": p.start_time} for p in s.people]
-    out["doors"] = [{"door": d.door, "events": [[t, e] for t, e in d.events]} for d in s.doors]
+    out["doors"] = [{"door": d.door, "events": [[t, e] for t, e in d.events], "kind": d.kind, "hinge": d.hinge,
+                     "swing": d.swing, "speed": d.speed} for d in s.doors]
     out.update(seed=s.seed, duration=s.duration, wall_thickness=s.wall_thickness, noise=s.noise,
                specular_deg=s.specular_deg, odometry_drift=list(s.odometry_drift), substeps=s.substeps,
                metric=s.metric)

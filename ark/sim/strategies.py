@@ -24,10 +24,10 @@ from hypothesis import strategies as st
 from ark.errors import InvalidArgument
 from ark.params import RobotParams
 from ark.params import load as load_params
-from ark.sim.scenario import Box, Person, Railing, Scenario
-from ark.world.model import Cylinder, Obstacle, Wall, World
+from ark.sim.scenario import Box, DoorSchedule, Person, Railing, Scenario
+from ark.world.model import Cylinder, Door, DoorState, Obstacle, Wall, World
 
-__all__ = ["people", "scenarios", "unmodelled_obstacles", "worlds"]
+__all__ = ["door_schedules", "people", "scenarios", "unmodelled_obstacles", "worlds"]
 
 Draw = Callable[[st.SearchStrategy[object]], object]
 
@@ -43,10 +43,16 @@ def _metres(lo_dm: int, hi_dm: int) -> st.SearchStrategy[float]:
 
 
 def worlds(*, min_size: float = 3.0, max_size: float = 8.0, max_pillars: int = 2,
-           max_walls: int = 1) -> st.SearchStrategy[World]:
-    """Rectangular rooms (four walls) with a few pillars and interior wall stubs, all on the map."""
+           max_walls: int = 1, max_doors: int = 1) -> st.SearchStrategy[World]:
+    """Rectangular rooms (four walls) with a few pillars, interior wall stubs and doors, all on the map.
+
+    Door ``i`` sits in a partition across the room (vertical for even ``i``, horizontal for odd), a gap
+    of 0.8 to 1.2 m whose map state is open, closed or unknown.
+    """
     _check(0 < min_size <= max_size, f"need 0 < min_size <= max_size, got {min_size}, {max_size}")
     _check(max_pillars >= 0 and max_walls >= 0, "max_pillars and max_walls must not be negative")
+    _check(0 <= max_doors <= 2, f"max_doors must be 0, 1 or 2, got {max_doors}")
+    _check(min_size >= 2.0 or max_doors == 0, f"doors need rooms of at least 2 m, got min_size {min_size}")
 
     @st.composite
     def build(draw: st.DrawFn) -> World:
@@ -64,7 +70,22 @@ def worlds(*, min_size: float = 3.0, max_size: float = 8.0, max_pillars: int = 2
             end = (x0, min(h - 0.5, y0 + length)) if vertical else (min(w - 0.5, x0 + length), y0)
             if end != (x0, y0):
                 obstacles.append(Wall(f"stub{i}", (x0, y0), end))
-        return World("fuzz", (0.0, w), (0.0, h), obstacles=tuple(obstacles))
+        doors = []
+        for i in range(draw(st.integers(0, max_doors))):
+            across, along = (w, h) if i % 2 == 0 else (h, w)
+            at = draw(_metres(10, round(across * 10) - 10))  # where the partition crosses the room
+            width = draw(_metres(8, 12))
+            lo = draw(_metres(0, max(0, round((along - width) * 10)))) if along > width else 0.0
+            hi = min(along, round(lo + width, 1))
+            state: DoorState = draw(st.sampled_from(("closed", "open", "unknown")))
+
+            def point(u: float, at: float = at, i: int = i) -> tuple[float, float]:
+                return (at, u) if i % 2 == 0 else (u, at)
+
+            obstacles += [Wall(f"partition{i}{k}", point(a), point(b)) for k, (a, b) in
+                          enumerate(((0.0, lo), (hi, along))) if b > a]
+            doors.append(Door(f"door{i}", point(lo), point(hi), state))
+        return World("fuzz", (0.0, w), (0.0, h), obstacles=tuple(obstacles), doors=tuple(doors))
 
     return build()
 
@@ -122,8 +143,40 @@ def people(world: World, *, max_people: int = 1, max_speed: float | None = None,
     return build()
 
 
+def door_schedules(world: World, *, max_speed: float | None = None,
+                   params: RobotParams | None = None) -> st.SearchStrategy[tuple[DoorSchedule, ...]]:
+    """Schedules for some of the world's doors: sliding or hinged, one or two open/closed events.
+
+    Times are whole seconds; ``max_speed`` (the sliding speed or a hinged panel's tip speed) defaults to,
+    and may not exceed, ``safety.person_speed``, the bound the passive governor assumes. Shrinks towards
+    no schedule, then a sliding door with one event at time 0.
+    """
+    p = params if params is not None else load_params()
+    top = p.person_speed if max_speed is None else max_speed
+    _check(0 < top <= p.person_speed, f"max_speed must be in (0, {p.person_speed:g}], got {top}")
+    steps = max(1, int(top * 10))
+
+    @st.composite
+    def build(draw: st.DrawFn) -> tuple[DoorSchedule, ...]:
+        out = []
+        for door in world.doors:
+            if not draw(st.booleans()):
+                continue
+            first = float(draw(st.integers(0, 10)))
+            times = [first] if not draw(st.booleans()) else [first, first + draw(st.integers(1, 10))]
+            events = tuple((t, draw(st.sampled_from(("open", "closed")))) for t in times)
+            out.append(DoorSchedule(door.name, events, draw(st.sampled_from(("sliding", "hinged"))),
+                                    draw(st.sampled_from(("start", "end"))), draw(st.sampled_from(("left", "right"))),
+                                    min(top, draw(st.integers(1, steps)) / 10.0)))
+        return tuple(out)
+
+    return build()
+
+
 def _clear(point: tuple[float, float], world: World, extra: float) -> bool:
-    """Whether a robot-sized disc (plus ``extra``) at ``point`` keeps clear of the world's obstacles."""
+    """Whether a robot-sized disc (plus ``extra``) at ``point`` keeps clear of the world's obstacles and doors."""
+    if any(_segment_distance(point, d.start, d.end) < extra for d in world.doors):
+        return False
     for o in world.obstacles:
         if isinstance(o, Cylinder):
             if math.dist(point, o.center) < o.radius + extra:
@@ -148,14 +201,15 @@ def _box_clear(point: tuple[float, float], box: Box, extra: float) -> bool:
 
 
 def scenarios(*, worlds_: st.SearchStrategy[World] | None = None, max_goals: int = 2, unmodelled: bool = True,
-              moving: bool = True, specular: bool = False, max_duration: float = 3600.0,
+              moving: bool = True, doors: bool = True, specular: bool = False, max_duration: float = 3600.0,
               params: RobotParams | None = None) -> st.SearchStrategy[Scenario]:
     """Whole scenarios: a world, a clear start, one or more clear goals, unmodelled obstacles and people.
 
     Obstacles that would overlap the start (or a goal) are dropped, not rejected, so shrinking stays
-    smooth. ``specular`` turns specular loss on (a 60 degree threshold). The duration is the liveness
-    bound of the straight-line path (:func:`ark.sim.properties.time_bound`), capped at ``max_duration``; runs
-    end at GOAL or BLOCKED, so few last long.
+    smooth. ``doors`` draws schedules for the world's doors (:func:`door_schedules`). ``specular`` turns
+    specular loss on (a 60 degree threshold). The duration is the liveness bound of the straight-line path
+    (:func:`ark.sim.properties.time_bound`), capped at ``max_duration``; runs end at GOAL or BLOCKED, so few
+    last long.
     """
     _check(max_goals >= 1, f"max_goals must be at least 1, got {max_goals}")
     _check(max_duration > 0, "max_duration must be positive")
@@ -178,10 +232,11 @@ def scenarios(*, worlds_: st.SearchStrategy[World] | None = None, max_goals: int
         railings = tuple(r for r in railings if all(_segment_distance(q, r.start, r.end) >= clearance for q in keep))
         walkers = draw(people(world, params=p)) if moving else ()
         walkers = tuple(w for w in walkers if math.dist(w.path[0], start) >= clearance + w.radius)
+        schedules = draw(door_schedules(world, params=p)) if doors else ()
         length = sum(math.dist(a, b) for a, b in itertools.pairwise(keep))
         duration = min(max_duration, math.ceil(time_bound(length, len(goals), p)) + 1.0)
         return Scenario(start=(start[0], start[1], heading), goals=tuple((g[0], g[1], None) for g in goals),
-                        world=world, boxes=boxes, railings=railings, people=walkers,
+                        world=world, boxes=boxes, railings=railings, people=walkers, doors=schedules,
                         seed=draw(st.integers(0, 2**16)), duration=duration,
                         specular_deg=60.0 if specular else None, source="<strategy>")
 

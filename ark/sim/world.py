@@ -1,15 +1,17 @@
 """The pymunk space built from a :class:`~ark.world.model.World` and a scenario's extra obstacles.
 
 Walls are thick segments, cylinders circles, boxes four thick segments, railings thin segments (all on the
-static body); doors are kinematic bodies sliding along their own line on the scenario's schedule; people
-are kinematic circles walking their waypoint paths (they pass through the robot rather than shove it: a
-contact with a person is recorded, the robot's motion stays its own). Shapes carry collision categories so
+static body); doors are kinematic bodies moving on the scenario's schedule (sliding along their own line,
+or a hinged panel turning about its hinge, which shoves what it meets); people are kinematic circles
+walking their waypoint paths (they pass through the robot rather than shove it: a contact with a person
+is recorded, the robot's motion stays its own). Shapes carry collision categories so
 that the sonar's ray queries (the dense-fan reference, the raw-pymunk benchmark) see obstacles and never
 the robot, and a collision handler records every time the robot starts touching an obstacle.
 """
 
 from __future__ import annotations
 
+import abc
 import itertools
 import math
 
@@ -17,7 +19,7 @@ import pymunk
 
 from ark.errors import ScenarioError
 from ark.sim.geometry import ObstacleInfo, Primitives, capsule_parts
-from ark.sim.scenario import Person, Scenario
+from ark.sim.scenario import DEFAULT_DOOR_SPEED, DoorSchedule, Person, Scenario
 from ark.sim.sonar import FloatArray, IntArray
 from ark.world.model import Cylinder, Door, Wall, World
 
@@ -29,7 +31,7 @@ COLLIDE_ROBOT = 1
 COLLIDE_OBSTACLE = 2
 # what a sonar ray query sees: every obstacle, never the robot itself
 OBSTACLE_FILTER = pymunk.ShapeFilter(mask=OBSTACLE_CATEGORY)
-DOOR_SPEED = 0.3  # m/s: a door slides open or shut in a few seconds
+DOOR_SPEED = DEFAULT_DOOR_SPEED  # m/s, unless the schedule says otherwise
 
 
 def person_position(person: Person, t: float) -> tuple[float, float]:
@@ -50,39 +52,127 @@ def person_position(person: Person, t: float) -> tuple[float, float]:
     return pts[-1]
 
 
-class _SlidingDoor:
-    """A door that slides along its own line: offset 0 is shut, its length is fully open."""
+class _ScheduledDoor(abc.ABC):
+    """A door of the map that moves on the scenario's schedule; records when it was in motion."""
 
-    def __init__(self, door: Door, ident: int, events: tuple[tuple[float, str], ...], thickness: float) -> None:
+    shape: pymunk.Segment
+
+    def __init__(self, door: Door, ident: int, schedule: DoorSchedule, radius: float) -> None:
         self.door = door
         self.ident = ident
-        self.events = events
+        self.events = schedule.events
         self.length = math.dist(door.start, door.end)
-        self.unit = ((door.end[0] - door.start[0]) / self.length, (door.end[1] - door.start[1]) / self.length) \
-            if self.length > 0 else (0.0, 0.0)
-        self.offset = self.length if door.state == "open" else 0.0
-        self.target = self.offset
-        self.thickness = thickness
         self.body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-        self.shape = pymunk.Segment(self.body, door.start, door.end, thickness / 2.0)
+        self.spans: list[list[float]] = []  # [t0, t1] intervals in which the door moved
+        self.position = 0.0  # 0 is shut, ``self.open_position`` fully open (metres or radians)
+        self.open_position = 0.0
+        self.rate = 0.0  # the largest rate of change of ``position`` (m/s or rad/s)
+        self.target = 0.0
+
+    def _start(self) -> None:
+        self.position = self.open_position if self.door.state == "open" else 0.0
+        self.target = self.position
 
     def advance(self, t: float, dt: float) -> None:
-        """Follow the schedule: move towards the latest event's target at the door speed."""
+        """Follow the schedule: move towards the latest event's target at the door's speed."""
         for when, state in self.events:
             if when <= t:
-                self.target = self.length if state == "open" else 0.0
-        step = max(-DOOR_SPEED * dt, min(DOOR_SPEED * dt, self.target - self.offset))
-        self.body.velocity = (-self.unit[0] * step / dt, -self.unit[1] * step / dt) if dt > 0 else (0.0, 0.0)
+                self.target = self.open_position if state == "open" else 0.0
+        limit = self.rate * dt
+        gap = self.target - self.position
+        # within a nanometre (or nano-radian) counts as there: the integrator's rounding is not motion
+        step = 0.0 if abs(gap) <= 1e-9 else max(-limit, min(limit, gap))
+        if step != 0.0:
+            if self.spans and self.spans[-1][1] >= t:
+                self.spans[-1][1] = t + dt
+            else:
+                self.spans.append([t, t + dt])
+        self._drive(step / dt if dt > 0 else 0.0)
+
+    def moved_between(self, t0: float, t1: float) -> bool:
+        """Whether the door was in motion at some time in ``[t0, t1]``."""
+        return any(a <= t1 and b >= t0 for a, b in self.spans)
+
+    @abc.abstractmethod
+    def _drive(self, rate: float) -> None:
+        """Set the body's velocity so that ``position`` changes at ``rate`` during the next step."""
+
+    @abc.abstractmethod
+    def sync(self) -> None:
+        """Read the position back from the body after a physics step."""
+
+    @abc.abstractmethod
+    def capsule(self) -> tuple[float, float, float, float]:
+        """The door's current segment (world frame)."""
+
+
+class _SlidingDoor(_ScheduledDoor):
+    """A door that slides along its own line: offset 0 is shut, its length is fully open."""
+
+    def __init__(self, door: Door, ident: int, schedule: DoorSchedule, radius: float) -> None:
+        super().__init__(door, ident, schedule, radius)
+        self.unit = ((door.end[0] - door.start[0]) / self.length, (door.end[1] - door.start[1]) / self.length) \
+            if self.length > 0 else (0.0, 0.0)
+        self.open_position, self.rate = self.length, schedule.speed
+        self._start()
+        self.shape = pymunk.Segment(self.body, door.start, door.end, radius)
+        self.body.position = (-self.unit[0] * self.position, -self.unit[1] * self.position)
+
+    def _drive(self, rate: float) -> None:
+        self.body.velocity = (-self.unit[0] * rate, -self.unit[1] * rate)
 
     def sync(self) -> None:
         """Read the offset back from the body after a physics step."""
-        self.offset = -(self.body.position.x * self.unit[0] + self.body.position.y * self.unit[1])
+        self.position = -(self.body.position.x * self.unit[0] + self.body.position.y * self.unit[1])
 
     def capsule(self) -> tuple[float, float, float, float]:
         """The door's current segment (world frame)."""
-        dx, dy = -self.unit[0] * self.offset, -self.unit[1] * self.offset
+        dx, dy = -self.unit[0] * self.position, -self.unit[1] * self.position
         s, e = self.door.start, self.door.end
         return s[0] + dx, s[1] + dy, e[0] + dx, e[1] + dy
+
+
+class _HingedDoor(_ScheduledDoor):
+    """A panel turning about its hinge: angle 0 is shut (along the door line), a quarter turn fully open.
+
+    It opens towards the schedule's ``swing`` side; its tip moves at the schedule's ``speed``, so the
+    panel turns at ``speed / length`` rad/s.
+    """
+
+    def __init__(self, door: Door, ident: int, schedule: DoorSchedule, radius: float) -> None:
+        super().__init__(door, ident, schedule, radius)
+        hinge, tip = (door.start, door.end) if schedule.hinge == "start" else (door.end, door.start)
+        self.closed_angle = math.atan2(tip[1] - hinge[1], tip[0] - hinge[0])
+        # turning the hinge-to-tip direction counter-clockwise reaches the left of start->end from the start hinge
+        self.sign = 1.0 if (schedule.hinge == "start") == (schedule.swing == "left") else -1.0
+        self.open_position = math.pi / 2.0
+        self.rate = schedule.speed / self.length if self.length > 0 else 0.0
+        self._start()
+        self.hinge = hinge
+        self.shape = pymunk.Segment(self.body, (0.0, 0.0), (self.length, 0.0), radius)
+        self.body.position = hinge
+        self.body.angle = self.closed_angle + self.sign * self.position
+
+    def _drive(self, rate: float) -> None:
+        self.body.angular_velocity = self.sign * rate
+
+    def sync(self) -> None:
+        """Read the opening angle back from the body after a physics step."""
+        self.position = (self.body.angle - self.closed_angle) * self.sign
+
+    def capsule(self) -> tuple[float, float, float, float]:
+        """The panel's current segment, hinge to tip (world frame)."""
+        a = self.closed_angle + self.sign * self.position
+        hx, hy = self.hinge
+        return hx, hy, hx + self.length * math.cos(a), hy + self.length * math.sin(a)
+
+
+def _door_segment(door: Door) -> tuple[tuple[float, float], tuple[float, float]]:
+    """An unscheduled door as the map has it: open doors sit in their pocket (slid by their length)."""
+    if door.state != "open":
+        return door.start, door.end
+    dx, dy = door.end[0] - door.start[0], door.end[1] - door.start[1]
+    return (door.start[0] - dx, door.start[1] - dy), door.start
 
 
 class SimWorld:
@@ -118,8 +208,8 @@ class SimWorld:
             ident = self._add_info(rail.name, "railing")
             self._static_segment(ident, rail.start, rail.end, rail.thickness / 2.0)
             static.add_capsule(ident, *rail.start, *rail.end, rail.thickness / 2.0)
-        self.doors: list[_SlidingDoor] = []
-        schedules = {d.door: d.events for d in scenario.doors}
+        self.doors: list[_ScheduledDoor] = []
+        schedules = {d.door: d for d in scenario.doors}
         known = {d.name for d in world.doors}
         for name in schedules:
             if name not in known:
@@ -128,16 +218,16 @@ class SimWorld:
             ident = self._add_info(door.name, "door")
             if door.name not in schedules:
                 # a door without a schedule stays as the map has it: a static thick segment, shut or in its pocket
-                fixed = _SlidingDoor(door, ident, (), scenario.wall_thickness)
-                x0, y0, x1, y1 = fixed.capsule()
-                self._static_segment(ident, (x0, y0), (x1, y1), half)
-                static.add_capsule(ident, x0, y0, x1, y1, half)
+                a, b = _door_segment(door)
+                self._static_segment(ident, a, b, half)
+                static.add_capsule(ident, *a, *b, half)
                 continue
-            sliding = _SlidingDoor(door, ident, schedules[door.name], scenario.wall_thickness)
-            sliding.body.position = (-sliding.unit[0] * sliding.offset, -sliding.unit[1] * sliding.offset)
-            self.space.add(sliding.body)
-            self._register(sliding.shape, ident)
-            self.doors.append(sliding)
+            schedule = schedules[door.name]
+            kind: type[_ScheduledDoor] = _HingedDoor if schedule.kind == "hinged" else _SlidingDoor
+            moving = kind(door, ident, schedule, half)
+            self.space.add(moving.body)
+            self._register(moving.shape, ident)
+            self.doors.append(moving)
         self.people: list[tuple[Person, int, pymunk.Body]] = []
         for person in scenario.people:
             ident = self._add_info(person.name, "person")
@@ -149,8 +239,8 @@ class SimWorld:
         # the sonar's arrays: static primitives first, then one slot per moving primitive, updated in place
         for person, ident, _ in self.people:
             static.add_circle(ident, 0.0, 0.0, person.radius)
-        for sliding in self.doors:
-            static.add_capsule(sliding.ident, *sliding.capsule(), half)
+        for moving in self.doors:
+            static.add_capsule(moving.ident, *moving.capsule(), half)
         self._arrays = static.arrays()
         self._n_static_circles = self._arrays[1].shape[0] - len(self.people) - 2 * len(self.doors)
         self._n_static_segments = self._arrays[0].shape[0] - 2 * len(self.doors)
@@ -206,6 +296,10 @@ class SimWorld:
         for door in self.doors:
             door.sync()
         self.time = t_next
+
+    def door_moved(self, ident: int, t0: float, t1: float) -> bool:
+        """Whether obstacle ``ident`` is a scheduled door that was in motion at some time in ``[t0, t1]``."""
+        return any(d.ident == ident and d.moved_between(t0, t1) for d in self.doors)
 
     def sonar_arrays(self) -> tuple[FloatArray, FloatArray, IntArray, IntArray]:
         """Every primitive the sonar sees now: the static ones, and people and doors where they are now."""

@@ -36,6 +36,7 @@ from ark.verify.ops import FLOAT
 __all__ = ["AInput", "AState", "Abstraction", "abstract_input", "abstract_state"]
 
 CLEAR, NEAR, VERY_NEAR, CLEARING = 0, 1, 2, 3
+_Outcome = tuple[int, int, int, bool, bool, bool]  # escape, avoid, move modes; escape started; boxed; reached
 AHEAD, CONE, OUTSIDE = 0, 1, 2
 
 
@@ -99,6 +100,7 @@ class Abstraction:
         # the sonars escape's room test reads (the corridor terms behind, or the rear sector when it has one)
         self.rear = tuple(sorted({t.index for t in self.d.behind_terms} | set(getattr(self.d, "rear", ()))))
         self._arb = lru_cache(maxsize=None)(self._arbitrate)
+        self._outcomes: dict[tuple[int, int, int], dict[_Outcome, tuple[AInput, int]]] = {}
         self._prog = lru_cache(maxsize=None)(self._progress)
 
     # ---- the abstract state space -------------------------------------------------------------------------
@@ -202,10 +204,20 @@ class Abstraction:
         n, escapes, blocked, level = self._prog(s.n, s.escapes, s.blocked, s.level, started, i.boxed, i.dn, i.drop)
         return AState(esc, avd, mov, n, escapes, blocked, level, i.reached), winner
 
-    def behaviour_outcomes(self, s: AState) -> dict[tuple[int, int, int, bool, bool, bool], tuple[AInput, int]]:
-        """The distinct outcomes of the behaviours and the arbiter over every percept class (with a witness)."""
-        out: dict[tuple[int, int, int, bool, bool, bool], tuple[AInput, int]] = {}
-        for i in self.inputs(s, timing=False):
+    def behaviour_outcomes(self, s: AState) -> dict[_Outcome, tuple[AInput, int]]:
+        """The distinct outcomes of the behaviours and the arbiter over every percept class (with a witness).
+
+        They depend on the three modes only, so they are computed once per mode triple.
+        """
+        key = (s.esc, s.avd, s.mov)
+        cached = self._outcomes.get(key)
+        if cached is None:
+            cached = self._outcomes[key] = self._behaviour_outcomes(s)
+        return cached
+
+    def _behaviour_outcomes(self, s: AState) -> dict[_Outcome, tuple[AInput, int]]:
+        out: dict[_Outcome, tuple[AInput, int]] = {}
+        for i in self.inputs(replace(s, level=0), timing=False):
             esc, avd, mov, winner = self._arb(s.esc, s.avd, s.mov, i)
             started = s.esc == escape.EscapeMode.IDLE and esc != escape.EscapeMode.IDLE
             out.setdefault((esc, avd, mov, started, i.boxed, i.reached), (i, winner))

@@ -178,3 +178,45 @@ def test_sim_door_closing_in_the_robots_face(params: RobotParams) -> None:
         assert session.contacts == 0
         assert session.controller.getstat() is Status.BLOCKED
         assert session.robot.pose.x < 4.0 - P.radius
+
+
+def test_controller_sends_goal_lists_through_door_centres(params: RobotParams) -> None:
+    """EXEC-11: the executor's controller rewrites an off-centre, oblique goal list crossing a door into the two
+    centre-line waypoints (a list already centred is left as it is); a waypoint in a wall is not inserted."""
+    from ark.executor.controller import controller_for
+    from ark.executor.doorways import clear_of_structure
+
+    world = two_door_world()
+    ctl = controller_for(world, params)
+    ctl.setpos(Pose(2.5, 1.1, 0.0))
+    hugging = [Pose(3.95, 1.85, 0.5), Pose(4.05, 1.85, 0.5), Pose(6.5, 1.5, 0.0)]  # 15 cm off a jamb
+    ctl.setgoal(hugging)
+    depth = params.radius + params.avoid_distance
+    before, after, last = ctl.goals
+    assert (before.x, before.y, before.theta) == pytest.approx((4.0 - depth, 1.5, 0.0))
+    assert (after.x, after.y, after.theta) == pytest.approx((4.0 + depth, 1.5, 0.0))
+    assert last == hugging[-1]
+    ctl.setgoal(ctl.goals)
+    assert ctl.goals == (before, after, last)
+    free = clear_of_structure(world, params)
+    assert free(2.0, 2.5) and not free(4.0, 2.5) and not free(0.05, 1.0)
+
+
+def test_planned_route_through_lab_door_crosses_centred(params: RobotParams) -> None:
+    """EXEC-11: york-lab-planned: the planner's route hugs lab_door's frame, yet the robot crosses the doorway
+    within a few centimetres of its centre line, square to it, with no contact and no BLOCKED at the door."""
+    from pathlib import Path
+
+    from ark.sim.runner import simulate
+    from ark.sim.scenario import load_scenario
+
+    scenario = load_scenario(Path(__file__).parents[2] / "scenarios" / "york-lab-planned.json")
+    result = simulate(scenario, params, duration=25.0)
+    assert result.outcome != "BLOCKED" and not result.contacts
+    door = result.world.doors[[d.name for d in result.world.doors].index("lab_door")]
+    mid_y = (door.start[1] + door.end[1]) / 2
+    crossing = [r for r in result.trace.rows if abs(r.x - door.start[0]) <= params.radius]
+    assert crossing, "the robot never reached the doorway"
+    assert max(abs(r.y - mid_y) for r in crossing) < 0.05
+    assert max(abs(math.remainder(r.theta, 2 * math.pi)) for r in crossing) < math.radians(10)
+    assert max(r.x for r in result.trace.rows) > door.start[0] + params.radius + params.avoid_distance / 2

@@ -278,3 +278,53 @@ def test_ramp_is_crossed_only_when_no_other_route(params: RobotParams) -> None:
     assert [r.blockage.door for r in shut_result.replans] == ["door_b"]
     assert any(_on_ramp(p.x, p.y) for p in shut_result.final_route.poses)
     assert any(_on_ramp(x, y) for _, x, y in shut_session.path)
+
+
+class DriveThenStopLink(StuckLink):
+    """A robot that drives 5 cm per poll for ``drive_s`` robot seconds, then stands and reports BLOCKED after
+    ``blocked_after`` seconds of standing."""
+
+    def __init__(self, pose: Pose, drive_s: float, blocked_after: float) -> None:
+        super().__init__(pose, Status.MOVING)
+        self.drive_s, self.blocked_after = drive_s, blocked_after
+
+    def wait(self, seconds: float) -> None:
+        super().wait(seconds)
+        if self.t <= self.drive_s:
+            self.pose = Pose(self.pose.x + 0.05, self.pose.y, 0.0)
+        elif self.t >= self.drive_s + self.blocked_after:
+            self.status = Status.BLOCKED
+
+
+class CountingPlanner:
+    """A planner wrapper that counts the replans asked of it (foreground and background alike)."""
+
+    def __init__(self, inner: GridRoutePlanner, counts: list[int]) -> None:
+        self.inner, self.counts = inner, counts
+
+    def plan(self, start: Pose) -> object:
+        return self.inner.plan(start)
+
+    def free_cells(self) -> int:
+        return self.inner.free_cells()
+
+    def blockage_key(self, pose: Pose, route: object) -> object:
+        return self.inner.blockage_key(pose, route)  # type: ignore[arg-type]
+
+    def blocked_ahead(self, pose: Pose, route: object) -> tuple[object, object]:
+        self.counts.append(1)
+        new, blockage = self.inner.blocked_ahead(pose, route)  # type: ignore[arg-type]
+        return CountingPlanner(new, self.counts), blockage
+
+
+def test_background_replans_only_where_the_robot_stops(world: World, params: RobotParams) -> None:
+    """EXEC-6: a robot driving for 2 s (a new cell every poll) gets no background replans; when it stops, one is
+    planned for that spot and used when BLOCKED comes: one replan computed in all, not one per polled pose."""
+    counts: list[int] = []
+    link = DriveThenStopLink(START, drive_s=2.0, blocked_after=params.blocked_window)
+    config = SupervisorConfig(time_slack=30.0, max_replans=1)
+    planner = CountingPlanner(_planner(world, params, resolution=0.1), counts)
+    result = Supervisor(params, config).run(planner, link)  # type: ignore[arg-type]
+    assert result.replans and result.replans[0].cause == "BLOCKED"
+    assert result.replans[0].speculative
+    assert len(counts) == 1
