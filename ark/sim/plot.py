@@ -1,8 +1,8 @@
 """Pictures of a simulated run, as the paper's Figures 5 and 8.
 
 The map (drawn by :func:`ark.world.render.draw_world`), the unmodelled obstacles and people's paths, the
-planned path (dashed), the actual path, the sonar hits that triggered avoid (dots) and escape (circles),
-and the contacts (crosses).
+sweep of every hinged door (dotted arc, the open panel solid), the planned path (dashed), the actual path,
+the sonar hits that triggered avoid (dots) and escape (circles), and the contacts (crosses).
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ from matplotlib.patches import Polygon
 
 from ark.sim.runner import SimResult
 from ark.sim.trace import Row
+from ark.sim.world import hinged_sweep
 from ark.world.render import make_figure, save_figure
 
 __all__ = ["hit_points", "plot_result"]
@@ -42,6 +43,16 @@ def plot_result(result: SimResult, out_path: str | Path, *, title: str | None = 
     for person in s.people:
         ax.plot([q[0] for q in person.path], [q[1] for q in person.path], color="#7d3c98", linestyle=":",
                 linewidth=1.2)
+    doors = {d.name: d for d in result.world.doors}
+    for schedule in s.doors:
+        if schedule.kind == "hinged" and schedule.door in doors:
+            # the panel's sweep: the quarter circle it turns through, and where it stands fully open
+            (hx, hy), length, shut, sign = hinged_sweep(doors[schedule.door], schedule)
+            arc = [shut + sign * (math.pi / 2) * k / 24 for k in range(25)]
+            ax.plot([hx + length * math.cos(a) for a in arc], [hy + length * math.sin(a) for a in arc],
+                    color="#d68910", linestyle=":", linewidth=1.0)
+            ax.plot([hx, hx + length * math.cos(arc[-1])], [hy, hy + length * math.sin(arc[-1])], color="#d68910",
+                    linewidth=1.5, label="door swing" if schedule is s.doors[0] else None)
     if result.planned:
         ax.plot([q[0] for q in result.planned], [q[1] for q in result.planned], color="#2874a6", linestyle="--",
                 linewidth=1.0, label="planned")

@@ -23,7 +23,7 @@ from ark.sim.scenario import DEFAULT_DOOR_SPEED, DoorSchedule, Person, Scenario
 from ark.sim.sonar import FloatArray, IntArray
 from ark.world.model import Cylinder, Door, Wall, World
 
-__all__ = ["DOOR_SPEED", "OBSTACLE_FILTER", "ROBOT_CATEGORY", "SimWorld", "person_position"]
+__all__ = ["DOOR_SPEED", "OBSTACLE_FILTER", "ROBOT_CATEGORY", "SimWorld", "hinged_sweep", "person_position"]
 
 ROBOT_CATEGORY = 0b01
 OBSTACLE_CATEGORY = 0b10
@@ -132,6 +132,14 @@ class _SlidingDoor(_ScheduledDoor):
         return s[0] + dx, s[1] + dy, e[0] + dx, e[1] + dy
 
 
+def hinged_sweep(door: Door, schedule: DoorSchedule) -> tuple[tuple[float, float], float, float, float]:
+    """A hinged door's geometry: ``(hinge, length, shut angle, turn sign)``; open is ``shut + sign * pi/2``."""
+    hinge, tip = (door.start, door.end) if schedule.hinge == "start" else (door.end, door.start)
+    # turning the hinge-to-tip direction counter-clockwise reaches the left of start->end from the start hinge
+    sign = 1.0 if (schedule.hinge == "start") == (schedule.swing == "left") else -1.0
+    return hinge, math.dist(hinge, tip), math.atan2(tip[1] - hinge[1], tip[0] - hinge[0]), sign
+
+
 class _HingedDoor(_ScheduledDoor):
     """A panel turning about its hinge: angle 0 is shut (along the door line), a quarter turn fully open.
 
@@ -141,10 +149,7 @@ class _HingedDoor(_ScheduledDoor):
 
     def __init__(self, door: Door, ident: int, schedule: DoorSchedule, radius: float) -> None:
         super().__init__(door, ident, schedule, radius)
-        hinge, tip = (door.start, door.end) if schedule.hinge == "start" else (door.end, door.start)
-        self.closed_angle = math.atan2(tip[1] - hinge[1], tip[0] - hinge[0])
-        # turning the hinge-to-tip direction counter-clockwise reaches the left of start->end from the start hinge
-        self.sign = 1.0 if (schedule.hinge == "start") == (schedule.swing == "left") else -1.0
+        hinge, _, self.closed_angle, self.sign = hinged_sweep(door, schedule)
         self.open_position = math.pi / 2.0
         self.rate = schedule.speed / self.length if self.length > 0 else 0.0
         self._start()
