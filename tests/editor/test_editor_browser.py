@@ -330,3 +330,57 @@ def test_editor_browser_resize_cylinder_and_region_corners(editor: tuple[Any, Pa
     assert world.obstacles[1] == Cylinder("p1", (8.0, 2.0), 1.0)
     assert world.regions[0].polygon == ((2.0, 5.0), (3.0, 5.0), (4.0, 7.5))
     assert errors == []
+
+
+# A window resize redraws the whole map from the data, as any edit, frame or validation answer does.
+_REDRAW = """() => new Promise((done) => {
+  window.dispatchEvent(new Event('resize'));
+  requestAnimationFrame(() => requestAnimationFrame(done));
+})"""
+
+
+def _double_click_with_redraw(page: Any, x: float, y: float) -> None:
+    """A double-click at world (x, y) whose second press and release have a full redraw between them."""
+    page.mouse.move(*_at(page, x, y))
+    page.mouse.down()
+    page.mouse.up()
+    page.mouse.down(click_count=2)
+    page.evaluate(_REDRAW)
+    page.mouse.up(click_count=2)
+
+
+def test_editor_browser_double_click_survives_redraw(editor: tuple[Any, Path, list[str]]) -> None:
+    """EDIT-9: a double-click still adds a region corner, or finishes a drawn region, when the map is redrawn
+    between its second press and release (the browser then sends no dblclick: the pressed element is gone)."""
+    page, _, errors = editor
+    page.mouse.click(*_at(page, 3.5, 5.5))  # select the region tray
+    _double_click_with_redraw(page, 3.0, 5.0)  # on its bottom edge
+    assert page.evaluate("window.arkEditor.world().regions[0].polygon") == [[2, 5], [3, 5], [4, 5], [4, 7]]
+    page.click("#tool-region")
+    for corner in ((6.0, 5.0), (9.0, 5.0)):
+        page.mouse.click(*_at(page, *corner))
+    _double_click_with_redraw(page, 9.0, 7.0)  # the last corner, finishing the region
+    regions = page.evaluate("window.arkEditor.world().regions")
+    assert [r["polygon"] for r in regions] == [[[2, 5], [3, 5], [4, 5], [4, 7]], [[6, 5], [9, 5], [9, 7]]]
+    assert errors == []
+
+
+def test_editor_browser_typing_survives_validation_answer(editor: tuple[Any, Path, list[str]]) -> None:
+    """EDIT-9: text typed into a panel field and not yet committed is kept when the validation of an earlier
+    edit answers meanwhile (the answer rebuilds the panel), and is committed when the field is left."""
+    page, path, errors = editor
+    held: list[Any] = []
+    page.route("**/api/validate", held.append)  # hold the validation answer back until the text is typed
+    with page.expect_request("**/api/validate"):
+        _drag(page, (1.0, 1.0), (2.0, 3.0))  # an edit: the place Start moves, its validation is asked for
+    page.mouse.click(*_at(page, 8.0, 2.0))  # select the cylinder p1
+    page.fill("#item-form [data-field=radius]", "0.75")
+    assert len(held) == 1
+    held[0].continue_()
+    page.wait_for_function("() => window.arkEditor.idle()")  # the answer has come and the page has redrawn
+    assert page.input_value("#item-form [data-field=radius]") == "0.75"
+    page.mouse.click(*_at(page, 9.9, 0.1))  # leaving the field commits it
+    assert _cylinder_radius(page) == 0.75
+    _save(page, "saved small.ark")
+    assert load_world(path).obstacles[1] == Cylinder("p1", (8.0, 2.0), 0.75)
+    assert errors == []

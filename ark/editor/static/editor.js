@@ -35,6 +35,7 @@
     plan: null, // {start, goal, result}
     planStart: null,
     validateSeq: 0,
+    requests: 0, // server calls in flight
     ready: false,
   };
 
@@ -678,7 +679,12 @@
     addItem("regions", { name: uniqueName("Region", "regions"), kind: "rough", polygon: pts, cost: 2 });
   }
 
-  function onDoubleClick(event) {
+  // A double-click is acted on at its second press (the mousedown whose click count is 2), not on the
+  // browser's dblclick event: that event is only sent when the element pressed is still in the page at the
+  // release, and the SVG is redrawn from the data whenever a frame or a validation answer comes, so a redraw
+  // between the second press and its release would silently swallow the double-click.
+  function onMouseDown(event) {
+    if (event.button !== 0 || event.detail !== 2 || spaceDown || !state.world) return;
     if (state.tool === "region" && state.draft) {
       // The double-click's second press added a duplicate corner: sameAsLast() dropped it.
       finishRegion();
@@ -695,7 +701,11 @@
         const dist = pointSegment(p, poly[i], poly[(i + 1) % poly.length]);
         if (dist < bestDist) [best, bestDist] = [i, dist];
       }
-      if (best >= 0 && bestDist * state.view.s < 10) commit(() => poly.splice(best + 1, 0, p));
+      if (best >= 0 && bestDist * state.view.s < 10) {
+        // The press also started a move of the region (pointerdown comes first): the double-click replaces it.
+        if (state.drag && state.drag.type === "move") state.drag = null;
+        commit(() => poly.splice(best + 1, 0, p));
+      }
     }
   }
 
@@ -731,6 +741,7 @@
   function input(value, onValue, attrs) {
     const node = document.createElement("input");
     node.value = value === null || value === undefined ? "" : String(value);
+    node.dataset.shown = node.value; // what the data said, to tell the user's pending text from it
     for (const [k, v] of Object.entries(attrs || {})) node.setAttribute(k, v);
     node.addEventListener("change", () => {
       const ok = onValue(node.value);
@@ -775,7 +786,14 @@
 
   function refreshPanel() {
     const form = $("item-form");
-    const focused = document.activeElement && document.activeElement.getAttribute("data-field");
+    const active = document.activeElement;
+    const focused = active && form.contains(active) ? active.getAttribute("data-field") : null;
+    // Text typed into the focused field but not yet committed (no change event yet) must survive a
+    // rebuild that comes meanwhile, such as a validation answer for an earlier edit.
+    const pending =
+      focused && /^(INPUT|TEXTAREA)$/.test(active.tagName) && active.value !== active.dataset.shown
+        ? { sel: state.selection, shown: active.dataset.shown, value: active.value, from: active.selectionStart, to: active.selectionEnd }
+        : null;
     form.replaceChildren();
     const item = itemAt(state.selection);
     if (!item) {
@@ -801,7 +819,13 @@
     refreshHeader();
     if (focused) {
       const again = form.querySelector(`[data-field="${focused}"]`);
-      if (again) again.focus();
+      if (again) {
+        // Only while the same field of the same item still shows the same data: a real change wins.
+        const same = pending && pending.sel === state.selection && again.dataset.shown === pending.shown;
+        if (same) again.value = pending.value;
+        again.focus();
+        if (same && typeof pending.from === "number") again.setSelectionRange(pending.from, pending.to);
+      }
     }
   }
 
@@ -832,6 +856,7 @@
       area.rows = Math.min(Math.max(item.polygon.length, 3), 10);
       area.setAttribute("data-field", field);
       area.value = item.polygon.map((p) => `${p[0]}, ${p[1]}`).join("\n");
+      area.dataset.shown = area.value;
       area.addEventListener("change", () => {
         const pts = area.value
           .split("\n")
@@ -855,6 +880,7 @@
       if (field === "polygon") node.value = value.map((p) => `${p[0]}, ${p[1]}`).join("\n");
       else if (index !== undefined) node.value = value ? value[Number(index)] : "";
       else node.value = value;
+      node.dataset.shown = node.value;
     }
   }
 
@@ -911,18 +937,23 @@
   // ---------------------------------------------------------------- server
 
   async function call(path, body) {
-    const response = await fetch(path, {
-      method: body === undefined ? "GET" : "POST",
-      headers: body === undefined ? {} : { "Content-Type": "application/json" },
-      body: body === undefined ? undefined : JSON.stringify(body),
-    });
-    let data = {};
+    state.requests += 1;
     try {
-      data = await response.json();
-    } catch (err) {
-      data = { ok: false, reason: `the server answered ${response.status}` };
+      const response = await fetch(path, {
+        method: body === undefined ? "GET" : "POST",
+        headers: body === undefined ? {} : { "Content-Type": "application/json" },
+        body: body === undefined ? undefined : JSON.stringify(body),
+      });
+      let data = {};
+      try {
+        data = await response.json();
+      } catch (err) {
+        data = { ok: false, reason: `the server answered ${response.status}` };
+      }
+      return { status: response.status, data };
+    } finally {
+      state.requests -= 1;
     }
-    return { status: response.status, data };
   }
 
   async function load() {
@@ -966,6 +997,7 @@
   }
 
   async function validate() {
+    validateTimer = 0;
     const seq = ++state.validateSeq;
     const { data } = await call("/api/validate", { world: state.world });
     if (seq === state.validateSeq) showProblems(data.problems);
@@ -974,6 +1006,7 @@
   async function save() {
     if (!state.world) return;
     clearTimeout(validateTimer);
+    validateTimer = 0;
     state.validateSeq += 1;
     setMessage("saving…");
     const text = worldText();
@@ -1099,7 +1132,7 @@
     svg.addEventListener("pointermove", onPointerMove);
     svg.addEventListener("pointerup", onPointerUp);
     svg.addEventListener("pointercancel", onPointerUp);
-    svg.addEventListener("dblclick", onDoubleClick);
+    svg.addEventListener("mousedown", onMouseDown);
     svg.addEventListener("contextmenu", (e) => e.preventDefault());
     svg.addEventListener(
       "wheel",
@@ -1125,6 +1158,8 @@
   window.arkEditor = {
     worldToClient,
     isReady: () => state.ready,
+    // Idle: loaded, no validation waiting or asked for, no server call out, no drag, nothing left to draw.
+    idle: () => state.ready && !validateTimer && !state.requests && !state.drag && !frame,
     world: () => clone(state.world),
     problems: () => clone(state.problems),
     view: () => clone(state.view),
