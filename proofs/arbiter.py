@@ -105,6 +105,30 @@ def _dominance_queries() -> list[Query]:
     ]
 
 
+def _passive_dominance_queries() -> list[Query]:
+    """With ``passive=True`` the command respects every sonar's passive bound: one linear query per sonar.
+
+    The square roots of the corridor bound stay unconstrained (their side conditions are left out of the
+    hypotheses): fewer hypotheses make a stronger theorem, and the goal does not need them.
+    """
+    s = fresh("pdom")
+    behaviours, _ = free_behaviours(4, "pdom")
+    ranges = s.ranges()
+    _, arb = arbiter.arbitrate(behaviours, [0] * 4, s.inputs(ranges), s.d, s.ops, passive=True)
+    v = arb.governed.v
+    queries = []
+    for side, terms, sign in (("ahead", s.d.passive_ahead, 1), ("behind", s.d.passive_behind, -1)):
+        covered = {t.index for t in terms}
+        missing = [i for i in range(s.p.sonar_count) if i not in covered]
+        queries.append(Query.valid(f"travel {side}: every sonar has a passive term (missing: {missing or 'none'})",
+                                   [], z3.BoolVal(not missing)))
+        for t in terms:
+            bound = governor.passive_speed(ranges, (t,), s.d, s.ops)
+            queries.append(Query.valid(f"travel {side}: the command's speed <= sonar {t.index}'s passive_speed",
+                                       s.hyps, sign * v <= bound))
+    return queries
+
+
 def obligations() -> list[Obligation]:
     """ARB-1, ARB-2, ARB-3."""
     anything = "any behaviour outputs (free proposals); any sonar ranges within the sensor's range"
@@ -119,4 +143,9 @@ def obligations() -> list[Obligation]:
                      "whatever the behaviours output, the command never exceeds the governor's bound (ahead and "
                      "behind) nor the command limits; clamped says exactly when it changed",
                      anything, _dominance_queries),
+        from_queries("ARB-3/passive", ["ARB-3", "SAFE-2"],
+                     "with passive=True, whatever the behaviours output, the command's speed never exceeds any "
+                     "sonar's passive_speed (so nor their minimum), ahead and behind; every sonar has a term",
+                     anything + "; the corridor bound's square roots left free (a stronger statement)",
+                     _passive_dominance_queries),
     ]

@@ -93,8 +93,15 @@ def _avoid_queries() -> list[Query]:
     near = ahead < p.exact("behaviour.avoid_distance")
     a_state, a_ok = avoid_state("avd1")
     _, a_prop = avoid.AVOID.step(a_state, inputs, d, ops)
+    seen = avoid.threat(ranges, d, ops)
+    p_state = avoid.AvoidState(z3.RealVal(int(avoid.AvoidMode.PASSING)), z3.RealVal(1), z3.Real("avd2_since"))
+    _, p_prop = avoid.AVOID.step(p_state, inputs, d, ops)
     hyps = [*s.all_hyps(), *ok]
     return [
+        Query.valid("avoid proposes forward speed only when it sees no threat", [*hyps, *a_ok, a_prop.v > 0],
+                    z3.Not(seen)),
+        Query.witness("PASSING with no threat proposes forward speed (what avoid may do)",
+                      [*hyps, z3.Not(seen), inputs.stamp == p_state.since], p_prop.v > 0),
         Query.valid("avoid proposes forward speed only when the corridor ahead is free beyond the avoid distance",
                     [*hyps, *a_ok, a_prop.v > 0], z3.Not(near)),
         Query.valid("an obstacle within the avoid distance ahead => avoid takes control, with no forward speed",
@@ -138,8 +145,9 @@ def obligations() -> list[Obligation]:
                      "and takes control when an obstacle is directly in front within the escape distance",
                      anything, _escape_queries),
         from_queries("BEH/avoid", ["BEH-6"],
-                     "avoid never commands forward speed while an obstacle is within the avoid distance ahead; then "
-                     "it takes control and the arbitrated command has no forward speed", anything, _avoid_queries),
+                     "avoid proposes forward speed only when it sees no threat (a PASSING witness shows it may), so "
+                     "never while an obstacle is within the avoid distance in the swept corridor; then it takes "
+                     "control and the arbitrated command has no forward speed", anything, _avoid_queries),
         from_queries("BEH/move", ["BEH-7", "BEH-8"],
                      "move's command is within the limits, idle without a goal, stops within the goal tolerance, and "
                      "reports a goal reached only within the goal (and heading) tolerance",

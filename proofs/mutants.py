@@ -6,9 +6,12 @@ tuple, the derived constants) and names the obligations that should catch it.
 
 from __future__ import annotations
 
+import functools
+import math
 from collections.abc import Callable, Iterator
 from contextlib import AbstractContextManager, ExitStack, contextmanager
 from dataclasses import replace
+from fractions import Fraction
 from typing import Any
 
 from ark.arbiter import arbiter, controller, governor, progress
@@ -76,6 +79,25 @@ def _move_gives_up_turning() -> AbstractContextManager[None]:
     return _priorities((escape.ESCAPE, avoid.AVOID, lazy))
 
 
+def _passive_without_v_tau(d: Any, p: Any, ops: Any) -> dict[str, Any]:
+    """Every sonar's passive reach without the obstacle's approach during the latency, (A/b + 1) tau V."""
+    a, b = p.exact("motion.max_accel"), p.exact("motion.max_brake")
+    approach = (a / b + 1) * p.exact("timing.reaction_latency") * p.exact("safety.person_speed")
+    cut = ops.const(approach / Fraction(math.cos(p.sonar_beam_width / 2.0)))
+    return {name: tuple(common.PassiveTerm(t.index, ops.sub(t.reach, cut), t.scale) for t in getattr(d, name))
+            for name in ("passive_ahead", "passive_behind")}
+
+
+def _passive_fold_max() -> AbstractContextManager[None]:
+    """passive_speed takes the largest of the sonars' bounds instead of the smallest."""
+    original = governor.passive_speed
+
+    def largest(ranges: Any, terms: Any, d: Any, ops: Any) -> Any:
+        return functools.reduce(ops.max, [original(ranges, (t,), d, ops) for t in terms])
+
+    return swap(governor, "passive_speed", largest)
+
+
 def _skip_closure() -> AbstractContextManager[None]:
     from ark.planner import certificate
 
@@ -95,6 +117,13 @@ def mutants() -> list[Mutant]:
                lambda: swap(arbiter, "govern", _no_governor), ("ARB-3/dominance",)),
         Mutant("passive-V-dropped", "passive safety without the obstacle-speed terms",
                _derived(lambda d, p, ops: {"qb_passive": d.qb, "qc_passive": d.qc}), ("SAFE-2/passive",)),
+        Mutant("passive-ignores-side-sonars", "passive_speed ahead reads only the forward-facing sonars",
+               _derived(lambda d, p, ops: {"passive_ahead": tuple(t for t in d.passive_ahead if t.index in d.forward)}),
+               ("SAFE-2/omni",)),
+        Mutant("passive-no-V-tau", "passive bound without the obstacle's approach during the latency (V tau term)",
+               _derived(_passive_without_v_tau), ("SAFE-2/omni",)),
+        Mutant("passive-fold-max", "passive_speed folds the sonars' bounds with max instead of min",
+               _passive_fold_max, ("ARB-3/passive",)),
         Mutant("escape-ignores-rear", "escape backs up without checking the rear sonars",
                _derived(lambda d, p, ops: {"rear_needed": ops.const(0)}), ("BEH/escape",)),
         Mutant("avoid-threshold-wrong", "avoid reacts at the escape distance instead of the avoid distance",

@@ -7,10 +7,22 @@ speed passes the governor's test (``stop_distance(v) <= free``) the base may do 
 acceleration at most ``A`` for up to ``tau``; otherwise the command is below the current speed (the
 governor's speed is the largest that passes, proved in SAFE-1/root) and the base brakes at ``b``. The
 plant is over-approximated by the solved bounds ``x <= v t + A t^2 / 2`` and ``v' <= v + A t``.
+
+SAFE-2/omni (the governor's :func:`~ark.arbiter.governor.passive_speed`, one sonar at a time): the
+sonar sits on the rim at bearing ``beta``; its reading ``r`` (above the minimum range) means the sensed
+point obstacle ``P`` is at least ``cos(w/2) r`` from the rim (``P = R u(beta) + rho u(phi)`` with ``rho >= r``,
+``|phi - beta| <= w/2``), and ``P``'s direction from the centre lies within the beam, so a straight-line
+displacement ``x`` of the robot along its direction of travel brings it at most ``c x`` nearer, ``c =
+max(0, cos(max(0, |beta - dir| - w/2)))``. ``P`` moves at most ``V`` in any direction. The robot's speed
+``v0`` when the reading is taken is within the sonar's bound; for the latency tau it may accelerate at up
+to ``A`` (``x <= v0 t + A t^2 / 2``, speed ``v1 <= v0 + A tau``), then it brakes at ``b`` until it stops at
+``tau + v1 / b``. Theorem: at every instant before then, ``gap0 - c x - V t > 0``: contact is impossible
+while the robot moves. The per-sonar bounds combine by the minimum (ARB-3/passive).
 """
 
 from __future__ import annotations
 
+import math
 from fractions import Fraction
 from typing import Any
 
@@ -20,7 +32,7 @@ from ark.arbiter import governor
 from ark.behaviours import common
 from ark.verify.obligation import Obligation, Query, from_queries
 from ark.verify.rounding import BinaryOps, RoundingOps
-from ark.verify.symbolic import Symbolic, fresh, robot
+from ark.verify.symbolic import Symbolic, enclose, fresh, robot
 
 
 def _consts(s: Symbolic) -> tuple[Fraction, Fraction, Fraction, Fraction, Fraction]:
@@ -132,6 +144,66 @@ def _passive_queries() -> list[Query]:
     ]
 
 
+def _relative(bearing: float, backwards: bool) -> float:
+    """The unsigned angle between a sonar's bearing and the direction of travel."""
+    return abs(math.remainder(bearing - (math.pi if backwards else 0.0), 2.0 * math.pi))
+
+
+def _sensor_bound(s: Symbolic, ranges: tuple[Any, ...], index: int, backwards: bool, limit: Any) -> Any:
+    """The shipped passive bound of one sonar alone (the direction's limit when the governor has no term for it)."""
+    terms = tuple(t for t in (s.d.passive_behind if backwards else s.d.passive_ahead) if t.index == index)
+    return governor.passive_speed(ranges, terms, s.d, s.ops) if terms else limit
+
+
+def _omni_query(index: int, backwards: bool, binary: bool) -> Query:
+    """One sonar's echo, an obstacle closing at <= V from it: no contact before the robot has stopped."""
+    tag = f"om{'b' if backwards else 'f'}{'x' if binary else ''}{index}"
+    s = fresh(tag, ops=BinaryOps(tag) if binary else None)
+    p = s.p
+    a, b, tau, _, big_v = _consts(s)
+    limit = p.exact("motion.max_reverse_speed" if backwards else "motion.max_speed")
+    half = p.sonar_beam_width / 2.0
+    g_lo = enclose(math.cos(half))[0]  # rim-to-obstacle gap >= cos(w/2) r (the transducer sits on the rim)
+    off = max(0.0, _relative(p.sonar_bearings[index], backwards) - half)
+    c_hi = enclose(math.cos(off))[1] if off < math.pi / 2.0 else Fraction(0)  # travel's share towards the echo
+    ranges = s.ranges(f"{tag}_r")
+    r = ranges[index]
+    v0 = s.real(f"{tag}_v0", lo=0, hi=limit)
+    bound = _sensor_bound(s, ranges, index, backwards, limit)
+    gap0 = s.real(f"{tag}_gap0")  # true initial gap between the rim and the obstacle
+    t = s.real(f"{tag}_t", lo=0)  # any instant before the robot has stopped
+    x1 = s.real(f"{tag}_x1", lo=0)  # displacement during the latency
+    v1 = s.real(f"{tag}_v1", lo=0)  # speed when braking starts
+    x = s.real(f"{tag}_x", lo=0)  # displacement along the direction of travel at t
+    q = z3.Real(f"{tag}_q")  # how far the obstacle has closed in by t
+    model = [
+        r > s.d.blanking, gap0 >= g_lo * r, v0 <= bound,
+        x1 <= v0 * tau + a * tau * tau / 2, v1 <= v0 + a * tau,  # latency: acceleration up to A
+        t <= tau + v1 / b,  # the robot has not stopped yet
+        z3.If(t <= tau, x <= v0 * t + a * t * t / 2,  # then braking at b
+              x <= x1 + v1 * (t - tau) - b * (t - tau) * (t - tau) / 2),
+        q <= big_v * t,  # the obstacle: straight-line bound in speed
+    ]
+    side = ("behind" if backwards else "ahead") + (", binary64 constants" if binary else "")
+    return Query.valid(f"sonar {index} ({math.degrees(p.sonar_bearings[index]):.0f} deg), travel {side}: "
+                       "gap > 0 until stopped", [*s.all_hyps(), *model], gap0 - c_hi * x - q > 0)
+
+
+def _blanked_query(backwards: bool) -> Query:
+    s = fresh("omz" + ("b" if backwards else "f"))
+    ranges = s.ranges(s.ops.prefix + "_r")
+    terms = s.d.passive_behind if backwards else s.d.passive_ahead
+    speed = governor.passive_speed(ranges, terms, s.d, s.ops)
+    blanked = z3.Or(*[r <= s.d.blanking for r in ranges])
+    return Query.valid(f"a reading within the blanking distance stops travel {'behind' if backwards else 'ahead'}",
+                       [*s.all_hyps(), blanked], speed == 0)
+
+
+def _omni_queries(backwards: bool) -> list[Query]:
+    sonars = range(robot().sonar_count)
+    return [*(_omni_query(i, backwards, binary) for binary in (False, True) for i in sonars), _blanked_query(backwards)]
+
+
 def _top_speed_queries() -> list[Query]:
     s = fresh("top")
     a, b, tau, m, _ = _consts(s)
@@ -159,6 +231,34 @@ _EPS_FREE = Fraction(1, 10**14)
 _EPS_SPEED = Fraction(1, 10**12)
 
 
+def _float_passive_queries() -> list[Query]:
+    """passive_speed per sonar: float <= real + 1e-12 m/s.
+
+    One query per sonar and direction (all twelve in one query time out): the full bound is the
+    ``max(0, min)`` of these terms under one blanking test on the same readings, and ``min``, ``max`` and
+    the test are exact and monotone on floats, so the per-sonar bound carries over to the fold.
+    """
+    p = robot()
+    lo, hi = p.exact("sonar.min_range"), p.exact("sonar.max_range")
+    queries = []
+    for side in ("ahead", "behind"):
+        for i in range(p.sonar_count):
+            real, flt = BinaryOps(f"rp_{side}{i}"), RoundingOps(f"fp_{side}{i}")
+            d_r, d_f = common.derive(p, real), common.derive(p, flt)
+            rs = tuple(z3.Real(f"pr{k}") for k in range(p.sonar_count))
+            terms_r = tuple(t for t in (d_r.passive_ahead if side == "ahead" else d_r.passive_behind) if t.index == i)
+            terms_f = tuple(t for t in (d_f.passive_ahead if side == "ahead" else d_f.passive_behind) if t.index == i)
+            if not terms_r or not terms_f:
+                queries.append(Query.valid(f"sonar {i} has a passive term {side}", [], z3.BoolVal(False)))
+                continue
+            speed_r = governor.passive_speed(rs, terms_r, d_r, real)
+            speed_f = governor.passive_speed(rs, terms_f, d_f, flt)
+            hyps = [rs[i] >= lo, rs[i] <= hi, real.assumptions(), flt.assumptions()]
+            queries.append(Query.valid(f"float passive_speed {side}, sonar {i}, <= real + 1e-12 m/s", hyps,
+                                       speed_f <= speed_r + _EPS_SPEED))
+    return queries
+
+
 def _float_queries() -> list[Query]:
     p = robot()
     real, flt = BinaryOps("re"), RoundingOps("fl")
@@ -173,6 +273,7 @@ def _float_queries() -> list[Query]:
         free_f = common.free_distance(rs, terms_f, d_f, flt)
         queries.append(Query.valid(f"float free distance {side} <= real + 1e-14 m",
                                    [*hyps, real.assumptions(), flt.assumptions()], free_f <= free_r + _EPS_FREE))
+    queries += _float_passive_queries()
     f_f, f_r = z3.Reals("free_f free_r")
     for limit_r, limit_f, name in ((d_r.max_speed, d_f.max_speed, "forward"),
                                    (d_r.max_reverse_speed, d_f.max_reverse_speed, "reverse")):
@@ -213,14 +314,22 @@ def obligations() -> list[Obligation]:
                      "passive safety with obstacles of speed <= V: if contact happens the robot is stopped",
                      "obstacles move at most V = person_speed towards the robot; sensed obstacles only; cycle <= tau",
                      _passive_queries),
+        from_queries("SAFE-2/omni", ["SAFE-2"],
+                     "passive safety from every bearing: at a speed within a sonar's passive_speed, an obstacle it "
+                     "senses closing at <= V cannot reach the robot before it has stopped (each of the 12 sonars, "
+                     "travel ahead and behind, decimal and binary64 constants); a blanked reading gives speed 0",
+                     "speed when sensed within the bound; latency tau with acceleration <= A, then braking b, "
+                     "straight-line travel; a point obstacle moving at <= V = person_speed in any direction; its rim "
+                     "gap >= cos(w/2) r and its direction from the centre within the beam; reading above min range",
+                     lambda: [*_omni_queries(False), *_omni_queries(True)]),
         from_queries("SAFE-3/top-speed", ["SAFE-3"],
                      "latency sets a top speed: v_max = max_safe_speed(escape - min range) stops before the sonar's "
                      "minimum range, max_speed <= v_max, and every speed above v_max has a counterexample",
                      "obstacle first sensed at the escape distance; tau = 1/15 s; accel A during tau, then brake b",
                      _top_speed_queries),
         from_queries("SAFE-5/float", ["SAFE-5"],
-                     "the float governor is at most 1e-14 m (free distance) and 1e-12 m/s (speed bound) less "
-                     "conservative than the real one, far inside the governor margin",
+                     "the float governor is at most 1e-14 m (free distance) and 1e-12 m/s (corridor speed bound, "
+                     "passive_speed) less conservative than the real one, far inside the governor margin",
                      "IEEE-754 binary64 round-to-nearest, standard error model (|e| <= 2^-53); no overflow",
                      _float_queries),
     ]

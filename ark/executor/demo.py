@@ -2,9 +2,11 @@
 
 On ``maps/york-lab.ark``: from RoboticsLab out through lab_door, up the ramp and along the hall to the office
 "Jenkin", planned with the occupancy (clearance) metric. The simulation adds what the map does not know: a
-railing along the hall's south wall and a person walking the west end of the hall, and ``hall_fire_door``
-shut on the first route. The robot waits at the fire door, the controller reports BLOCKED, the supervisor
-walls the door off and replans the longer way through the common room and the north corridor.
+railing jutting from the hall's north wall to just past the hall's middle, a person walking the west end of
+the hall on a diagonal that crosses the robot's last leg, and ``hall_fire_door`` shut on the first route.
+The robot edges past the railing's tip going west, waits at the fire door, the controller reports BLOCKED,
+the supervisor walls the door off and replans the longer way through the common room and the north
+corridor; coming back east the robot meets the railing's tip head on and escape backs it out (Figure 8).
 
 :func:`run_demo` writes ``figure.png`` (as the paper's Figure 8: the map, planned and replanned paths, the
 actual path, the sonar hits that made avoid (dots) and escape (circles) act, the blockages), ``events.jsonl``
@@ -38,8 +40,8 @@ def demo_scenario(world: Any, start: Pose) -> Any:
     return Scenario(
         start=(start.x, start.y, math.degrees(start.theta)),
         world=world,
-        railings=(Railing("hall_railing", (34.3, 19.6), (35.6, 19.9)),),
-        people=(Person("walker", ((27.5, 20.2), (31.5, 20.2)), 0.5),),
+        railings=(Railing("hall_railing", (35.31, 21.4), (35.58, 20.74)),),
+        people=(Person("walker", ((24.0, 21.0), (31.0, 19.9)), 0.5),),
         doors=(DoorSchedule("hall_fire_door", ((0.0, "closed"),)),),
         seed=1,
         duration=600.0,
@@ -123,7 +125,7 @@ def _report_md(doc: dict[str, Any]) -> str:
     lines += [
         f"- proofs: {doc['proofs']}",
         f"- simulated: {doc['robot_time_s']:.1f} s robot time; contacts: {doc['contacts']}; "
-        f"behaviours won: {doc['winners']}",
+        f"behaviours that acted (control cycles won): {doc['winners']}",
         f"- wall time: {doc['total_wall_s']:.2f} s (task {doc['wall_time_s']:.2f} s)",
         "",
         "Files: `figure.png` (as the paper's Figure 8), `events.jsonl` (the supervisor's event log), "

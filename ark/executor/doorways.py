@@ -9,7 +9,8 @@ does not hold free for some heading is not inserted (the door keeps the planner'
 
 The reactive layer applies the same rewrite to every goal list it is given (:func:`doorway_goals`, used by
 :func:`ark.executor.controller.controller_for`), with the world's own geometry deciding which waypoints are
-free (:func:`clear_of_structure`), so a robot driven by a raw planner route (``ark sim``) crosses centred too.
+free (:func:`clear_of_structure`), so a robot driven by a raw planner route (``ark sim``) crosses centred too;
+it first moves subgoals that hug a wall away from it (:func:`off_structure`).
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from ark.params import RobotParams
 from ark.types import Pose
 from ark.world.model import Door, Wall, World
 
-__all__ = ["Crossing", "clear_of_structure", "crossings", "doorway_goals", "through_doors"]
+__all__ = ["Crossing", "clear_of_structure", "crossings", "doorway_goals", "off_structure", "through_doors"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -158,3 +159,41 @@ def _first_beyond(subgoals: Sequence[Pose], poses: Sequence[Pose], index: int) -
         if k > index:
             return j
     return max(len(subgoals) - 1, 0)
+
+
+def off_structure(goals: Sequence[Pose], world: World, params: RobotParams) -> tuple[Pose, ...]:
+    """``goals`` with every subgoal but the last moved straight away from the nearest wall or closed door to
+    ``diameter + escape_distance`` from it, where that point is farther from all structure than the subgoal.
+
+    A planner route hugs corners at little more than the robot's radius; there avoid and escape keep the robot
+    from ever getting within the goal tolerance, and the controller reports BLOCKED. At the new distance the
+    robot, even turned towards the structure, reads a robot radius more than ``escape_distance``.
+    """
+    want = 2.0 * params.radius + params.escape_distance
+    segments = [(w.start, w.end) for w in world.obstacles if isinstance(w, Wall)]
+    segments += [(d.start, d.end) for d in world.doors if d.state == "closed"]
+    if not segments or len(goals) < 2:
+        return tuple(goals)
+
+    def nearest(x: float, y: float) -> tuple[float, float, float]:
+        best = (math.inf, x, y)
+        for (ax, ay), (bx, by) in segments:
+            dx, dy = bx - ax, by - ay
+            span = dx * dx + dy * dy
+            t = 0.0 if span == 0 else max(0.0, min(1.0, ((x - ax) * dx + (y - ay) * dy) / span))
+            px, py = ax + t * dx, ay + t * dy
+            d = math.hypot(x - px, y - py)
+            if d < best[0]:
+                best = (d, px, py)
+        return best
+
+    moved = []
+    for g in goals[:-1]:
+        d, px, py = nearest(g.x, g.y)
+        if 0 < d < want:
+            k = want / d
+            candidate = Pose(px + (g.x - px) * k, py + (g.y - py) * k, g.theta)
+            if nearest(candidate.x, candidate.y)[0] > d:
+                g = candidate
+        moved.append(g)
+    return (*moved, goals[-1])

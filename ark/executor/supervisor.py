@@ -19,8 +19,8 @@ and polls GETSTAT, GETPOS and the robot clock every ``poll_period`` seconds of r
 * Concurrent replanning: while a segment executes, a background thread plans the alternative that assumes
   the segment fails just ahead of the robot, for each pose where the robot comes to a stop (standing for
   a thirtieth of ``blocked_window``): BLOCKED needs that whole window without progress, so it finds the
-  robot there. A driving robot's key changes every cell, and plans for it would go unused. When failure comes at that pose the supervisor
-  switches to the precomputed plan at once; otherwise it plans then.
+  robot there (a driving robot's key changes every cell, and plans for it would go unused). When failure
+  comes at that pose the supervisor switches to the precomputed plan at once; otherwise it plans then.
 """
 
 from __future__ import annotations

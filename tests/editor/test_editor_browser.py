@@ -366,21 +366,26 @@ def test_editor_browser_double_click_survives_redraw(editor: tuple[Any, Path, li
 
 
 def test_editor_browser_typing_survives_validation_answer(editor: tuple[Any, Path, list[str]]) -> None:
-    """EDIT-9: text typed into a panel field and not yet committed is kept when the validation of an earlier
-    edit answers meanwhile (the answer rebuilds the panel), and is committed when the field is left."""
+    """EDIT-9: the validation answer for an earlier edit, coming while the user is typing in a panel field,
+    leaves the field and its caret alone: the text typed before and after it is committed as one value."""
     page, path, errors = editor
     held: list[Any] = []
-    page.route("**/api/validate", held.append)  # hold the validation answer back until the text is typed
+    page.route("**/api/validate", held.append)  # hold the validation answer back until typing has begun
     with page.expect_request("**/api/validate"):
         _drag(page, (1.0, 1.0), (2.0, 3.0))  # an edit: the place Start moves, its validation is asked for
     page.mouse.click(*_at(page, 8.0, 2.0))  # select the cylinder p1
-    page.fill("#item-form [data-field=radius]", "0.75")
+    field = "#item-form [data-field=radius]"
+    page.click(field)
+    page.keyboard.press("Control+a")
+    page.keyboard.type("0.")
     assert len(held) == 1
     held[0].continue_()
     page.wait_for_function("() => window.arkEditor.idle()")  # the answer has come and the page has redrawn
-    assert page.input_value("#item-form [data-field=radius]") == "0.75"
+    page.keyboard.type("75")
+    assert page.input_value(field) == "0.75"
     page.mouse.click(*_at(page, 9.9, 0.1))  # leaving the field commits it
     assert _cylinder_radius(page) == 0.75
+    assert page.evaluate("window.arkEditor.history()")["undo"] == 2  # the move, then the radius: one step
     _save(page, "saved small.ark")
     assert load_world(path).obstacles[1] == Cylinder("p1", (8.0, 2.0), 0.75)
     assert errors == []

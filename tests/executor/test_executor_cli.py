@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 import os
 import signal
@@ -99,8 +100,31 @@ def test_serve_bad_input_exits_2(tmp_path: Path) -> None:
     assert main(["serve", "--world", str(tmp_path / "none.ark"), "--port", "70000"]) == 2
 
 
+def _walk() -> list[tuple[float, float]]:
+    from ark.executor.demo import demo_scenario
+    from ark.types import Pose
+
+    return [tuple(p) for p in demo_scenario(None, Pose(0.0, 0.0, 0.0)).people[0].path]
+
+
+def _events_path(log: Path) -> list[list[float]]:
+    """The polled robot poses of the event log's status and subgoal events, as (t, x, y) rows."""
+    rows = [json.loads(line) for line in log.read_text().splitlines()]
+    return [[r["t"], r["pose"][0], r["pose"][1]] for r in rows if "pose" in r]
+
+
+def _polylines_cross(a: list[tuple[float, float]], b: list[tuple[float, float]]) -> bool:
+    def side(p: tuple[float, float], q: tuple[float, float], r: tuple[float, float]) -> float:
+        return (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
+
+    return any(side(a0, a1, b0) * side(a0, a1, b1) < 0 and side(b0, b1, a0) * side(b0, b1, a1) < 0
+               for a0, a1 in itertools.pairwise(a) for b0, b1 in itertools.pairwise(b))
+
+
 def test_demo_writes_its_outputs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    """EXEC-17: the demo succeeds with one replan around hall_fire_door and writes figure, log and report."""
+    """EXEC-17: the demo succeeds with one replan around hall_fire_door and writes figure, log and report; on
+    the way the robot meets the unmodelled railing and escape acts (Figure 8), and the walker's diagonal
+    crosses the robot's path, all without a contact."""
     from ark.executor.demo import run_demo
 
     assert run_demo(tmp_path / "out") == 0
@@ -112,6 +136,9 @@ def test_demo_writes_its_outputs(tmp_path: Path, capsys: pytest.CaptureFixture[s
     assert [b["door"] for b in report["blockages"]] == ["hall_fire_door"]
     assert report["first_plan"]["certificate"]["checked"] is True
     assert report["contacts"] == 0
+    assert report["winners"].get("escape", 0) > 0 and report["winners"].get("avoid", 0) > 0
+    assert "escape" in (out / "report.md").read_text()
+    assert _polylines_cross(_walk(), [tuple(p[1:3]) for p in _events_path(out / "events.jsonl")])
     assert report["total_wall_s"] < 60
     assert "SUCCESS" in capsys.readouterr().out
 

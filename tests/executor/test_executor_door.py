@@ -203,20 +203,34 @@ def test_controller_sends_goal_lists_through_door_centres(params: RobotParams) -
 
 
 def test_planned_route_through_lab_door_crosses_centred(params: RobotParams) -> None:
-    """EXEC-11: york-lab-planned: the planner's route hugs lab_door's frame, yet the robot crosses the doorway
-    within a few centimetres of its centre line, square to it, with no contact and no BLOCKED at the door."""
+    """EXEC-11: york-lab-planned: the planner's route hugs lab_door's frame and the corner at the ramp
+    corridor's top, yet the robot crosses the doorway within a few centimetres of its centre line, square to
+    it, and reaches GOAL with no contact."""
     from pathlib import Path
 
     from ark.sim.runner import simulate
     from ark.sim.scenario import load_scenario
 
     scenario = load_scenario(Path(__file__).parents[2] / "scenarios" / "york-lab-planned.json")
-    result = simulate(scenario, params, duration=25.0)
-    assert result.outcome != "BLOCKED" and not result.contacts
+    result = simulate(scenario, params)
+    assert result.outcome == "GOAL" and not result.contacts
     door = result.world.doors[[d.name for d in result.world.doors].index("lab_door")]
     mid_y = (door.start[1] + door.end[1]) / 2
-    crossing = [r for r in result.trace.rows if abs(r.x - door.start[0]) <= params.radius]
+    crossing = [r for r in result.trace.rows if abs(r.x - door.start[0]) <= params.radius and abs(r.y - mid_y) < 1.0]
     assert crossing, "the robot never reached the doorway"
     assert max(abs(r.y - mid_y) for r in crossing) < 0.05
     assert max(abs(math.remainder(r.theta, 2 * math.pi)) for r in crossing) < math.radians(10)
     assert max(r.x for r in result.trace.rows) > door.start[0] + params.radius + params.avoid_distance / 2
+
+
+def test_subgoals_are_moved_off_structure(params: RobotParams) -> None:
+    """EXEC-11: a subgoal hugging a wall is moved straight away from it to diameter + escape_distance; one
+    already that far, and the final goal, stay where they are."""
+    from ark.executor.doorways import off_structure
+
+    world = two_door_world()
+    want = 2 * params.radius + params.escape_distance
+    hugging, clear, final = Pose(2.0, 0.2, 0.3), Pose(2.0, 2.5, 0.0), Pose(7.9, 2.5, 0.0)
+    moved = off_structure([hugging, clear, final], world, params)
+    assert (moved[0].x, moved[0].y, moved[0].theta) == pytest.approx((2.0, want, 0.3))
+    assert moved[1:] == (clear, final)

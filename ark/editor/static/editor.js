@@ -741,7 +741,6 @@
   function input(value, onValue, attrs) {
     const node = document.createElement("input");
     node.value = value === null || value === undefined ? "" : String(value);
-    node.dataset.shown = node.value; // what the data said, to tell the user's pending text from it
     for (const [k, v] of Object.entries(attrs || {})) node.setAttribute(k, v);
     node.addEventListener("change", () => {
       const ok = onValue(node.value);
@@ -786,14 +785,7 @@
 
   function refreshPanel() {
     const form = $("item-form");
-    const active = document.activeElement;
-    const focused = active && form.contains(active) ? active.getAttribute("data-field") : null;
-    // Text typed into the focused field but not yet committed (no change event yet) must survive a
-    // rebuild that comes meanwhile, such as a validation answer for an earlier edit.
-    const pending =
-      focused && /^(INPUT|TEXTAREA)$/.test(active.tagName) && active.value !== active.dataset.shown
-        ? { sel: state.selection, shown: active.dataset.shown, value: active.value, from: active.selectionStart, to: active.selectionEnd }
-        : null;
+    const focused = document.activeElement && document.activeElement.getAttribute("data-field");
     form.replaceChildren();
     const item = itemAt(state.selection);
     if (!item) {
@@ -808,24 +800,11 @@
     const kind = kindOf(state.selection.col, item);
     $("item-title").textContent = kind;
     for (const [field, type] of FIELDS[kind]) buildField(form, item, field, type);
-    for (const problem of state.problems) {
-      if (problem.item === item.name) {
-        const p = document.createElement("p");
-        p.className = "item-error";
-        p.textContent = problem.message;
-        form.appendChild(p);
-      }
-    }
+    refreshItemProblems();
     refreshHeader();
     if (focused) {
       const again = form.querySelector(`[data-field="${focused}"]`);
-      if (again) {
-        // Only while the same field of the same item still shows the same data: a real change wins.
-        const same = pending && pending.sel === state.selection && again.dataset.shown === pending.shown;
-        if (same) again.value = pending.value;
-        again.focus();
-        if (same && typeof pending.from === "number") again.setSelectionRange(pending.from, pending.to);
-      }
+      if (again) again.focus();
     }
   }
 
@@ -856,7 +835,6 @@
       area.rows = Math.min(Math.max(item.polygon.length, 3), 10);
       area.setAttribute("data-field", field);
       area.value = item.polygon.map((p) => `${p[0]}, ${p[1]}`).join("\n");
-      area.dataset.shown = area.value;
       area.addEventListener("change", () => {
         const pts = area.value
           .split("\n")
@@ -870,6 +848,22 @@
     }
   }
 
+  // The selected item's problems, under its fields (which are left as they are).
+  function refreshItemProblems() {
+    const form = $("item-form");
+    for (const old of form.querySelectorAll(".item-error")) old.remove();
+    const item = itemAt(state.selection);
+    if (!item) return;
+    for (const problem of state.problems) {
+      if (problem.item === item.name) {
+        const p = document.createElement("p");
+        p.className = "item-error";
+        p.textContent = problem.message;
+        form.appendChild(p);
+      }
+    }
+  }
+
   // During a drag only the values change: update them without rebuilding the form.
   function refreshPanelValues() {
     const item = itemAt(state.selection);
@@ -880,7 +874,6 @@
       if (field === "polygon") node.value = value.map((p) => `${p[0]}, ${p[1]}`).join("\n");
       else if (index !== undefined) node.value = value ? value[Number(index)] : "";
       else node.value = value;
-      node.dataset.shown = node.value;
     }
   }
 
@@ -930,7 +923,11 @@
       });
       list.appendChild(li);
     }
-    refreshPanel();
+    // An answer from the server can come while the user is typing in a field: rebuilding the fields then
+    // would replace the input under the caret (the rest of the text would land in a new one), so only the
+    // problem lines are redrawn; the fields show the same data as before.
+    refreshItemProblems();
+    refreshHeader();
     render();
   }
 
