@@ -77,7 +77,10 @@ def test_door_schedules_shrink_to_a_readable_schedule() -> None:
     world = World("one", (0.0, 4.0), (0.0, 4.0), doors=(Door("a", (1.0, 2.0), (2.0, 2.0)),
                                                        Door("b", (2.0, 1.0), (2.0, 0.0))))
     found = find(door_schedules(world), lambda ds: any(d.kind == "hinged" for d in ds), settings=FIND)
-    assert found == (DoorSchedule("a", ((0.0, "open"),), "hinged", "start", "left", 0.1),)
+    # which of the two doors survives depends on how far the shrinker gets (skipping the first door is
+    # lexicographically smaller); everything else about the schedule must be minimal
+    assert len(found) == 1 and found[0].door in ("a", "b")
+    assert found[0] == DoorSchedule(found[0].door, ((0.0, "open"),), "hinged", "start", "left", 0.1)
 
 
 @settings(max_examples=30, database=None, deadline=None)
