@@ -17,7 +17,7 @@ __all__ = ["VERBS", "main"]
 VERBS: dict[str, tuple[str, str]] = {
     "check": ("ark.cli.check", "validate a map (.ark world or ROS map_server .yaml)"),
     "show": ("ark.cli.show", "render a map (.ark or ROS .yaml) to a picture: -o out.png|out.svg"),
-    "demo": ("ark.cli.demo", "validate and render every bundled map into demo-out/"),
+    "demo": ("ark.cli.demo", "the main job: render the bundled maps, run the York lab task with a replan (demo-out/)"),
     "plan": ("ark.cli.plan", "plan a certified route: MAP --from A --to B [--metric M] [--json] [--plot out.png]"),
     "prove": ("ark.cli.prove", "discharge the proof obligations in proofs/ (z3, model checking); --mutants"),
     "edit": ("ark.cli.edit", "edit a map in the browser: serves a local page on 127.0.0.1 (--port P)"),
