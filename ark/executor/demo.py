@@ -6,7 +6,8 @@ railing jutting from the hall's north wall to just past the hall's middle, a per
 the hall on a diagonal that crosses the robot's last leg, and ``hall_fire_door`` shut on the first route.
 The robot edges past the railing's tip going west, waits at the fire door, the controller reports BLOCKED,
 the supervisor walls the door off and replans the longer way through the common room and the north
-corridor; coming back east the robot meets the railing's tip head on and escape backs it out (Figure 8).
+corridor, passing the railing's tip again on the way back east (avoid steers it clear; whether escape also
+acts there depends on centimetres of the wait pose, so the report counts it rather than promising it).
 
 :func:`run_demo` writes ``figure.png`` (as the paper's Figure 8: the map, planned and replanned paths, the
 actual path, the sonar hits that made avoid (dots) and escape (circles) act, the blockages), ``events.jsonl``

@@ -3,9 +3,15 @@
 A lattice path may reach a doorway obliquely and turn inside it, where the jambs sit within avoid's
 threshold of the forward sonars. For every door the planned path crosses, :func:`through_doors` replaces
 the subgoals inside the door's approach box by two waypoints on the door's centre line, ``D`` before and
-``D`` after it (``D = radius + avoid_distance``), so the robot arrives aligned with the door's normal and
-drives through centred, where door transit and the side sonars keep it. A waypoint whose cell the planner
-does not hold free for some heading is not inserted (the door keeps the planner's own subgoals).
+``D`` after it, so the robot arrives aligned with the door's normal and drives through centred, where door
+transit and the side sonars keep it. After the door ``D = radius + avoid_distance`` (the near standoff); before
+it ``D`` is the door's width plus ``radius + governor_margin``, where that waypoint and the point
+``avoid_distance`` farther out are free (room to turn square there), else the near standoff. A hinged panel
+swung open towards the robot lies along a jamb's normal, up to one door width from the door line: a robot
+turning in from the side towards a standoff inside that reach sees the panel ahead as a closed door (door
+transit waits); from beyond it, it turns square first and the panel lies beside its corridor. A waypoint
+whose cell the planner does not hold free for some heading is not inserted (the door keeps the planner's own
+subgoals).
 
 The reactive layer applies the same rewrite to every goal list it is given (:func:`doorway_goals`, used by
 :func:`ark.executor.controller.controller_for`), with the world's own geometry deciding which waypoints are
@@ -25,7 +31,8 @@ from ark.params import RobotParams
 from ark.types import Pose
 from ark.world.model import Door, Wall, World
 
-__all__ = ["Crossing", "clear_of_structure", "crossings", "doorway_goals", "off_structure", "through_doors"]
+__all__ = ["Crossing", "clear_of_structure", "crossings", "doorway_goals", "off_structure", "standoffs",
+           "through_doors"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -78,7 +85,6 @@ def through_doors(
     is_free: Callable[[float, float], bool],
 ) -> tuple[Pose, ...]:
     """``subgoals`` with each door crossing of ``poses`` replaced by the two centre-line waypoints."""
-    depth = params.radius + params.avoid_distance
     result = list(subgoals)
     for crossing in crossings(poses, doors):
         door = crossing.door
@@ -88,11 +94,19 @@ def through_doors(
         nx, ny = -uy * crossing.sign, ux * crossing.sign  # the normal, pointing the way the path goes
         mx, my = (ax + bx) / 2, (ay + by) / 2
         heading = math.atan2(ny, nx)
-        before = Pose(mx - depth * nx, my - depth * ny, heading)
-        after = Pose(mx + depth * nx, my + depth * ny, heading)
-        if not (is_free(before.x, before.y) and is_free(after.x, after.y)):
+        far, near = standoffs(door, params)
+        for depth in (far, near):
+            before = Pose(mx - depth * nx, my - depth * ny, heading)
+            after = Pose(mx + near * nx, my + near * ny, heading)  # beyond the door: the standoff is behind it
+            # a far standoff needs room: free avoid_distance farther out too, so the robot can turn square there
+            room = params.avoid_distance if depth > near else 0.0
+            if (is_free(before.x, before.y) and is_free(after.x, after.y)
+                    and is_free(before.x - room * nx, before.y - room * ny)):
+                break
+        else:
             continue
-        inside = [i for i, g in enumerate(result) if _in_box(door, g, depth)]
+        # the box is the farthest standoff's, so a second rewrite of the list finds the waypoints inside it
+        inside = [i for i, g in enumerate(result) if _in_box(door, g, far)]
         if not inside:
             # no subgoal near the door: insert both before the first subgoal beyond the crossing
             j = _first_beyond(result, poses, crossing.index)
@@ -102,6 +116,13 @@ def through_doors(
         else:
             result[inside[0] : inside[-1] + 1] = [before, after]
     return tuple(result)
+
+
+def standoffs(door: Door, params: RobotParams) -> tuple[float, float]:
+    """The centre-line waypoints' distances from ``door``'s line, preferred first: beyond a panel's reach (the
+    door's width) by ``radius + governor_margin``, then the near standoff ``radius + avoid_distance``."""
+    near = params.radius + params.avoid_distance
+    return max(near, math.dist(door.start, door.end) + params.radius + params.governor_margin), near
 
 
 def _in_box(door: Door, g: Pose, depth: float) -> bool:
@@ -145,10 +166,10 @@ def doorway_goals(goals: Sequence[Pose], start: Pose, doors: Sequence[Door], par
     """
     if not goals:
         return tuple(goals)
-    depth = params.radius + params.avoid_distance
     # within a goal tolerance (twice, for the estimate's drift) of the box: the standoff counts as reached
-    reached = depth + 2.0 * params.goal_tolerance
-    ahead = [d for d in doors if math.dist(d.start, d.end) > 0 and not _in_box(d, start, reached)]
+    slack = 2.0 * params.goal_tolerance
+    ahead = [d for d in doors
+             if math.dist(d.start, d.end) > 0 and not _in_box(d, start, standoffs(d, params)[0] + slack)]
     return through_doors(goals, (start, *goals), ahead, params, is_free)
 
 

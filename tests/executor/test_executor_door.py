@@ -14,7 +14,7 @@ from ark.arbiter.governor import stop_distance
 from ark.behaviours.common import Inputs, derive
 from ark.behaviours.door_transit import DoorMode, DoorState, door_geometry, door_transit
 from ark.errors import InvalidArgument
-from ark.executor.doorways import crossings, through_doors
+from ark.executor.doorways import crossings, standoffs, through_doors
 from ark.executor.simsession import SimSession
 from ark.params import RobotParams, load
 from ark.sim.scenario import DoorSchedule, Scenario
@@ -131,8 +131,8 @@ def test_waypoints_cross_doors_on_the_centre_line() -> None:
     found = crossings(poses, [DOOR])
     assert [c.door.name for c in found] == ["d"] and found[0].index == 10
     subgoals = through_doors([Pose(3.9, 1.47, 0.0), poses[-1]], poses, [DOOR], P, lambda x, y: True)
-    depth = P.radius + P.avoid_distance
-    assert subgoals[0] == Pose(4.0 - depth, 1.5, 0.0)
+    far, depth = standoffs(DOOR, P)  # before: beyond a panel's reach; after: the near standoff
+    assert subgoals[0] == Pose(4.0 - far, 1.5, 0.0)
     assert subgoals[1] == Pose(4.0 + depth, 1.5, 0.0)
     assert subgoals[-1] == poses[-1]
     unchanged = through_doors([poses[-1]], poses, [DOOR], P, lambda x, y: False)  # waypoints not free: keep
@@ -191,9 +191,9 @@ def test_controller_sends_goal_lists_through_door_centres(params: RobotParams) -
     ctl.setpos(Pose(2.5, 1.1, 0.0))
     hugging = [Pose(3.95, 1.85, 0.5), Pose(4.05, 1.85, 0.5), Pose(6.5, 1.5, 0.0)]  # 15 cm off a jamb
     ctl.setgoal(hugging)
-    depth = params.radius + params.avoid_distance
+    far, depth = standoffs(world.doors[0], params)
     before, after, last = ctl.goals
-    assert (before.x, before.y, before.theta) == pytest.approx((4.0 - depth, 1.5, 0.0))
+    assert (before.x, before.y, before.theta) == pytest.approx((4.0 - far, 1.5, 0.0))
     assert (after.x, after.y, after.theta) == pytest.approx((4.0 + depth, 1.5, 0.0))
     assert last == hugging[-1]
     ctl.setgoal(ctl.goals)
