@@ -5,6 +5,8 @@
 2. Run the end-to-end task of the paper's Figures 3 and 8 on ``york-lab.ark`` (RoboticsLab to Jenkin,
    occupancy metric, an unmodelled railing, a walking person, a shut fire door that forces a replan):
    see :mod:`ark.executor.demo`. ``--maps-only`` skips it.
+3. Before the task, discharge the proof obligations (``ark prove --check-report``), so the task's report
+   states a proofs status checked in this run; ``--no-proofs`` skips them.
 
 The exit code is 1 if any map fails or the task does not succeed, 2 if the maps folder does not exist.
 """
@@ -43,7 +45,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, default=Path("demo-out"), metavar="DIR",
                         help="folder for the rendered pictures (default: demo-out)")
     parser.add_argument("--maps-only", action="store_true",
-                        help="only validate and render the maps; skip the end-to-end task")
+                        help="only validate and render the maps; skip the proofs and the end-to-end task")
+    parser.add_argument("--no-proofs", action="store_true",
+                        help="skip discharging the proof obligations before the task")
 
 
 def bundled_maps(maps_dir: Path) -> list[tuple[str, Path]]:
@@ -110,6 +114,14 @@ def run(args: argparse.Namespace) -> int:
         return 1
     if args.maps_only:
         return 0
+    if not args.no_proofs:
+        from ark.cli import main as ark_main
+
+        print("\nark prove --check-report", flush=True)
+        if ark_main(["prove", "--check-report"]) != 0:
+            print("ark demo: the proofs did not all hold (see above)", file=sys.stderr)
+            return 1
+        print(flush=True)
     from ark.executor.demo import run_demo
 
     return run_demo(args.out / "task")
