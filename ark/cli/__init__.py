@@ -8,10 +8,11 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import re
 import sys
 from collections.abc import Sequence
 
-__all__ = ["VERBS", "main"]
+__all__ = ["VERBS", "ArgumentParser", "main"]
 
 # verb -> (module, one-line help). Modules are imported only when their verb runs.
 VERBS: dict[str, tuple[str, str]] = {
@@ -26,6 +27,17 @@ VERBS: dict[str, tuple[str, str]] = {
     "serve": ("ark.cli.serve", "serve the simulated reactive layer over TCP: --port P (--world MAP | --scenario F)"),
     "run": ("ark.cli.run", "execute a task with replanning: MAP --from A --to B [--connect HOST:PORT]"),
 }
+
+
+class ArgumentParser(argparse.ArgumentParser):
+    """Every verb's parser: a value that starts with a minus sign and a digit (``-5``, ``-1.5,-2,90``,
+    ``-.5e-3``) is a value, never an option, so ``--from -5,3`` works as typed (plain argparse accepts only a
+    single negative number there). No ark option name starts with a digit, so nothing is lost."""
+
+    def __init__(self, *args: object, **kwargs: object) -> None:
+        super().__init__(*args, **kwargs)  # type: ignore[arg-type]
+        # argparse consults this pattern to tell a negative number from an option.
+        self._negative_number_matcher = re.compile(r"^-\.?\d[\d.,eE+-]*$")
 
 
 def _usage() -> str:
@@ -50,7 +62,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     module_name, help_text = VERBS[verb]
     module = importlib.import_module(module_name)
-    parser = argparse.ArgumentParser(prog=f"ark {verb}", description=help_text)
+    parser = ArgumentParser(prog=f"ark {verb}", description=help_text)
     module.add_arguments(parser)
     try:
         args = parser.parse_args(args_in[1:])
