@@ -121,14 +121,14 @@ def _checker_parts() -> list[Part]:
             found += 1
             path = out.path()
             extra = {"heuristic": out.heuristic} if hasattr(out, "heuristic") else {}
-            cert = certificate.Certificate("optimal", starts, goal_cell, -1, float(out.labels[out.goal]),
-                                           out.labels, out.pred, path, **extra)
+            cert = certificate.Certificate("optimal", starts, goal_cell, -1, float(out.label(out.goal)),
+                                           out.dense_labels(), out.dense_pred(), path, **extra)
             if certificate.check(cert, lat):
                 genuine_ok += 1
             else:
                 parts.append(Part(f"trial {trial}: genuine optimal certificate", False, "rejected"))
-            cheaper = certificate.Certificate("optimal", starts, goal_cell, -1, cert.cost * 0.5, out.labels * 0.5,
-                                              out.pred, path, **extra)
+            cheaper = certificate.Certificate("optimal", starts, goal_cell, -1, cert.cost * 0.5, out.dense_labels() * 0.5,
+                                              out.dense_pred(), path, **extra)
             false_unreachable = np.zeros(lat.n_states, dtype=bool)
             false_unreachable[starts] = True
             lie = certificate.Certificate("unreachable", starts, goal_cell, -1, reached=false_unreachable)

@@ -24,6 +24,7 @@ for a start, the robot may set off facing any way; for a goal, any arrival headi
 from __future__ import annotations
 
 import math
+import os
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -39,7 +40,7 @@ from ark.planner.lattice import LatticeSpec, heading_angles, move_vectors, neare
 from ark.planner.metrics import CLEARANCE_DECAY, CLEARANCE_WEIGHT, METRICS, build_lattice
 from ark.planner.peephole import Segment, segments_of, subgoals
 from ark.planner.peephole import smooth as smooth_subgoals
-from ark.planner.search import shortest, uncertainty
+from ark.planner.search import BYTES_PER_CELL, BYTES_PER_TOUCHED_STATE, shortest, uncertainty
 from ark.types import Pose
 from ark.world.model import World
 from ark.world.raster import OccupancyRaster
@@ -49,8 +50,30 @@ __all__ = ["Endpoint", "PlanResult", "plan"]
 Endpoint = str | Pose | Sequence[float]
 IntArray = npt.NDArray[np.int64]
 
-# About 45 bytes a state at peak: 20 M states is under a gigabyte.
-MAX_STATES = 20_000_000
+# Per cell, besides the search's tables: occupancy and free space (1 + 1), region cost, weight and the
+# heuristic (8 each), resampling and rasterising temporaries (about 24).
+GRID_BYTES_PER_CELL = 1 + 1 + 8 + 8 + 8 + 24
+
+
+def memory_available() -> int:
+    """Bytes of memory the system can give this process now (``MemAvailable``, else free physical pages)."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return int(os.sysconf("SC_AVPHYS_PAGES")) * int(os.sysconf("SC_PAGE_SIZE"))
+    except (ValueError, OSError, AttributeError):
+        return 1 << 62  # unknown: let the allocator decide
+
+
+def bytes_needed(cells: int, headings: int) -> int:
+    """The most memory one plan on a grid of ``cells`` cells can take: every state touched (a search that
+    floods the lattice, as an unreachable goal makes it) plus the per-cell arrays."""
+    return cells * headings * BYTES_PER_TOUCHED_STATE + cells * (BYTES_PER_CELL + GRID_BYTES_PER_CELL)
 
 REASONS = ("ok", "start-outside-map", "goal-outside-map", "start-in-collision", "goal-in-collision", "unreachable")
 
@@ -132,23 +155,34 @@ def _resolve(grid: Grid, spec: Endpoint, what: str) -> tuple[tuple[int, int] | N
     return grid.cell_of(x, y), k
 
 
-def _check_size(map_: World | OccupancyRaster | Grid, resolution: float | None, headings: int, limit: int) -> None:
-    """Refuse, before allocating anything, a lattice too large to plan on."""
+def _check_size(
+    map_: World | OccupancyRaster | Grid, resolution: float | None, headings: int, limit: int | None
+) -> None:
+    """Refuse, before allocating anything, a lattice larger than ``limit`` states or than memory can hold."""
     if isinstance(map_, Grid):
-        n = map_.n_states
-    elif isinstance(map_, World):
-        res = 0.05 if resolution is None else resolution
+        cells, headings = map_.shape[0] * map_.shape[1], map_.headings
+    else:
+        if isinstance(map_, World):
+            res = 0.05 if resolution is None else resolution
+            width, height = map_.width, map_.height
+        elif isinstance(map_, OccupancyRaster):
+            res = map_.resolution if resolution is None else resolution
+            width, height = map_.shape[1] * map_.resolution, map_.shape[0] * map_.resolution
+        else:
+            return
         if not (math.isfinite(res) and res > 0):
             return  # the grid builder reports it
-        n = math.ceil(map_.width / res) * math.ceil(map_.height / res) * headings
-    elif isinstance(map_, OccupancyRaster):
-        factor = 1 if resolution is None else max(1, round(resolution / map_.resolution))
-        n = math.ceil(map_.shape[0] / factor) * math.ceil(map_.shape[1] / factor) * headings
-    else:
-        return
-    if n > limit:
+        cells = math.ceil(width / res - 1e-9) * math.ceil(height / res - 1e-9)
+    n = cells * headings
+    if limit is not None and n > limit:
         raise InvalidArgument(
             f"{n} states (cells x {headings} headings) is more than {limit}: plan at a coarser --resolution"
+        )
+    need, available = bytes_needed(cells, headings), memory_available()
+    if need > available:
+        raise InvalidArgument(
+            f"{n} states (cells x {headings} headings) may need {need} bytes but {available} are available: "
+            "plan at a coarser --resolution or with fewer --headings"
         )
 
 
@@ -204,13 +238,14 @@ def plan(
     clearance_decay: float = CLEARANCE_DECAY,
     fix_range: float | None = None,
     verify: bool = True,
-    max_states: int = MAX_STATES,
+    max_states: int | None = None,
 ) -> PlanResult:
     """Plan from ``start`` to ``goal`` on a world, raster or prepared :class:`Grid` (see the module docstring).
 
     ``resolution`` defaults to 0.05 m for a world and to the raster's own for a raster; a :class:`Grid` keeps its
     own resolution, headings, footprint and margin. ``verify`` runs the independent certificate checker.
-    A lattice of more than ``max_states`` states (about 45 bytes each) is refused with ``InvalidArgument``.
+    A lattice whose worst case (every state touched, see :func:`bytes_needed`) needs more memory than is
+    available, or of more than ``max_states`` states, is refused with ``InvalidArgument`` naming both figures.
     """
     t0 = time.perf_counter()
     timings: dict[str, float] = {}
@@ -237,7 +272,8 @@ def plan(
         return endpoint("start-outside-map", "start", None)
     if goal_cell is None:
         return endpoint("goal-outside-map", "goal", None)
-    free_start: IntArray = starts[grid.free.reshape(-1)[starts]]
+    free = grid.free
+    free_start = np.array([s for s in starts.tolist() if free[state_parts(s, shape)]], dtype=np.int64)
     if len(free_start) == 0:
         return endpoint("start-in-collision", "start", start_cell)
     goal_heads = range(K) if goal_k < 0 else (goal_k,)
@@ -261,7 +297,7 @@ def plan(
         out, limit, below = shortest(lattice, starts, flat_goal, goal_k), None, None
     timings["search"] = (time.perf_counter() - t2) * 1e3
     if out.goal < 0:
-        cert = Certificate("unreachable", starts, flat_goal, goal_k, reached=out.settled)
+        cert = Certificate("unreachable", starts, flat_goal, goal_k, reached=out.states)
         return _result(grid, metric, "unreachable", cert, lattice, verify, timings, t0)
     path = out.path()
     cert = Certificate(
@@ -269,13 +305,14 @@ def plan(
         starts,
         flat_goal,
         goal_k,
-        cost=float(out.labels[out.goal]),
+        cost=out.label(out.goal),
         labels=out.labels,
         pred=out.pred,
         path=path,
         bottleneck=limit,
         below=below,
         heuristic=out.heuristic,
+        labelled=out.states,
     )
     return _result(grid, metric, "ok", cert, lattice, verify, timings, t0)
 

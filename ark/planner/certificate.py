@@ -1,22 +1,28 @@
 """Certificates and their independent checker (this module deliberately shares no code with the search).
 
-A plan's certificate holds distance labels over the labelled (settled) states and their predecessors.
+A plan's certificate lists the labelled (settled) states with their distance labels and predecessors.
 :func:`check` re-derives every edge of the lattice from the :class:`~ark.planner.lattice.LatticeSpec` arrays
 (the move rules are re-implemented here on purpose, so a bug in the search cannot vouch for itself) and
-verifies in O(V + E):
+verifies, touching the labelled states, their moves and the cells' heuristic only:
 
-1. every start state has label 0 and every labelled state is a free state;
+1. every labelled state is a free state with a label >= 0, listed once; every start state is labelled 0, or
+   unlabelled with its heuristic bound already ``>= d*``;
 2. every labelled non-start state has a predecessor that is labelled, a legal move away and tight
    (``d(v) = d(u) + c(u, v)``, with ``d(u) < d(v)``, so predecessor chains end at a start);
 3. for every legal move u -> v out of a labelled state: ``d(v) <= d(u) + c`` when v is labelled, and
-   ``d(u) + c + h(v) >= d*`` when it is not (``d*`` = the least label of a goal state; ``h`` is the search's
-   per-cell heuristic, carried in the certificate and checked here to be consistent: ``h >= 0``, ``h = 0`` at
-   the goal cell and ``h(u) <= c + h(v)`` on every legal forward move, turns leaving it unchanged, hence a
-   lower bound on the cost from any state to the goal);
+   ``d(u) + c + h(v) >= d*`` when it is not (``d*`` = the least label of a goal state);
 4. the returned path starts at a start, ends at a goal state with label ``d*``, and every step is legal and tight.
 
+The heuristic: the certificate carries a per-cell field ``h2``, checked here to be consistent (``h2 >= 0``,
+``h2 = 0`` on goal cells, ``h2(u) <= c + h2(v)`` on every legal forward move; only moves with
+``h2(u) > h2(v)`` need their legality looked up). The checker then derives the heading-aware bound itself:
+``h(k, c) = 0`` on a goal cell, else ``min_j (e_j(c) + h2(c + v_j) + turn_cost * turns(k, j))`` over the
+headings j whose forward move out of c is legal (``e_j`` its cost). ``h`` is consistent: a forward move along
+k costs ``e_k(c) = h_k(c) - h2(c') >= h(k, c) - h(k, c')`` since ``h(k, c') >= h2(c')`` (every term is, by the
+consistency of ``h2``), and a turn changes ``turns`` by one; so ``h`` never overestimates the cost to a goal.
+
 Together these prove that no path reaches any goal state for less than ``d*`` (a path either stays in the
-labelled set, where labels are lower bounds, or leaves it through an edge after which even the straight-line
+labelled set, where labels are lower bounds, or leaves it through an edge after which even the heuristic
 bound to the goal brings it to ``>= d*``).
 
 For "no path", the certificate is the reached set R: it contains every start state, is closed under legal
@@ -29,6 +35,9 @@ cells all have ``u <= B*``. Its certificate adds the set of states reachable thr
 only; checking that this set is closed (in the lattice restricted to ``u < B*``) and excludes every goal state
 proves no path has a bottleneck below ``B*``; the label certificate, checked on the lattice restricted to
 ``u <= B*``, proves the path is the cheapest among those achieving ``B*``.
+
+Labels, predecessors and state sets are stored compactly (one entry per labelled state); dense arrays over
+the whole lattice (``inf`` / ``False`` where unlabelled) are accepted too.
 """
 
 from __future__ import annotations
@@ -41,16 +50,18 @@ import numpy.typing as npt
 
 from ark.planner.lattice import LatticeSpec
 
-__all__ = ["Certificate", "Verdict", "check", "path_cost"]
+__all__ = ["CONDITIONS", "Certificate", "Verdict", "check", "path_cost"]
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
 BoolArray = npt.NDArray[np.bool_]
 CodeArray = npt.NDArray[np.int8]
+Int32Array = npt.NDArray[np.int32]
 
-_MESSAGES = {
+# Every condition the checker enforces, by code (kernels return the code of the first that fails).
+CONDITIONS = {
     1: "a labelled state is not free",
-    2: "a start state's label is not 0",
+    2: "a start state is neither labelled 0 nor bounded away from the goal's cost",
     3: "a labelled state has no legal labelled predecessor",
     4: "a predecessor is not tight",
     5: "the triangle inequality fails on a move between labelled states",
@@ -59,31 +70,43 @@ _MESSAGES = {
     8: "a reached state is not free",
     9: "the reached set is not closed under a legal move",
     10: "the reached set contains a goal state",
+    11: "a state is listed twice or lies outside the lattice",
+    12: "the heuristic is missing, misshapen, negative or not a number",
+    13: "the heuristic is not 0 on a goal cell",
+    14: "the heuristic is not consistent",
+    15: "the path does not run from a start state to a goal state",
+    16: "the path takes an illegal move",
+    17: "the path is not tight",
+    18: "the path's cost is not the least goal label",
+    19: "no goal state is labelled",
+    20: "the reached set does not contain every start state",
 }
 
 
 # Kernels take decoded (k, row, col) triples: 64-bit integer division costs more than the rest of a move check.
 
 
-def _forward_ok(lat: LatticeSpec) -> BoolArray:
-    """The checker's own derivation of forward-move legality: pad the free space with blocked cells (off the
-    grid) and AND the free space at every swept offset."""
-    K, H, W = lat.free.shape
-    reach = int(np.abs(lat.swept).max()) if lat.swept.size else 0
-    padded = np.zeros((K, H + 2 * reach, W + 2 * reach), dtype=bool)
-    padded[:, reach : reach + H, reach : reach + W] = lat.free
-    ok = lat.free.copy()
-    for k in range(K):
-        for j in range(int(lat.swept_n[k])):
-            dx, dy = int(lat.swept[k, j, 0]), int(lat.swept[k, j, 1])
-            ok[k] &= padded[k, reach + dy : reach + dy + H, reach + dx : reach + dx + W]
-    return ok
+@numba.njit(cache=True, inline="always")
+def _fwd(free: BoolArray, swept: IntArray, swept_n: IntArray, k: int, r: int, c: int) -> bool:  # pragma: no cover
+    """The checker's own forward-move rule: the state and every cell the move sweeps are free for heading k
+    (``free`` is (K, H, W), or (1, H, W) when shared by every heading); off the grid is blocked."""
+    Kf, H, W = free.shape
+    fk = k if Kf > 1 else 0
+    if not free[fk, r, c]:
+        return False
+    for j in range(swept_n[k]):
+        rr = r + swept[k, j, 1]
+        cc = c + swept[k, j, 0]
+        if not (0 <= rr < H and 0 <= cc < W) or not free[fk, rr, cc]:
+            return False
+    return True
 
 
 @numba.njit(cache=True, inline="always")
 def _step(  # pragma: no cover
     free: BoolArray,
-    fwd: BoolArray,
+    swept: IntArray,
+    swept_n: IntArray,
     weight: FloatArray,
     step_cost: FloatArray,
     turn_cost: float,
@@ -97,13 +120,14 @@ def _step(  # pragma: no cover
 
     Returns the target state and the move's cost, or a cost of -1.0 when the move is not legal.
     """
-    K = free.shape[0]
+    K = vectors.shape[0]
+    Kf = free.shape[0]
     if i < 2:
         k2 = (k + 1 if k + 1 < K else 0) if i == 0 else (k - 1 if k > 0 else K - 1)
-        return k2, r, c, (turn_cost if free[k2, r, c] else -1.0)
+        return k2, r, c, (turn_cost if free[k2 if Kf > 1 else 0, r, c] else -1.0)
     r2 = r + vectors[k, 1]
     c2 = c + vectors[k, 0]
-    if not fwd[k, r, c]:
+    if not _fwd(free, swept, swept_n, k, r, c):
         return k, r2, c2, -1.0
     cost: float = step_cost[k] * (weight[r, c] + weight[r2, c2]) * 0.5
     return k, r2, c2, cost
@@ -112,25 +136,27 @@ def _step(  # pragma: no cover
 @numba.njit(cache=True)
 def _move_cost(  # pragma: no cover
     free: BoolArray,
-    fwd: BoolArray,
+    swept: IntArray,
+    swept_n: IntArray,
     weight: FloatArray,
     step_cost: FloatArray,
     turn_cost: float,
     vectors: IntArray,
-    ka: int,
-    ra: int,
-    ca: int,
-    kb: int,
-    rb: int,
-    cb: int,
+    a: int,
+    b: int,
 ) -> float:
-    """The cost of the move from state (ka, ra, ca) to (kb, rb, cb), or -1.0 when it is not a legal move."""
-    K, H, W = free.shape
-    if not (0 <= ka < K and 0 <= ra < H and 0 <= ca < W) or not free[ka, ra, ca]:
+    """The cost of the move from state a to state b, or -1.0 when it is not a legal move."""
+    K = vectors.shape[0]
+    Kf, H, W = free.shape
+    HW = H * W
+    if not (0 <= a < K * HW and 0 <= b < K * HW):
+        return -1.0
+    ka, ra, ca = a // HW, (a % HW) // W, a % W
+    if not free[ka if Kf > 1 else 0, ra, ca]:
         return -1.0
     for i in range(3):
-        k2, r2, c2, cost = _step(free, fwd, weight, step_cost, turn_cost, vectors, ka, ra, ca, i)
-        if k2 == kb and r2 == rb and c2 == cb:
+        k2, r2, c2, cost = _step(free, swept, swept_n, weight, step_cost, turn_cost, vectors, ka, ra, ca, i)
+        if (k2 * H + r2) * W + c2 == b and 0 <= r2 < H and 0 <= c2 < W:
             return cost
     return -1.0
 
@@ -138,7 +164,8 @@ def _move_cost(  # pragma: no cover
 @numba.njit(cache=True, nogil=True)
 def _path_costs(  # pragma: no cover
     free: BoolArray,
-    fwd: BoolArray,
+    swept: IntArray,
+    swept_n: IntArray,
     weight: FloatArray,
     step_cost: FloatArray,
     turn_cost: float,
@@ -146,53 +173,104 @@ def _path_costs(  # pragma: no cover
     path: IntArray,
 ) -> FloatArray:
     """The cost of each step of ``path`` (state numbers); -1.0 marks an illegal step."""
-    K, H, W = free.shape
-    HW = H * W
     out = np.empty(max(len(path) - 1, 0))
     for i in range(len(path) - 1):
-        a, b = path[i], path[i + 1]
-        if not (0 <= a < K * HW and 0 <= b < K * HW):
-            out[i] = -1.0
-            continue
-        out[i] = _move_cost(
-            free, fwd, weight, step_cost, turn_cost, vectors,
-            a // HW, (a % HW) // W, a % W, b // HW, (b % HW) // W, b % W,
-        )
+        out[i] = _move_cost(free, swept, swept_n, weight, step_cost, turn_cost, vectors, path[i], path[i + 1])
     return out
 
 
 @numba.njit(cache=True, nogil=True)
 def _inconsistent(  # pragma: no cover
-    fwd: BoolArray, weight: FloatArray, step_cost: FloatArray, vectors: IntArray, h: FloatArray, tol: float
+    free: BoolArray, swept: IntArray, swept_n: IntArray, weight: FloatArray, step_cost: FloatArray,
+    vectors: IntArray, h: FloatArray, tol: float,
 ) -> int:
-    """The first state whose legal forward move breaks h(u) <= c + h(v), or -1."""
-    K, H, W = fwd.shape
-    for k in range(K):
-        for r in range(H):
-            for c in range(W):
-                if fwd[k, r, c]:
-                    r2 = r + vectors[k, 1]
-                    c2 = c + vectors[k, 0]
-                    if h[r, c] > step_cost[k] * (weight[r, c] + weight[r2, c2]) * 0.5 + h[r2, c2] + tol:
+    """The first state whose legal forward move breaks h(u) <= c + h(v), or -1. Moves with h(u) <= h(v) hold
+    whatever their cost (costs are >= 0), so only the others have their legality looked up."""
+    K = vectors.shape[0]
+    _, H, W = free.shape
+    for r in range(H):
+        for c in range(W):
+            hu = h[r, c]
+            for k in range(K):
+                r2 = r + vectors[k, 1]
+                c2 = c + vectors[k, 0]
+                if not (0 <= r2 < H and 0 <= c2 < W) or hu <= h[r2, c2] + tol:
+                    continue
+                if _fwd(free, swept, swept_n, k, r, c):
+                    if hu > step_cost[k] * (weight[r, c] + weight[r2, c2]) * 0.5 + h[r2, c2] + tol:
                         state: int = (k * H + r) * W + c
                         return state
     return -1
 
 
 @numba.njit(cache=True, nogil=True)
+def _index(states: IntArray, K: int, HW: int, cellslot: Int32Array) -> tuple[int, IntArray]:  # pragma: no cover
+    """Give every cell holding a listed state a slot; returns (code, position of each state in the slot table,
+    ``slot * K + k``): code 11 when a state is listed twice or out of range."""
+    pos = np.empty(len(states), dtype=np.int64)
+    used = 0
+    for i in range(len(states)):
+        s = states[i]
+        if not 0 <= s < K * HW:
+            return 11, pos
+        cell = s % HW
+        if cellslot[cell] < 0:
+            cellslot[cell] = used
+            used += 1
+        pos[i] = cellslot[cell] * K + s // HW
+    seen = np.zeros(used * K, dtype=np.bool_)
+    for i in range(len(states)):
+        if seen[pos[i]]:
+            return 11, pos
+        seen[pos[i]] = True
+    return 0, pos
+
+
+@numba.njit(cache=True, inline="always")
+def _bound(  # pragma: no cover
+    free: BoolArray, swept: IntArray, swept_n: IntArray, weight: FloatArray, step_cost: FloatArray,
+    turn_cost: float, vectors: IntArray, h: FloatArray, goal_bits: Int32Array, r: int, c: int, out: FloatArray,
+) -> None:
+    """The heading-aware bound h(., c) of the module docstring, for every heading at cell (r, c)."""
+    K = vectors.shape[0]
+    W = free.shape[2]
+    if goal_bits[r * W + c] != 0:
+        out[:] = 0.0
+        return
+    for j in range(K):
+        out[j] = np.inf
+        if _fwd(free, swept, swept_n, j, r, c):
+            r2 = r + vectors[j, 1]
+            c2 = c + vectors[j, 0]
+            out[j] = step_cost[j] * (weight[r, c] + weight[r2, c2]) * 0.5 + h[r2, c2]
+    for _ in range(K):  # relax around the heading cycle until every entry is the min-plus distance
+        changed = False
+        for j in range(K):
+            b = min(out[j - 1], out[(j + 1) % K]) + turn_cost
+            if b < out[j]:
+                out[j] = b
+                changed = True
+        if not changed:
+            break
+
+
+@numba.njit(cache=True, nogil=True)
 def _check_labels(  # pragma: no cover
     free: BoolArray,
-    fwd: BoolArray,
+    swept: IntArray,
+    swept_n: IntArray,
     weight: FloatArray,
     step_cost: FloatArray,
     turn_cost: float,
     vectors: IntArray,
-    is_start: BoolArray,
+    states: IntArray,
     labels: FloatArray,
     pred: CodeArray,
+    starts: IntArray,
+    goal_bits: Int32Array,
+    h: FloatArray,
     dstar: float,
     tol: float,
-    hcell: FloatArray,
 ) -> tuple[int, int]:
     """Conditions 1-3 of the module docstring in one pass over the labelled states.
 
@@ -201,40 +279,87 @@ def _check_labels(  # pragma: no cover
     names one source, so counting the verified claims against the labelled non-start states proves every
     such state has a labelled, legal, tight predecessor.
     """
-    K, H, W = free.shape
+    K = vectors.shape[0]
+    Kf, H, W = free.shape
+    HW = H * W
+    cellslot = np.full(HW, -1, dtype=np.int32)
+    code, pos = _index(states, K, HW, cellslot)
+    if code:
+        return code, -1
+    n_slots = 0
+    for i in range(len(states)):
+        n_slots = max(n_slots, pos[i] // K + 1)
+    lab = np.full(n_slots * K, np.inf)
+    prd = np.full(n_slots * K, -1, dtype=np.int8)
+    start_flag = np.zeros(n_slots * K, dtype=np.bool_)
+    for i in range(len(states)):
+        lab[pos[i]] = labels[i]
+        prd[pos[i]] = pred[i]
+    # heading-aware bounds of unlabelled neighbours, computed once per cell
+    bslot = np.full(HW, -1, dtype=np.int32)
+    bounds = np.empty(1024 * K)
+    b_used = 0
+    for s in starts:
+        cell = s % HW
+        slot = cellslot[cell]
+        if slot >= 0 and lab[slot * K + s // HW] != np.inf:
+            start_flag[slot * K + s // HW] = True
+            if lab[slot * K + s // HW] != 0.0:
+                return 2, s
+            continue
+        if bslot[cell] < 0:
+            if b_used * K == len(bounds):
+                grown = np.empty(2 * len(bounds))
+                grown[: len(bounds)] = bounds
+                bounds = grown
+            bslot[cell] = b_used
+            _bound(free, swept, swept_n, weight, step_cost, turn_cost, vectors, h, goal_bits,
+                   cell // W, cell % W, bounds[b_used * K : b_used * K + K])
+            b_used += 1
+        if bounds[bslot[cell] * K + s // HW] < dstar - tol:
+            return 2, s
     needed = 0
     verified = 0
-    for k in range(K):
-        for r in range(H):
-            for c in range(W):
-                s = (k * H + r) * W + c
-                d = labels[s]
-                if d == np.inf:
-                    continue
-                if not (d >= 0.0):
-                    return 7, s
-                if not free[k, r, c]:
-                    return 1, s
-                if is_start[s]:
-                    if d != 0.0:
-                        return 2, s
-                else:
-                    needed += 1
-                for i in range(3):
-                    k2, r2, c2, cost = _step(free, fwd, weight, step_cost, turn_cost, vectors, k, r, c, i)
-                    if cost < 0.0:
-                        continue
-                    t = (k2 * H + r2) * W + c2
-                    dt = labels[t]
-                    if dt != np.inf:
-                        if dt > d + cost + tol:
-                            return 5, t
-                        if pred[t] == i and not is_start[t]:
-                            if abs(d + cost - dt) > tol or not d < dt:
-                                return 4, t
-                            verified += 1
-                    elif d + cost + hcell[r2, c2] < dstar - tol:
-                        return 6, s
+    for i in range(len(states)):
+        s = states[i]
+        d = labels[i]
+        k = s // HW
+        cell = s - k * HW
+        r = cell // W
+        c = cell - r * W
+        if not (d >= 0.0):
+            return 7, s
+        if not free[k if Kf > 1 else 0, r, c]:
+            return 1, s
+        if not start_flag[pos[i]]:
+            needed += 1
+        for m in range(3):
+            k2, r2, c2, cost = _step(free, swept, swept_n, weight, step_cost, turn_cost, vectors, k, r, c, m)
+            if cost < 0.0:
+                continue
+            cell2 = r2 * W + c2
+            t = k2 * HW + cell2
+            slot = cellslot[cell2]
+            dt = lab[slot * K + k2] if slot >= 0 else np.inf
+            if dt != np.inf:
+                if dt > d + cost + tol:
+                    return 5, t
+                if prd[slot * K + k2] == m and not start_flag[slot * K + k2]:
+                    if abs(d + cost - dt) > tol or not d < dt:
+                        return 4, t
+                    verified += 1
+            else:
+                if bslot[cell2] < 0:
+                    if b_used * K == len(bounds):
+                        grown = np.empty(2 * len(bounds))
+                        grown[: len(bounds)] = bounds
+                        bounds = grown
+                    bslot[cell2] = b_used
+                    _bound(free, swept, swept_n, weight, step_cost, turn_cost, vectors, h, goal_bits,
+                           r2, c2, bounds[b_used * K : b_used * K + K])
+                    b_used += 1
+                if d + cost + bounds[bslot[cell2] * K + k2] < dstar - tol:
+                    return 6, s
     if verified != needed:
         return 3, -1
     return 0, -1
@@ -243,30 +368,49 @@ def _check_labels(  # pragma: no cover
 @numba.njit(cache=True, nogil=True)
 def _check_closed(  # pragma: no cover
     free: BoolArray,
-    fwd: BoolArray,
+    swept: IntArray,
+    swept_n: IntArray,
     weight: FloatArray,
     step_cost: FloatArray,
     turn_cost: float,
     vectors: IntArray,
-    reached: BoolArray,
-    goal_cell: int,
-    goal_k: int,
+    reached: IntArray,
+    starts: IntArray,
+    goal_bits: Int32Array,
 ) -> tuple[int, int]:
-    K, H, W = free.shape
-    for k in range(K):
-        for r in range(H):
-            for c in range(W):
-                s = (k * H + r) * W + c
-                if not reached[s]:
-                    continue
-                if not free[k, r, c]:
-                    return 8, s
-                if r * W + c == goal_cell and (goal_k < 0 or k == goal_k):
-                    return 10, s
-                for i in range(3):
-                    k2, r2, c2, cost = _step(free, fwd, weight, step_cost, turn_cost, vectors, k, r, c, i)
-                    if cost >= 0.0 and not reached[(k2 * H + r2) * W + c2]:
-                        return 9, s
+    K = vectors.shape[0]
+    Kf, H, W = free.shape
+    HW = H * W
+    cellslot = np.full(HW, -1, dtype=np.int32)
+    code, pos = _index(reached, K, HW, cellslot)
+    if code:
+        return code, -1
+    n_slots = 0
+    for i in range(len(reached)):
+        n_slots = max(n_slots, pos[i] // K + 1)
+    inside = np.zeros(n_slots * K, dtype=np.bool_)
+    for i in range(len(reached)):
+        inside[pos[i]] = True
+    for s in starts:
+        slot = cellslot[s % HW]
+        if slot < 0 or not inside[slot * K + s // HW]:
+            return 20, s
+    for s in reached:
+        k = s // HW
+        cell = s - k * HW
+        r = cell // W
+        c = cell - r * W
+        if not free[k if Kf > 1 else 0, r, c]:
+            return 8, s
+        if (goal_bits[cell] >> k) & 1:
+            return 10, s
+        for m in range(3):
+            k2, r2, c2, cost = _step(free, swept, swept_n, weight, step_cost, turn_cost, vectors, k, r, c, m)
+            if cost < 0.0:
+                continue
+            slot = cellslot[r2 * W + c2]
+            if slot < 0 or not inside[slot * K + k2]:
+                return 9, s
     return 0, -1
 
 
@@ -274,12 +418,15 @@ def _check_closed(  # pragma: no cover
 class Certificate:
     """Evidence for a planning answer; ``kind`` is ``optimal``, ``unreachable`` or ``endpoint``.
 
-    States are numbered ``(k * rows + row) * cols + col``. ``labels`` (``inf`` = unlabelled) and ``pred`` (the
-    move that reached each labelled state: 0 a turn from heading k - 1, 1 from k + 1, 2 a forward move; -1 a
-    start) certify an optimal ``path``; ``reached`` certifies unreachability; ``below`` (uncertainty metric) is the set
-    reached through cells with ``u < bottleneck``; ``heuristic`` (rows, cols) is the per-cell lower bound
-    used by the frontier condition (None: zero). For ``endpoint``, ``which`` is ``start`` or ``goal`` and
-    ``cell`` the (row, col) that is blocked or outside the grid.
+    States are numbered ``(k * rows + row) * cols + col``. ``labelled`` lists the labelled states, ``labels``
+    their labels and ``pred`` the move that reached each (0 a turn from heading k - 1, 1 from k + 1, 2 a
+    forward move; -1 a start); with ``labelled`` None, ``labels`` and ``pred`` are dense over every state
+    (``inf`` = unlabelled). They certify an optimal ``path``; ``reached`` (state numbers, or a boolean mask over
+    every state) certifies unreachability; ``below`` (uncertainty metric, likewise) is the set reached through
+    cells with ``u < bottleneck``; ``heuristic`` (rows, cols) is the per-cell bound ``h2`` (None: zero). The
+    goal states are ``goals`` when given, else heading ``goal_k`` (-1: any) at ``goal_cell``. For
+    ``endpoint``, ``which`` is ``start`` or ``goal`` and ``cell`` the (row, col) that is blocked or outside the
+    grid.
     """
 
     kind: str
@@ -290,20 +437,24 @@ class Certificate:
     labels: FloatArray | None = None
     pred: CodeArray | None = None
     path: IntArray | None = None
-    reached: BoolArray | None = None
+    reached: BoolArray | IntArray | None = None
     bottleneck: float | None = None
-    below: BoolArray | None = None
+    below: BoolArray | IntArray | None = None
     heuristic: FloatArray | None = None
     which: str = ""
     cell: tuple[int, int] = (-1, -1)
+    labelled: IntArray | None = None
+    goals: IntArray | None = None
 
     @property
     def labelled_states(self) -> int:
         """How many states carry a label (or are in the reached set)."""
         if self.labels is not None:
+            if self.labelled is not None:
+                return len(self.labelled)
             return int(np.count_nonzero(np.isfinite(self.labels)))
         if self.reached is not None:
-            return int(np.count_nonzero(self.reached))
+            return len(_as_states(self.reached))
         return 0
 
 
@@ -314,81 +465,124 @@ class Verdict:
     ok: bool
     message: str = "certificate checks"
     state: int = -1
+    condition: int = 0
 
     def __bool__(self) -> bool:
         return self.ok
 
 
-def _args(lat: LatticeSpec) -> tuple[BoolArray, BoolArray, FloatArray, FloatArray, float, IntArray]:
-    return lat.free, _forward_ok(lat), lat.weight, lat.step_cost, float(lat.turn_cost), lat.vectors
+def _as_states(states: BoolArray | IntArray) -> IntArray:
+    """State numbers from a list of them or from a boolean mask over every state."""
+    arr = np.asarray(states)
+    if arr.dtype == np.bool_:
+        return np.flatnonzero(arr).astype(np.int64)
+    return np.ascontiguousarray(arr, dtype=np.int64)
 
 
-def _fail(code: int, state: int) -> Verdict:
-    return Verdict(False, _MESSAGES[code], int(state))
+def _args(lat: LatticeSpec) -> tuple[BoolArray, IntArray, IntArray, FloatArray, FloatArray, float, IntArray]:
+    free = np.ascontiguousarray(lat.free)
+    return free, lat.swept, lat.swept_n, lat.weight, lat.step_cost, float(lat.turn_cost), lat.vectors
 
 
-def _is_goal(state: int, cert: Certificate, hw: int) -> bool:
-    return state % hw == cert.goal_cell and (cert.goal_k < 0 or state // hw == cert.goal_k)
+def _fail(code: int, state: int = -1, prefix: str = "") -> Verdict:
+    return Verdict(False, prefix + CONDITIONS[code], int(state), code)
 
 
-def _check_reached(lat: LatticeSpec, reached: BoolArray | None, cert: Certificate) -> Verdict:
-    if reached is None or reached.shape != (lat.n_states,):
-        return Verdict(False, "the reached set is missing or has the wrong size")
-    if not all(reached[int(s)] for s in cert.starts):
-        return Verdict(False, "the reached set does not contain every start state")
-    code, state = _check_closed(*_args(lat), reached, int(cert.goal_cell), int(cert.goal_k))
-    return _fail(code, state) if code else Verdict(True)
+def _goal_states(lat: LatticeSpec, cert: Certificate) -> IntArray | None:
+    """The goal states (None when some lies outside the lattice)."""
+    hw = lat.shape[0] * lat.shape[1]
+    if cert.goals is not None:
+        goals = np.asarray(cert.goals, dtype=np.int64)
+    else:
+        heads = range(lat.headings) if cert.goal_k < 0 else (cert.goal_k,)
+        goals = np.array([k * hw + cert.goal_cell for k in heads], dtype=np.int64)
+    if len(goals) == 0 or goals.min() < 0 or goals.max() >= lat.n_states or lat.headings > 31:
+        return None
+    return goals
 
 
-def _check_heuristic(lat: LatticeSpec, fwd: BoolArray, h: FloatArray, goal_cell: int, tol: float) -> Verdict:
-    """h is consistent on the lattice: >= 0, 0 at the goal cell, h(u) <= c(u, v) + h(v) on every legal forward
-    move (turns do not change the cell, so they cost >= 0 = h(u) - h(v)); hence h never overestimates."""
-    H, W = lat.shape
-    if h.shape != (H, W) or np.isnan(h).any() or (h < 0).any():
-        return Verdict(False, "the heuristic is missing, misshapen, negative or not a number")
-    if h.reshape(-1)[goal_cell] != 0.0:
-        return Verdict(False, "the heuristic is not 0 at the goal")
-    state = _inconsistent(fwd, lat.weight, lat.step_cost, lat.vectors, np.ascontiguousarray(h, dtype=np.float64), tol)
-    if state >= 0:
-        return Verdict(False, "the heuristic is not consistent", state)
-    return Verdict(True)
+def _goal_bits(lat: LatticeSpec, goals: IntArray) -> Int32Array:
+    hw = lat.shape[0] * lat.shape[1]
+    bits = np.zeros(hw, dtype=np.int32)
+    np.bitwise_or.at(bits, goals % hw, np.left_shift(1, goals // hw).astype(np.int32))
+    return bits
 
 
-def _check_optimal(lat: LatticeSpec, cert: Certificate) -> Verdict:
-    labels, pred, path = cert.labels, cert.pred, cert.path
-    n = lat.n_states
-    if labels is None or pred is None or path is None or labels.shape != (n,) or pred.shape != (n,):
+def _check_reached(lat: LatticeSpec, reached: BoolArray | IntArray | None, cert: Certificate,
+                   goals: IntArray, prefix: str = "") -> Verdict:
+    if reached is None:
+        return Verdict(False, prefix + "the reached set is missing")
+    states = _as_states(reached)
+    code, state = _check_closed(*_args(lat), states, np.asarray(cert.starts, dtype=np.int64), _goal_bits(lat, goals))
+    return _fail(code, state, prefix) if code else Verdict(True)
+
+
+def _check_heuristic(lat: LatticeSpec, h: FloatArray, goals: IntArray, tol: float) -> Verdict:
+    """h2 is consistent on the lattice: >= 0, 0 on the goal cells, h2(u) <= c(u, v) + h2(v) on every legal
+    forward move (turns do not change the cell); hence it never overestimates the cost to a goal."""
+    if h.shape != lat.shape or np.isnan(h).any() or (h < 0).any():
+        return _fail(12)
+    if (h.reshape(-1)[goals % (lat.shape[0] * lat.shape[1])] != 0.0).any():
+        return _fail(13)
+    free, swept, swept_n, weight, step_cost, _, vectors = _args(lat)
+    state = _inconsistent(free, swept, swept_n, weight, step_cost, vectors, np.ascontiguousarray(h, np.float64), tol)
+    return _fail(14, state) if state >= 0 else Verdict(True)
+
+
+def _labelled(lat: LatticeSpec, cert: Certificate) -> tuple[IntArray, FloatArray, CodeArray] | None:
+    """(states, labels, pred) in compact form, or None when missing or inconsistent in size."""
+    labels, pred = cert.labels, cert.pred
+    if labels is None or pred is None:
+        return None
+    if cert.labelled is None:
+        if labels.shape != (lat.n_states,) or pred.shape != (lat.n_states,):
+            return None
+        states = np.flatnonzero(labels != np.inf).astype(np.int64)
+        return states, np.asarray(labels[states], np.float64), np.asarray(pred[states], np.int8)
+    states = np.ascontiguousarray(cert.labelled, dtype=np.int64)
+    if labels.shape != states.shape or pred.shape != states.shape:
+        return None
+    return states, np.ascontiguousarray(labels, np.float64), np.ascontiguousarray(pred, np.int8)
+
+
+def _check_optimal(lat: LatticeSpec, cert: Certificate, goals: IntArray) -> Verdict:
+    compact = _labelled(lat, cert)
+    path = cert.path
+    if compact is None or path is None:
         return Verdict(False, "labels, predecessors or path missing or of the wrong size")
+    states, labels, pred = compact
     if len(path) == 0:
         return Verdict(False, "the path is empty")
-    hw = lat.shape[0] * lat.shape[1]
-    goal_labels = [
-        labels[(k * hw) + cert.goal_cell] for k in range(lat.headings) if cert.goal_k < 0 or k == cert.goal_k
-    ]
-    dstar = float(min(goal_labels))
+    if len(states) and (states.min() < 0 or states.max() >= lat.n_states):
+        return _fail(11)
+    label_of = dict(zip(states[np.isin(states, np.concatenate([goals, path]))].tolist(),
+                        labels[np.isin(states, np.concatenate([goals, path]))].tolist(), strict=True))
+    goal_labels = [label_of[g] for g in goals.tolist() if g in label_of]
+    dstar = float(min(goal_labels)) if goal_labels else np.inf
     if not np.isfinite(dstar):
-        return Verdict(False, "no goal state is labelled")
+        return _fail(19)
     tol = 1e-9 * max(1.0, dstar)
-    is_start = np.zeros(n, dtype=bool)
-    is_start[cert.starts] = True
-    args = _args(lat)
     h = cert.heuristic if cert.heuristic is not None else np.zeros(lat.shape)
-    verdict = _check_heuristic(lat, args[1], h, int(cert.goal_cell), tol)
+    verdict = _check_heuristic(lat, h, goals, tol)
     if not verdict:
         return verdict
-    code, state = _check_labels(*args, is_start, labels, pred, dstar, tol, np.ascontiguousarray(h, dtype=np.float64))
+    code, state = _check_labels(*_args(lat), states, labels, pred, np.asarray(cert.starts, dtype=np.int64),
+                                _goal_bits(lat, goals), np.ascontiguousarray(h, dtype=np.float64), dstar, tol)
     if code:
         return _fail(code, state)
-    if not is_start[int(path[0])] or not _is_goal(int(path[-1]), cert, hw):
-        return Verdict(False, "the path does not run from a start state to a goal state")
-    costs = _path_costs(*args, np.asarray(path, dtype=np.int64))
+    path_list = [int(p) for p in path]
+    if path_list[0] not in set(np.asarray(cert.starts).tolist()) or path_list[-1] not in set(goals.tolist()):
+        return _fail(15)
+    if any(p not in label_of for p in path_list):
+        return _fail(17, next(p for p in path_list if p not in label_of))
+    costs = _path_costs(*_args(lat), np.asarray(path, dtype=np.int64))
     for i, c in enumerate(costs.tolist()):
         if c < 0:
-            return Verdict(False, "the path takes an illegal move", int(path[i + 1]))
-        if abs(labels[int(path[i])] + c - labels[int(path[i + 1])]) > tol:
-            return Verdict(False, "the path is not tight", int(path[i + 1]))
-    if abs(labels[int(path[-1])] - dstar) > tol or abs(cert.cost - dstar) > tol:
-        return Verdict(False, "the path's cost is not the least goal label")
+            return _fail(16, path_list[i + 1])
+        if abs(label_of[path_list[i]] + c - label_of[path_list[i + 1]]) > tol:
+            return _fail(17, path_list[i + 1])
+    if abs(label_of[path_list[-1]] - dstar) > tol or abs(cert.cost - dstar) > tol:
+        return _fail(18)
     return Verdict(True)
 
 
@@ -402,6 +596,7 @@ def check(cert: Certificate, lattice: LatticeSpec) -> Verdict:
     """Verify ``cert`` against ``lattice`` independently of the search (see the module docstring)."""
     n = lattice.n_states
     hw = lattice.shape[0] * lattice.shape[1]
+    free = lattice.is_free()
     if cert.kind == "endpoint":
         r, c = cert.cell
         rows, cols = lattice.shape
@@ -414,26 +609,30 @@ def check(cert: Certificate, lattice: LatticeSpec) -> Verdict:
             heads = range(0)  # the allowed start states are the certificate's, each must be blocked
             if any(int(s) % hw != r * cols + c for s in cert.starts):
                 return Verdict(False, "a start state lies elsewhere than the named cell")
-            if any(lattice.free.reshape(-1)[int(s)] for s in cert.starts):
+            if any(free[int(s) // hw, r, c] for s in cert.starts):
                 return Verdict(False, "a start state is free")
-        if any(lattice.free[k, r, c] for k in heads):
+        if any(free[k, r, c] for k in heads):
             return Verdict(False, "the endpoint has a free state")
         return Verdict(True, "every allowed state of the endpoint is in collision")
     if len(cert.starts) == 0 or any(not 0 <= int(s) < n for s in cert.starts):
         return Verdict(False, "no start state, or one out of range")
+    goals = _goal_states(lattice, cert)
+    if goals is None:
+        return Verdict(False, "no goal state, or one out of range")
     if cert.kind == "unreachable":
-        return _check_reached(lattice, cert.reached, cert)
+        return _check_reached(lattice, cert.reached, cert, goals)
     if cert.kind != "optimal":
         return Verdict(False, f"unknown certificate kind {cert.kind!r}")
     if cert.bottleneck is None:
-        return _check_optimal(lattice, cert)
+        return _check_optimal(lattice, cert, goals)
     if lattice.bottleneck is None:
         return Verdict(False, "a bottleneck certificate needs a lattice with a bottleneck field")
     limit = float(cert.bottleneck)
     u = lattice.bottleneck
     start_cell = int(cert.starts[0]) % hw
     if u.reshape(-1)[start_cell] < limit:  # otherwise every path already reaches the limit at its start
-        verdict = _check_reached(lattice.restricted(limit, strict=True), cert.below, cert)
+        verdict = _check_reached(lattice.restricted(limit, strict=True), cert.below, cert, goals,
+                                 "bottleneck lower bound: ")
         if not verdict:
-            return Verdict(False, f"bottleneck lower bound: {verdict.message}", verdict.state)
-    return _check_optimal(lattice.restricted(limit, strict=False), cert)
+            return verdict
+    return _check_optimal(lattice.restricted(limit, strict=False), cert, goals)

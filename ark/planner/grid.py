@@ -29,6 +29,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 
 import numpy as np
 import numpy.typing as npt
@@ -183,11 +184,32 @@ def _blocked(occupied: BoolArray, kernel: list[tuple[int, int]], outside: bool) 
 
 
 def _free_space(occupied: BoolArray, kernels: list[list[tuple[int, int]]], outside: bool) -> BoolArray:
-    headings = len(kernels)
+    """(K, rows, cols), or (1, rows, cols) when every heading has the same kernel (a circular footprint)."""
     if all(k is kernels[0] for k in kernels):
-        free1 = ~_blocked(occupied, kernels[0], outside)
-        return np.ascontiguousarray(np.broadcast_to(free1, (headings, *occupied.shape)))
+        return (~_blocked(occupied, kernels[0], outside))[None]
     return np.stack([~_blocked(occupied, k, outside) for k in kernels])
+
+
+def resample(occupied: BoolArray, fine: float, coarse: float) -> BoolArray:
+    """Conservative resampling of a raster of cell size ``fine`` to cell size ``coarse`` (same lower-left corner):
+    a coarse cell is set when any fine cell its square overlaps (with positive area) is set, and cells beyond
+    the raster's edge count as set. Exact merging by OR when ``coarse`` is an integer multiple of ``fine``."""
+    if math.isclose(coarse, fine, rel_tol=1e-9):
+        return occupied
+    out = occupied
+    for axis in (0, 1):
+        n_fine = out.shape[axis]
+        n = max(1, math.ceil(n_fine * fine / coarse - 1e-9))
+        edges = np.arange(n + 1, dtype=np.float64) * (coarse / fine)
+        lo = np.floor(edges[:-1] + 1e-9).astype(np.int64)
+        hi = np.ceil(edges[1:] - 1e-9).astype(np.int64)  # fine cells [lo, hi) overlap coarse cell i
+        beyond = hi > n_fine
+        moved = np.moveaxis(out, axis, 0)
+        counts = np.concatenate([np.zeros((1, *moved.shape[1:]), dtype=np.int64), np.cumsum(moved, axis=0)])
+        merged = (counts[np.minimum(hi, n_fine)] - counts[np.minimum(lo, n_fine)]) > 0
+        merged[beyond] = True
+        out = np.moveaxis(merged, 0, axis)
+    return np.ascontiguousarray(out, dtype=bool)
 
 
 def _distance_field(occupied: BoolArray, res: float) -> FloatArray:
@@ -202,13 +224,15 @@ def _distance_field(occupied: BoolArray, res: float) -> FloatArray:
 class Grid:
     """A rasterised map ready to search (see the module docstring for every rule).
 
-    ``occupied`` and ``dist`` are (rows, cols); ``free`` is (K, rows, cols); ``region_cost`` is the forward
-    cost multiplier per cell (regions and unknown doors); ``origin`` is the (x, y) of cell (0, 0)'s centre.
+    ``occupied`` and ``dist`` are (rows, cols); ``free`` is (K, rows, cols) (a read-only view of
+    ``free_cells`` when free space does not depend on heading); ``free_cells`` is (1, rows, cols) in that case
+    and ``free`` itself otherwise; ``region_cost`` is the forward cost multiplier per cell (regions, unknown
+    doors and speed masks); ``origin`` is the (x, y) of cell (0, 0)'s centre. ``dist`` is computed on first use
+    (only the ``clearance`` metric reads it).
     """
 
     occupied: BoolArray
-    dist: FloatArray
-    free: BoolArray
+    free_cells: BoolArray
     region_cost: FloatArray
     resolution: float
     origin: Point
@@ -230,7 +254,19 @@ class Grid:
     @property
     def n_states(self) -> int:
         """K * rows * cols."""
-        return int(self.free.size)
+        return self.headings * self.shape[0] * self.shape[1]
+
+    @property
+    def free(self) -> BoolArray:
+        """``free[k, r, c]``: the footprint fits at cell (r, c) with heading k."""
+        if self.free_cells.shape[0] == self.headings:
+            return self.free_cells
+        return np.broadcast_to(self.free_cells, (self.headings, *self.shape))
+
+    @cached_property
+    def dist(self) -> FloatArray:
+        """The distance field (m), computed once on first use."""
+        return _distance_field(self.occupied, self.resolution)
 
     def cell_of(self, x: float, y: float) -> tuple[int, int] | None:
         """The (row, col) of the cell containing (x, y), or None outside the grid."""
@@ -316,22 +352,13 @@ class Grid:
         margin: float = 0.0,
         unknown_as_occupied: bool = True,
     ) -> Grid:
-        """Use an occupancy raster; ``resolution`` may be its own or an integer multiple (cells merge by OR)."""
+        """Use an occupancy raster at its own ``resolution`` or any other, resampled conservatively (see
+        :func:`resample`: a cell is occupied when any raster cell it overlaps is occupied, or unknown while
+        ``unknown_as_occupied``)."""
         occ = raster.occupied | raster.unknown if unknown_as_occupied else raster.occupied.copy()
-        res = raster.resolution
-        if resolution is not None and not math.isclose(resolution, res, rel_tol=1e-9):
-            factor = resolution / res
-            n = round(factor)
-            if n < 1 or not math.isclose(factor, n, rel_tol=1e-6):
-                raise InvalidArgument(
-                    f"resolution {resolution} must be the raster's {res} or an integer multiple of it"
-                )
-            rows, cols = occ.shape
-            pad = np.ones((math.ceil(rows / n) * n, math.ceil(cols / n) * n), dtype=bool)
-            pad[:rows, :cols] = occ
-            occ = np.asarray(pad.reshape(pad.shape[0] // n, n, pad.shape[1] // n, n).any(axis=(1, 3)), dtype=bool)
-            res = res * n
+        res = raster.resolution if resolution is None else resolution
         _check_common(res, headings, margin)
+        occ = resample(occ, raster.resolution, res)
         origin = (raster.origin[0] + res / 2, raster.origin[1] + res / 2)
         cost = np.ones(occ.shape, dtype=np.float64)
         return cls._assemble(
@@ -363,8 +390,7 @@ class Grid:
         kernels = footprint_kernels(footprint, margin, res, headings)
         return cls(
             occupied=occupied,
-            dist=_distance_field(occupied, res),
-            free=_free_space(occupied, kernels, outside=True),
+            free_cells=_free_space(occupied, kernels, outside=True),
             region_cost=cost,
             resolution=float(res),
             origin=(float(origin[0]), float(origin[1])),
@@ -391,15 +417,14 @@ class Grid:
         if not added.any():
             return self
         occupied = self.occupied | added
-        if all(k is self.kernels[0] for k in self.kernels):
-            newly = _blocked(added, self.kernels[0], outside=False)
-            free = np.ascontiguousarray(self.free & ~newly[None, :, :])
+        if self.free_cells.shape[0] == 1:
+            free = self.free_cells & ~_blocked(added, self.kernels[0], outside=False)[None]
         else:
-            free = np.stack([self.free[k] & ~_blocked(added, kern, False) for k, kern in enumerate(self.kernels)])
+            free = np.stack([self.free_cells[k] & ~_blocked(added, kern, False) for k, kern in enumerate(self.kernels)])
         world = self.world
         if world is not None:
             world = replace(world, obstacles=(*world.obstacles, obstacle))
-        return replace(self, occupied=occupied, dist=_distance_field(occupied, self.resolution), free=free, world=world)
+        return replace(self, occupied=occupied, free_cells=free, world=world)
 
 
 def _check_common(resolution: float, headings: int, margin: float) -> None:

@@ -117,15 +117,19 @@ def swept_offsets(headings: int) -> tuple[IntArray, IntArray]:
 
 
 def forward_legal(free: BoolArray, swept: IntArray, swept_n: IntArray) -> BoolArray:
-    """``out[k, r, c]``: the forward move out of state (k, r, c) is legal (the state and every swept cell free)."""
-    K, H, W = free.shape
-    out = free.copy()
+    """``out[k, r, c]``: the forward move out of state (k, r, c) is legal (the state and every swept cell free).
+
+    ``free`` is (K, rows, cols) or (1, rows, cols) (the same free space at every heading)."""
+    _, H, W = free.shape
+    K = swept.shape[0]
+    out = np.array(np.broadcast_to(free, (K, H, W)))
     for k in range(K):
+        fk = k if free.shape[0] > 1 else 0
         for dx, dy in swept[k, : swept_n[k]].tolist():
             shifted = np.zeros((H, W), dtype=bool)  # shifted[r, c] = free[k, r + dy, c + dx], False off the grid
             if abs(dy) < H and abs(dx) < W:
                 shifted[max(0, -dy) : H - max(0, dy), max(0, -dx) : W - max(0, dx)] = free[
-                    k, max(0, dy) : H - max(0, -dy), max(0, dx) : W - max(0, -dx)
+                    fk, max(0, dy) : H - max(0, -dy), max(0, dx) : W - max(0, -dx)
                 ]
             out[k] &= shifted
     return out
@@ -159,7 +163,8 @@ def state_parts(state: int, shape: tuple[int, int]) -> tuple[int, int, int]:
 class LatticeSpec:
     """The weighted lattice as arrays (states are ``(k * H + row) * W + col``).
 
-    - ``free[k, r, c]``: the footprint fits at cell (r, c) with heading k.
+    - ``free[k, r, c]``: the footprint fits at cell (r, c) with heading k; ``free`` may instead be
+      (1, rows, cols), the same free space at every heading (a circular footprint): see :meth:`is_free`.
     - A forward move from (k, r, c) to (k, r + dy, c + dx) is legal when every swept cell is free for k; it
       costs ``step_cost[k] * (weight[r, c] + weight[r + dy, c + dx]) / 2``.
     - A rotation (k -> k +- 1 mod K) is legal when both states are free; it costs ``turn_cost``.
@@ -179,7 +184,7 @@ class LatticeSpec:
     @property
     def headings(self) -> int:
         """K, the number of headings."""
-        return int(self.free.shape[0])
+        return int(self.vectors.shape[0])
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -189,7 +194,13 @@ class LatticeSpec:
     @property
     def n_states(self) -> int:
         """K * rows * cols."""
-        return int(self.free.size)
+        return self.headings * self.shape[0] * self.shape[1]
+
+    def is_free(self) -> BoolArray:
+        """``free`` as (K, rows, cols) (a read-only view when it is shared by every heading)."""
+        if self.free.shape[0] == self.headings:
+            return self.free
+        return np.broadcast_to(self.free, (self.headings, *self.shape))
 
     def restricted(self, limit: float, *, strict: bool) -> LatticeSpec:
         """The sub-lattice whose cells have ``bottleneck < limit`` (strict) or ``<= limit``, as a plain lattice."""

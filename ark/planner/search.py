@@ -1,15 +1,28 @@
-"""Optimal search over a :class:`~ark.planner.lattice.LatticeSpec` (A* / Dijkstra with an indexed binary heap).
+"""Optimal search over a :class:`~ark.planner.lattice.LatticeSpec` (A* / Dijkstra with a binary heap).
 
-:func:`shortest` settles states in order of cost from the start states (cost 0) plus a consistent per-cell
-heuristic (A*: exact costs to the goal on the heading-free relaxation of the lattice, see
-:func:`_cell_heuristic`) until a goal state is settled (or nothing is left). Its output is
-what the certificate needs: the labels of the settled states (``inf`` elsewhere) and their predecessors.
-:func:`bottleneck` runs the same search under the (max, <=) algebra: a state's label is the largest
-``lattice.bottleneck`` value over every cell a path to it passes through, and the least such over all paths.
+:func:`shortest` settles states in order of cost from the start states (cost 0) plus a consistent heuristic
+until a goal state is settled (or nothing is left). Its output is what the certificate needs: the settled
+states, their labels and their predecessors. :func:`bottleneck` runs the same search under the (max, <=)
+algebra: a state's label is the largest ``lattice.bottleneck`` value over every cell a path to it passes
+through, and the least such over all paths.
 
-Both compile with numba (``cache=True``): one signature each, so the first call in a fresh cache pays for the
-compile once and later runs load it from disk. The kernels release the GIL (``nogil=True``), so a replan in a
-background thread does not stall the thread driving the robot.
+Goals are any set of states (an array of state numbers). The heuristic has two layers:
+
+* ``h2(c)``, per cell: exact costs to the nearest goal cell on the heading-free relaxation of the lattice (a
+  backward Dijkstra over cells, stopped once the start cell is settled; cells it did not settle get the last
+  settled distance, still a consistent lower bound);
+* ``h(k, c) = min_j (e_j(c) + h2(c + v_j) + turn_cost * turns(k, j))`` over the headings j whose forward move
+  out of c is legal (e_j its cost), and 0 on a goal cell: the cost of turning to face some first move, then
+  the 2-D bound. It is consistent whenever ``h2`` is (a forward move along k costs ``e_k(c)`` and
+  ``h(k, c') >= h2(c')``; a turn changes ``turns`` by one), so A* skips the band of near-tie states that
+  face away from the way to the goal. The bottleneck search uses no heuristic.
+
+Memory grows with the states touched, not the lattice: a cell gets a slot (its K labels, heuristics,
+predecessors and flags) when the search first reaches it; untouched cells cost one int32. Forward-move
+legality is read from the free space on the fly (the swept cells), so no (K, rows, cols) array is built.
+
+Both compile with numba (``cache=True``) and release the GIL (``nogil=True``), so a replan in a background
+thread does not stall the thread driving the robot.
 """
 
 from __future__ import annotations
@@ -19,9 +32,9 @@ import numpy as np
 import numpy.typing as npt
 
 from ark.errors import InvalidArgument
-from ark.planner.lattice import LatticeSpec, forward_legal, state_index, state_parts, swept_max
+from ark.planner.lattice import LatticeSpec
 
-__all__ = ["SearchOutput", "bottleneck", "shortest", "uncertainty"]
+__all__ = ["BYTES_PER_TOUCHED_STATE", "SearchOutput", "bottleneck", "goal_states", "shortest", "uncertainty"]
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
@@ -32,85 +45,117 @@ Int32Array = npt.NDArray[np.int32]
 # How each settled state was reached (the certificate's predecessor, one byte per state).
 FROM_START, FROM_LOWER, FROM_HIGHER, FROM_BEHIND = -1, 0, 1, 2
 
+# Per touched state: label (8), heuristic (8), predecessor and flag (1 + 1), heap entries (about 2 pushes of
+# key 8 + state 8); per cell: its slot number (4). A search that floods the whole lattice needs this much.
+BYTES_PER_TOUCHED_STATE = 8 + 8 + 1 + 1 + 2 * 16
+BYTES_PER_CELL = 4
+
+QUEUED, SETTLED = 1, 2
+
 
 @numba.njit(cache=True, inline="always")
-def _sift_up(hk: FloatArray, hs: Int32Array, pos: Int32Array, i: int) -> None:  # pragma: no cover
-    key = hk[i]
-    s = hs[i]
+def _legal(free: BoolArray, kf: int, swept: IntArray, swept_n: IntArray, k: int, r: int, c: int) -> bool:  # pragma: no cover
+    """The forward move out of (k, r, c) is legal: the state and every swept cell free for heading k."""
+    _, H, W = free.shape
+    fk = k * kf
+    if not free[fk, r, c]:
+        return False
+    for j in range(swept_n[k]):
+        r2 = r + swept[k, j, 1]
+        c2 = c + swept[k, j, 0]
+        if r2 < 0 or r2 >= H or c2 < 0 or c2 >= W or not free[fk, r2, c2]:
+            return False
+    return True
+
+
+@numba.njit(cache=True, inline="always")
+def _push(hk: FloatArray, hs: IntArray, n: int, key: float, s: int) -> tuple[FloatArray, IntArray]:  # pragma: no cover
+    if n == len(hk):
+        hk2 = np.empty(2 * n, dtype=np.float64)
+        hs2 = np.empty(2 * n, dtype=np.int64)
+        hk2[:n] = hk
+        hs2[:n] = hs
+        hk, hs = hk2, hs2
+    i = n
     while i > 0:
         parent = (i - 1) >> 1
         if hk[parent] <= key:
             break
         hk[i] = hk[parent]
         hs[i] = hs[parent]
-        pos[hs[i]] = i
         i = parent
     hk[i] = key
     hs[i] = s
-    pos[s] = i
+    return hk, hs
 
 
 @numba.njit(cache=True, inline="always")
-def _sift_down(hk: FloatArray, hs: Int32Array, pos: Int32Array, i: int, n: int) -> None:  # pragma: no cover
-    key = hk[i]
-    s = hs[i]
-    while True:
-        child = 2 * i + 1
-        if child >= n:
-            break
-        if child + 1 < n and hk[child + 1] < hk[child]:
-            child += 1
-        if hk[child] >= key:
-            break
-        hk[i] = hk[child]
-        hs[i] = hs[child]
-        pos[hs[i]] = i
-        i = child
-    hk[i] = key
-    hs[i] = s
-    pos[s] = i
+def _pop(hk: FloatArray, hs: IntArray, n: int) -> tuple[float, int]:  # pragma: no cover
+    """Remove the least entry of the heap of ``n`` entries; returns (key, state)."""
+    top_k = hk[0]
+    top_s = hs[0]
+    n -= 1
+    if n > 0:
+        key = hk[n]
+        s = hs[n]
+        i = 0
+        while True:
+            child = 2 * i + 1
+            if child >= n:
+                break
+            if child + 1 < n and hk[child + 1] < hk[child]:
+                child += 1
+            if hk[child] >= key:
+                break
+            hk[i] = hk[child]
+            hs[i] = hs[child]
+            i = child
+        hk[i] = key
+        hs[i] = s
+    return top_k, top_s
 
 
 @numba.njit(cache=True, nogil=True)
 def _cell_heuristic(  # pragma: no cover
-    forward: BoolArray,
+    free: BoolArray,
+    swept: IntArray,
+    swept_n: IntArray,
     weight: FloatArray,
     step_cost: FloatArray,
     vectors: IntArray,
-    goal_cell: int,
+    goal_bits: Int32Array,
     start_cell: int,
     h: FloatArray,
 ) -> None:
-    """Fill ``h`` (cells, inf on entry) with a consistent lower bound on the cost from each cell to the goal.
+    """Fill ``h`` (cells, inf on entry) with a consistent lower bound on the cost from each cell to a goal cell.
 
-    Dijkstra backwards from the goal over the cells, where the cell graph has an edge u -> u + v_k whenever the
-    forward move along k is legal from some state (k, u), at that move's cost: every lattice path projects onto
-    a cell path of its forward moves (turns cost >= 0), so exact distances here never overestimate. The search
-    stops once the start cell is settled; cells not settled by then get the last settled distance, which is
-    still a lower bound (Dijkstra settles in order) and keeps h consistent.
+    Dijkstra backwards from the goal cells over the cells, where the cell graph has an edge u -> u + v_k
+    whenever the forward move along k is legal from (k, u), at that move's cost: every lattice path projects
+    onto a cell path of its forward moves (turns cost >= 0), so exact distances here never overestimate. The
+    search stops once the start cell is settled; cells not settled by then get the last settled distance,
+    which is still a lower bound (Dijkstra settles in order) and keeps h consistent.
     """
-    K, H, W = forward.shape
+    K = vectors.shape[0]
+    kf = 1 if free.shape[0] > 1 else 0
+    _, H, W = free.shape
     n_cells = H * W
-    pos = np.full(n_cells, -1, dtype=np.int32)
-    hk = np.empty(n_cells, dtype=np.float64)
-    hs = np.empty(n_cells, dtype=np.int32)
-    h[goal_cell] = 0.0
-    hk[0] = 0.0
-    hs[0] = goal_cell
-    pos[goal_cell] = 0
-    n = 1
+    done = np.zeros(n_cells, dtype=np.bool_)
+    hk = np.empty(1024, dtype=np.float64)
+    hs = np.empty(1024, dtype=np.int64)
+    n = 0
+    for v in range(n_cells):
+        if goal_bits[v] != 0:
+            h[v] = 0.0
+            hk, hs = _push(hk, hs, n, 0.0, v)
+            n += 1
     last = 0.0
     stopped = False
     while n > 0:
-        v = hs[0]
-        d = hk[0]
+        d, v = _pop(hk, hs, n)
         n -= 1
-        if n > 0:
-            hk[0] = hk[n]
-            hs[0] = hs[n]
-            pos[hs[0]] = 0
-            _sift_down(hk, hs, pos, 0, n)
-        pos[v] = -2
+        if done[v]:
+            continue
+        done[v] = True
         last = d
         if v == start_cell:
             stopped = True
@@ -120,245 +165,379 @@ def _cell_heuristic(  # pragma: no cover
         for k in range(K):
             ur = r - vectors[k, 1]
             uc = c - vectors[k, 0]
-            if ur < 0 or ur >= H or uc < 0 or uc >= W or not forward[k, ur, uc]:
+            if ur < 0 or ur >= H or uc < 0 or uc >= W:
                 continue
             u = ur * W + uc
-            p = pos[u]
-            if p == -2:
+            if done[u]:
                 continue
             nd = d + step_cost[k] * (weight[ur, uc] + weight[r, c]) * 0.5
-            if p == -1:
+            if nd < h[u] and _legal(free, kf, swept, swept_n, k, ur, uc):
                 h[u] = nd
-                hk[n] = nd
-                hs[n] = u
-                pos[u] = n
+                hk, hs = _push(hk, hs, n, nd, u)
                 n += 1
-                _sift_up(hk, hs, pos, n - 1)
-            elif nd < h[u]:
-                h[u] = nd
-                hk[p] = nd
-                _sift_up(hk, hs, pos, p)
     if stopped:
         for u in range(n_cells):
-            if pos[u] != -2:
+            if not done[u]:
                 h[u] = last
 
 
-@numba.njit(cache=True, nogil=True)
-def _dijkstra(  # pragma: no cover
+@numba.njit(cache=True, inline="always")
+def _turn_bound(  # pragma: no cover
     free: BoolArray,
-    forward: BoolArray,
+    kf: int,
+    swept: IntArray,
+    swept_n: IntArray,
+    weight: FloatArray,
+    step_cost: FloatArray,
+    turn_cost: float,
+    vectors: IntArray,
+    hcell: FloatArray,
+    r: int,
+    c: int,
+    out: FloatArray,
+) -> None:
+    """``out[k] = min_j (e_j + h2(c + v_j) + turn_cost * turns(k, j))`` at cell (r, c) (see the module docstring)."""
+    K = vectors.shape[0]
+    W = free.shape[2]
+    for j in range(K):
+        if _legal(free, kf, swept, swept_n, j, r, c):
+            r2 = r + vectors[j, 1]
+            c2 = c + vectors[j, 0]
+            out[j] = step_cost[j] * (weight[r, c] + weight[r2, c2]) * 0.5 + hcell[r2 * W + c2]
+        else:
+            out[j] = np.inf
+    for _ in range(2):  # min-plus distance around the heading cycle, both ways
+        for i in range(1, K + 1):
+            a = out[i % K]
+            b = out[i - 1] + turn_cost
+            if b < a:
+                out[i % K] = b
+        for i in range(K - 1, -2, -1):
+            a = out[i % K]
+            b = out[(i + 1) % K] + turn_cost
+            if b < a:
+                out[i % K] = b
+
+
+@numba.njit(cache=True, nogil=True)
+def _search(  # pragma: no cover
+    free: BoolArray,
+    swept: IntArray,
+    swept_n: IntArray,
     weight: FloatArray,
     cellval: FloatArray,
-    fwdval: FloatArray,
     step_cost: FloatArray,
     turn_cost: float,
     vectors: IntArray,
     starts: IntArray,
-    goal_cell: int,
-    goal_k: int,
+    goal_bits: Int32Array,
     mode: int,
     hcell: FloatArray,
-    dist: FloatArray,
-    pred: CodeArray,
-    settled: BoolArray,
-) -> tuple[int, int]:
-    """Settle states until a goal is settled; returns (goal state or -1, number settled).
+    cellslot: Int32Array,
+) -> tuple[int, int, int, IntArray, FloatArray, CodeArray, CodeArray]:
+    """Settle states until a goal is settled.
 
-    ``forward[k, r, c]`` says whether the forward move out of (k, r, c) is legal. mode 0: additive costs,
-    ordered by g + h (A*) with the consistent per-cell heuristic ``hcell``; mode 1: bottleneck labels (max of
-    ``cellval`` over every visited cell; ``fwdval[k, r, c]`` is its max over the move's swept cells), with
-    ``hcell`` all zero.
+    Returns (goal state or -1, states settled, slots used, slot -> cell, labels, predecessors, flags), the
+    last three flat over ``slot * K + k``. mode 0: additive costs, ordered by g + h (A*, ``hcell`` the per-cell
+    bound, turned heading-aware per touched cell); mode 1: bottleneck labels (the max of ``cellval`` over every
+    visited cell), no heuristic. Lazy deletion: an improved label pushes a new heap entry and stale entries
+    are skipped when popped.
     """
-    K, H, W = free.shape
+    K = vectors.shape[0]
+    kf = 1 if free.shape[0] > 1 else 0
+    _, H, W = free.shape
     HW = H * W
-    n_states = K * HW
-    # heap slot of a queued state (-1 never queued, -2 settled); int32 halves the memory traffic
-    pos = np.full(n_states, -1, dtype=np.int32)
-    hk = np.empty(n_states, dtype=np.float64)
-    hs = np.empty(n_states, dtype=np.int32)
+    cap = 1024
+    scell = np.empty(cap, dtype=np.int64)
+    sdist = np.empty(cap * K, dtype=np.float64)
+    sh = np.empty(cap * K, dtype=np.float64)
+    spred = np.empty(cap * K, dtype=np.int8)
+    sflag = np.empty(cap * K, dtype=np.int8)
+    used = 0
+    hk = np.empty(1024, dtype=np.float64)
+    hs = np.empty(1024, dtype=np.int64)
     n = 0
-    for s in starts:
-        key = cellval[(s % HW) // W, s % W] if mode == 1 else 0.0
-        if pos[s] == -1:
-            dist[s] = key
-            pred[s] = FROM_START
-            hk[n] = key
-            hs[n] = s
-            pos[s] = n
+    for t in starts:
+        k2 = t // HW
+        cell2 = t - k2 * HW
+        nd = cellval[cell2 // W, cell2 % W] if mode == 1 else 0.0
+        better, used, scell, sdist, sh, spred, sflag = _relax(
+            free, kf, swept, swept_n, weight, step_cost, turn_cost, vectors, hcell, goal_bits, mode,
+            cellslot, used, scell, sdist, sh, spred, sflag, k2, cell2, nd, FROM_START,
+        )
+        if better:
+            hk, hs = _push(hk, hs, n, nd + sh[cellslot[cell2] * K + k2], t)
             n += 1
-            _sift_up(hk, hs, pos, n - 1)
     count = 0
     while n > 0:
-        s = hs[0]
-        d = dist[s]
+        _, s = _pop(hk, hs, n)
         n -= 1
-        if n > 0:
-            hk[0] = hk[n]
-            hs[0] = hs[n]
-            pos[hs[0]] = 0
-            _sift_down(hk, hs, pos, 0, n)
-        pos[s] = -2
-        settled[s] = True
-        count += 1
         k = s // HW
         cell = s - k * HW
+        idx = cellslot[cell] * K + k
+        if sflag[idx] == SETTLED:
+            continue
+        sflag[idx] = SETTLED
+        count += 1
+        if (goal_bits[cell] >> k) & 1:
+            return s, count, used, scell, sdist, spred, sflag
+        d = sdist[idx]
         r = cell // W
         c = cell - r * W
-        if cell == goal_cell and (goal_k < 0 or k == goal_k):
-            for i in range(n):  # queued but unsettled labels are not certified: clear them
-                dist[hs[i]] = np.inf
-            return s, count
         for m in range(3):
             if m < 2:  # rotations: m 0 turns to k - 1 (reached "from k + 1", code 1), m 1 to k + 1 (code 0)
                 k2 = (k - 1 if k > 0 else K - 1) if m == 0 else (k + 1 if k + 1 < K else 0)
-                if not free[k2, r, c]:
+                if not free[k2 * kf, r, c]:
                     continue
-                r2 = r
-                c2 = c
+                cell2 = cell
                 code = 1 - m
                 nd = d + turn_cost if mode == 0 else d
             else:  # forward
-                if not forward[k, r, c]:
+                if not _legal(free, kf, swept, swept_n, k, r, c):
                     continue
                 k2 = k
                 r2 = r + vectors[k, 1]
                 c2 = c + vectors[k, 0]
-                code = 2
-                nd = d + step_cost[k] * (weight[r, c] + weight[r2, c2]) * 0.5 if mode == 0 else max(d, fwdval[k, r, c])
-            t = (k2 * H + r2) * W + c2
-            p = pos[t]
-            if p == -2:
-                continue
-            if p == -1:
-                dist[t] = nd
-                pred[t] = code
-                hk[n] = nd + hcell[r2, c2]
-                hs[n] = t
-                pos[t] = n
+                cell2 = r2 * W + c2
+                code = FROM_BEHIND
+                if mode == 0:
+                    nd = d + step_cost[k] * (weight[r, c] + weight[r2, c2]) * 0.5
+                else:
+                    nd = d
+                    for j in range(swept_n[k]):
+                        v = cellval[r + swept[k, j, 1], c + swept[k, j, 0]]
+                        if v > nd:
+                            nd = v
+            better, used, scell, sdist, sh, spred, sflag = _relax(
+                free, kf, swept, swept_n, weight, step_cost, turn_cost, vectors, hcell, goal_bits, mode,
+                cellslot, used, scell, sdist, sh, spred, sflag, k2, cell2, nd, code,
+            )
+            if better:
+                hk, hs = _push(hk, hs, n, nd + sh[cellslot[cell2] * K + k2], k2 * HW + cell2)
                 n += 1
-                _sift_up(hk, hs, pos, n - 1)
-            elif nd < dist[t]:
-                hk[p] -= dist[t] - nd  # same h: lower the key by the improvement
-                dist[t] = nd
-                pred[t] = code
-                _sift_up(hk, hs, pos, p)
-    return -1, count
+    return -1, count, used, scell, sdist, spred, sflag
+
+
+@numba.njit(cache=True, inline="always")
+def _relax(  # pragma: no cover
+    free: BoolArray,
+    kf: int,
+    swept: IntArray,
+    swept_n: IntArray,
+    weight: FloatArray,
+    step_cost: FloatArray,
+    turn_cost: float,
+    vectors: IntArray,
+    hcell: FloatArray,
+    goal_bits: Int32Array,
+    mode: int,
+    cellslot: Int32Array,
+    used: int,
+    scell: IntArray,
+    sdist: FloatArray,
+    sh: FloatArray,
+    spred: CodeArray,
+    sflag: CodeArray,
+    k2: int,
+    cell2: int,
+    nd: float,
+    code: int,
+) -> tuple[bool, int, IntArray, FloatArray, FloatArray, CodeArray, CodeArray]:
+    """Offer label ``nd`` (reached by move ``code``) to state (k2, cell2), giving its cell a slot if needed."""
+    K = vectors.shape[0]
+    W = free.shape[2]
+    slot = cellslot[cell2]
+    if slot < 0:
+        if used == len(scell):
+            cap = 2 * used
+            scell2 = np.empty(cap, dtype=np.int64)
+            scell2[:used] = scell
+            sdist2 = np.empty(cap * K, dtype=np.float64)
+            sdist2[: used * K] = sdist
+            sh2 = np.empty(cap * K, dtype=np.float64)
+            sh2[: used * K] = sh
+            spred2 = np.empty(cap * K, dtype=np.int8)
+            spred2[: used * K] = spred
+            sflag2 = np.empty(cap * K, dtype=np.int8)
+            sflag2[: used * K] = sflag
+            scell, sdist, sh, spred, sflag = scell2, sdist2, sh2, spred2, sflag2
+        slot = used
+        used += 1
+        cellslot[cell2] = slot
+        scell[slot] = cell2
+        base = slot * K
+        for j in range(K):
+            sdist[base + j] = np.inf
+            sflag[base + j] = 0
+            spred[base + j] = FROM_START
+        if mode == 0 and goal_bits[cell2] == 0:
+            _turn_bound(free, kf, swept, swept_n, weight, step_cost, turn_cost, vectors, hcell,
+                        cell2 // W, cell2 % W, sh[base : base + K])
+        else:
+            for j in range(K):
+                sh[base + j] = 0.0
+    idx = slot * K + k2
+    if sflag[idx] == SETTLED or not nd < sdist[idx]:
+        return False, used, scell, sdist, sh, spred, sflag
+    sdist[idx] = nd
+    spred[idx] = code
+    sflag[idx] = QUEUED
+    return True, used, scell, sdist, sh, spred, sflag
 
 
 class SearchOutput:
-    """What a search leaves behind: labels (``inf`` where not settled), predecessor moves, the goal reached.
+    """What a search leaves behind: the settled states with labels and predecessor moves, the goal reached.
 
-    ``pred[s]`` says how s was reached: -1 a start, 0 by turning from heading k - 1, 1 from k + 1,
-    2 by a forward move from the cell one vector behind.
+    ``states``, ``labels`` and ``pred`` are aligned (one entry per settled state); ``pred[i]`` says how
+    ``states[i]`` was reached: -1 a start, 0 by turning from heading k - 1, 1 from k + 1, 2 by a forward move
+    from the cell one vector behind. ``heuristic`` is the per-cell bound ``h2`` (rows, cols).
     """
 
-    __slots__ = ("goal", "heuristic", "labels", "lattice", "n_settled", "pred", "settled")
+    __slots__ = ("_flat", "_flat_pred", "_slot", "goal", "heuristic", "labels", "lattice", "n_settled", "pred",
+                 "states")
 
     def __init__(
         self,
         lattice: LatticeSpec,
-        labels: FloatArray,
-        pred: CodeArray,
-        settled: BoolArray,
         goal: int,
         n_settled: int,
+        used: int,
+        scell: IntArray,
+        sdist: FloatArray,
+        spred: CodeArray,
+        sflag: CodeArray,
+        cellslot: Int32Array,
         heuristic: FloatArray,
     ) -> None:
+        K = lattice.headings
+        HW = lattice.shape[0] * lattice.shape[1]
+        idx = np.flatnonzero(sflag[: used * K] == SETTLED)
+        self.states: IntArray = (idx % K) * HW + scell[idx // K]
+        self.labels: FloatArray = sdist[idx]
+        self.pred: CodeArray = spred[idx]
+        self._slot = cellslot
+        self._flat = sdist
+        self._flat_pred = spred
         self.heuristic = heuristic
         self.lattice = lattice
-        self.labels = labels
-        self.pred = pred
-        self.settled = settled
         self.goal = goal
         self.n_settled = n_settled
+
+    @property
+    def settled(self) -> BoolArray:
+        """The settled set as a mask over all states (allocates the whole lattice: for small lattices)."""
+        mask = np.zeros(self.lattice.n_states, dtype=bool)
+        mask[self.states] = True
+        return mask
+
+    def dense_labels(self) -> FloatArray:
+        """Labels over all states, ``inf`` where not settled (allocates the whole lattice: for small lattices)."""
+        out = np.full(self.lattice.n_states, np.inf)
+        out[self.states] = self.labels
+        return out
+
+    def dense_pred(self) -> CodeArray:
+        """Predecessor codes over all states (-1 where not settled)."""
+        out = np.full(self.lattice.n_states, FROM_START, dtype=np.int8)
+        out[self.states] = self.pred
+        return out
+
+    def label(self, state: int) -> float:
+        """The label of a settled state."""
+        return float(self._flat[self._index(state)])
+
+    def _index(self, state: int) -> int:
+        HW = self.lattice.shape[0] * self.lattice.shape[1]
+        return int(self._slot[state % HW]) * self.lattice.headings + state // HW
 
     def path(self) -> IntArray:
         """The states from a start to the goal (empty when no goal was reached)."""
         if self.goal < 0:
             return np.zeros(0, dtype=np.int64)
         K = self.lattice.headings
-        shape = self.lattice.shape
+        H, W = self.lattice.shape
         out = [self.goal]
-        while self.pred[out[-1]] >= 0:
-            code = int(self.pred[out[-1]])
-            k, r, c = state_parts(out[-1], shape)
+        while (code := int(self._flat_pred[self._index(out[-1])])) >= 0:
+            k, cell = divmod(out[-1], H * W)
+            r, c = divmod(cell, W)
             if code == FROM_LOWER:
                 k = (k - 1) % K
             elif code == FROM_HIGHER:
                 k = (k + 1) % K
             else:
                 c, r = c - int(self.lattice.vectors[k, 0]), r - int(self.lattice.vectors[k, 1])
-            out.append(state_index(k, r, c, shape))
+            out.append((k * H + r) * W + c)
         return np.array(out[::-1], dtype=np.int64)
 
 
-def _run(lattice: LatticeSpec, starts: IntArray, goal_cell: int, goal_k: int, mode: int) -> SearchOutput:
-    n = lattice.n_states
-    if n >= 2**31:
-        raise InvalidArgument(f"{n} states is more than the search's 32-bit heap can index: use a coarser grid")
-    dist = np.full(n, np.inf)
-    pred = np.full(n, FROM_START, dtype=np.int8)
-    settled = np.zeros(n, dtype=bool)
+def goal_states(lattice: LatticeSpec, goal_cell: int, goal_k: int = -1) -> IntArray:
+    """The goal states of one cell: every heading (``goal_k`` -1) or one."""
+    hw = lattice.shape[0] * lattice.shape[1]
+    heads = range(lattice.headings) if goal_k < 0 else (goal_k,)
+    return np.array([k * hw + goal_cell for k in heads], dtype=np.int64)
+
+
+def _goal_bits(lattice: LatticeSpec, goals: IntArray) -> Int32Array:
+    hw = lattice.shape[0] * lattice.shape[1]
+    bits = np.zeros(hw, dtype=np.int32)
+    goals = np.asarray(goals, dtype=np.int64)
+    np.bitwise_or.at(bits, goals % hw, (np.int32(1) << (goals // hw)).astype(np.int32))
+    return bits
+
+
+def _run(lattice: LatticeSpec, starts: IntArray, goals: IntArray, mode: int) -> SearchOutput:
+    H, W = lattice.shape
+    if lattice.headings > 31:
+        raise InvalidArgument("the search packs a cell's goal headings in 32 bits: at most 31 headings")
+    goal_bits = _goal_bits(lattice, goals)
     if mode == 1 and lattice.bottleneck is not None:
         cellval = lattice.bottleneck
-        fwdval = swept_max(cellval, lattice.swept, lattice.swept_n)
     else:
-        cellval, fwdval = lattice.weight, np.zeros((1, 1, 1))
-    forward = forward_legal(lattice.free, lattice.swept, lattice.swept_n)
-    hcell = np.zeros(lattice.shape)
+        cellval = lattice.weight
+    hcell = np.zeros(H * W)
+    starts = np.asarray(starts, dtype=np.int64)
     if mode == 0 and len(starts):
-        hcell = np.full(lattice.shape, np.inf)
-        start_cell = int(starts[0]) % (lattice.shape[0] * lattice.shape[1])
-        _cell_heuristic(
-            forward, lattice.weight, lattice.step_cost, lattice.vectors, int(goal_cell), start_cell, hcell.reshape(-1)
-        )
-    goal, count = _dijkstra(
-        lattice.free,
-        forward,
-        lattice.weight,
-        cellval,
-        fwdval,
-        lattice.step_cost,
-        float(lattice.turn_cost),
-        lattice.vectors,
-        np.asarray(starts, dtype=np.int64),
-        int(goal_cell),
-        int(goal_k),
-        mode,
-        hcell,
-        dist,
-        pred,
-        settled,
+        hcell = np.full(H * W, np.inf)
+        start_cell = int(starts[0]) % (H * W)
+        _cell_heuristic(lattice.free, lattice.swept, lattice.swept_n, lattice.weight, lattice.step_cost,
+                        lattice.vectors, goal_bits, start_cell, hcell)
+    cellslot = np.full(H * W, -1, dtype=np.int32)
+    goal, count, used, scell, sdist, spred, sflag = _search(
+        lattice.free, lattice.swept, lattice.swept_n, lattice.weight, cellval, lattice.step_cost,
+        float(lattice.turn_cost), lattice.vectors, starts, goal_bits, mode, hcell, cellslot,
     )
-    return SearchOutput(lattice, dist, pred, settled, int(goal), int(count), hcell)
+    return SearchOutput(lattice, int(goal), int(count), int(used), scell, sdist, spred, sflag, cellslot,
+                        hcell.reshape(H, W))
 
 
-def shortest(lattice: LatticeSpec, starts: IntArray, goal_cell: int, goal_k: int = -1) -> SearchOutput:
-    """Least-cost search from ``starts`` (all at cost 0) to the cell ``goal_cell`` (heading ``goal_k``, -1 any)."""
-    return _run(lattice, starts, goal_cell, goal_k, 0)
+def shortest(lattice: LatticeSpec, starts: IntArray, goal_cell: int, goal_k: int = -1, *,
+             goals: IntArray | None = None) -> SearchOutput:
+    """Least-cost search from ``starts`` (all at cost 0) to the cell ``goal_cell`` (heading ``goal_k``, -1 any),
+    or to any of the states ``goals`` when given."""
+    return _run(lattice, starts, goal_states(lattice, goal_cell, goal_k) if goals is None else goals, 0)
 
 
-def bottleneck(lattice: LatticeSpec, starts: IntArray, goal_cell: int, goal_k: int = -1) -> SearchOutput:
+def bottleneck(lattice: LatticeSpec, starts: IntArray, goal_cell: int, goal_k: int = -1, *,
+               goals: IntArray | None = None) -> SearchOutput:
     """Minimax search: the least possible maximum of ``lattice.bottleneck`` over the cells of a path."""
     if lattice.bottleneck is None:
         raise ValueError("bottleneck search needs lattice.bottleneck")
-    return _run(lattice, starts, goal_cell, goal_k, 1)
+    return _run(lattice, starts, goal_states(lattice, goal_cell, goal_k) if goals is None else goals, 1)
 
 
 def uncertainty(
     lattice: LatticeSpec, starts: IntArray, goal_cell: int, goal_k: int = -1
-) -> tuple[SearchOutput, float | None, BoolArray | None]:
+) -> tuple[SearchOutput, float | None, IntArray | None]:
     """The ``uncertainty`` metric's two phases: the least bottleneck ``B*``, then the cheapest path within it.
 
-    Returns ``(output, B*, below)``: ``below`` is the set of states reachable through cells with value < B*
-    (the lower-bound half of the certificate). When no goal is reachable, ``output`` is the bottleneck
-    search's (its settled set is the reached set) and ``B*`` and ``below`` are None.
+    Returns ``(output, B*, below)``: ``below`` is the set of states (state numbers) reachable through cells
+    with value < B* (the lower-bound half of the certificate). When no goal is reachable, ``output`` is the
+    bottleneck search's (its settled set is the reached set) and ``B*`` and ``below`` are None.
     """
     first = bottleneck(lattice, starts, goal_cell, goal_k)
     if first.goal < 0:
         return first, None, None
-    limit = float(first.labels[first.goal])
+    limit = first.label(first.goal)
     # Dijkstra settles every state whose label is below the goal's before the goal itself.
-    below = first.settled & (first.labels < limit)
+    below = first.states[first.labels < limit]
     return shortest(lattice.restricted(limit, strict=False), starts, goal_cell, goal_k), limit, below

@@ -17,18 +17,36 @@ from ark.planner.certificate import Certificate, check
 from ark.planner.lattice import state_parts
 
 
+def _dense(result: ark.PlanResult) -> ark.PlanResult:
+    """The result with its certificate spread over every state (``inf`` / False where unlabelled), the form
+    the checker also accepts, so a test can corrupt any state by index."""
+    cert, n = result.certificate, result.grid.n_states
+    changes: dict[str, object] = {}
+    if cert.labelled is not None and cert.labels is not None and cert.pred is not None:
+        labels, pred = np.full(n, np.inf), np.full(n, -1, dtype=np.int8)
+        labels[cert.labelled], pred[cert.labelled] = cert.labels, cert.pred
+        changes.update(labelled=None, labels=labels, pred=pred)
+    if cert.reached is not None:
+        reached = np.zeros(n, dtype=bool)
+        reached[np.asarray(cert.reached)] = True
+        changes["reached"] = reached
+    dense = dataclasses.replace(cert, **changes)  # type: ignore[arg-type]
+    assert result.lattice is not None and check(dense, result.lattice).ok
+    return dataclasses.replace(result, certificate=dense)
+
+
 @pytest.fixture(scope="module")
 def optimal() -> ark.PlanResult:
     result = ark.plan(two_rooms(), "West", "East", resolution=0.1, headings=8)
     assert result.ok and result.checked
-    return result
+    return _dense(result)
 
 
 @pytest.fixture(scope="module")
 def unreachable() -> ark.PlanResult:
     result = ark.plan(two_rooms("closed"), "West", "East", resolution=0.1, headings=8)
     assert result.reason == "unreachable" and result.checked
-    return result
+    return _dense(result)
 
 
 def _recheck(result: ark.PlanResult, **changes: object) -> bool:
@@ -64,7 +82,7 @@ def test_plan_9_dropped_edge_is_rejected(optimal: ark.PlanResult) -> None:
     lat = optimal.lattice
     assert lat is not None and optimal.certificate.path is not None
     k, r, c = state_parts(int(optimal.certificate.path[6]), lat.shape)
-    free = lat.free.copy()
+    free = lat.is_free().copy()
     free[k, r, c] = False
     assert not check(optimal.certificate, dataclasses.replace(lat, free=free)).ok
 

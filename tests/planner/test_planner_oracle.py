@@ -58,7 +58,7 @@ def _certificate(lat: LatticeSpec, starts: np.ndarray, goal_cell: int, goal_k: i
     if out.goal < 0:
         return Certificate("unreachable", starts, goal_cell, goal_k, reached=out.settled)
     return Certificate(
-        "optimal", starts, goal_cell, goal_k, cost=float(out.labels[out.goal]), labels=out.labels, pred=out.pred,
+        "optimal", starts, goal_cell, goal_k, cost=out.label(out.goal), labels=out.labels, pred=out.pred, labelled=out.states,
         path=out.path(), bottleneck=limit, below=below, heuristic=out.heuristic,
     )
 
@@ -70,7 +70,7 @@ def test_plan_4_additive_cost_equals_csgraph_oracle(problem: tuple[LatticeSpec, 
     lat, starts, goal_cell, goal_k = problem
     out = shortest(lat, starts, goal_cell, goal_k)
     expected = oracle.best_cost(lat.free, lat.weight, lat.step_cost, lat.turn_cost, starts, goal_cell, goal_k)
-    got = float(out.labels[out.goal]) if out.goal >= 0 else math.inf
+    got = float(out.label(out.goal)) if out.goal >= 0 else math.inf
     assert got == expected or math.isclose(got, expected, rel_tol=1e-9)
     cert = _certificate(lat, starts, goal_cell, goal_k, out)
     verdict = check(cert, lat)
@@ -96,7 +96,7 @@ def test_plan_5_bottleneck_equals_threshold_oracle(problem: tuple[LatticeSpec, n
     assert limit == expected
     sub = lat.free & (lat.bottleneck <= expected)[None]
     cheapest = oracle.best_cost(sub, lat.weight, lat.step_cost, lat.turn_cost, starts, goal_cell, goal_k)
-    assert math.isclose(float(out.labels[out.goal]), cheapest, rel_tol=1e-9)
+    assert math.isclose(float(out.label(out.goal)), cheapest, rel_tol=1e-9)
     verdict = check(_certificate(lat, starts, goal_cell, goal_k, out, limit, below), lat)
     assert verdict.ok, verdict
 

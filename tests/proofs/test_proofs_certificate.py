@@ -65,11 +65,11 @@ def test_plan_cert_accepted_certificates_match_the_oracle(data: st.DataObject) -
         cert = certificate.Certificate("unreachable", starts, goal_cell, -1, reached=out.settled.copy())
         assert certificate.check(cert, lat).ok == bool(np.isinf(truth))
         return
-    labels = out.labels.copy()
+    labels = out.dense_labels()
     factor = data.draw(st.sampled_from([1.0, 0.5, 0.9]))
     labels[np.isfinite(labels)] *= factor
     extra = {"heuristic": out.heuristic} if hasattr(out, "heuristic") else {}
-    cert = certificate.Certificate("optimal", starts, goal_cell, -1, float(labels[out.goal]), labels, out.pred,
+    cert = certificate.Certificate("optimal", starts, goal_cell, -1, float(labels[out.goal]), labels, out.dense_pred(),
                                    out.path(), **extra)
     verdict = certificate.check(cert, lat)
     if verdict.ok:
@@ -77,5 +77,5 @@ def test_plan_cert_accepted_certificates_match_the_oracle(data: st.DataObject) -
     if factor == 1.0:
         assert verdict.ok, verdict  # the search's own certificate is accepted
         assert abs(cert.cost - truth) <= 1e-9 * max(1.0, truth)
-    elif float(out.labels[out.goal]) > 0:
+    elif float(out.label(out.goal)) > 0:
         assert not verdict.ok  # a cheaper claim than the truth is never accepted
