@@ -27,6 +27,8 @@ thread does not stall the thread driving the robot.
 
 from __future__ import annotations
 
+import math
+
 import numba
 import numpy as np
 import numpy.typing as npt
@@ -52,6 +54,11 @@ BYTES_PER_CELL = 4
 
 QUEUED, SETTLED = 1, 2
 
+# The 2-D bound keeps settling cells past the start cell's key f, up to HEURISTIC_BEYOND * f: the lattice
+# optimum exceeds f by its turns, and cells left unsettled get a bound of at least that key, so the 3-D search
+# does not wander into them.
+HEURISTIC_BEYOND = 1.05
+
 
 @numba.njit(cache=True, inline="always")
 def _legal(free: BoolArray, kf: int, swept: IntArray, swept_n: IntArray, k: int, r: int, c: int) -> bool:  # pragma: no cover
@@ -68,14 +75,17 @@ def _legal(free: BoolArray, kf: int, swept: IntArray, swept_n: IntArray, k: int,
     return True
 
 
+@numba.njit(cache=True)
+def _grown(a: npt.NDArray[np.generic], size: int) -> npt.NDArray[np.generic]:  # pragma: no cover
+    """A copy of ``a`` with room for ``size`` entries (the rest uninitialised)."""
+    out = np.empty(size, dtype=a.dtype)
+    out[: len(a)] = a
+    return out
+
+
 @numba.njit(cache=True, inline="always")
-def _push(hk: FloatArray, hs: IntArray, n: int, key: float, s: int) -> tuple[FloatArray, IntArray]:  # pragma: no cover
-    if n == len(hk):
-        hk2 = np.empty(2 * n, dtype=np.float64)
-        hs2 = np.empty(2 * n, dtype=np.int64)
-        hk2[:n] = hk
-        hs2[:n] = hs
-        hk, hs = hk2, hs2
+def _push(hk: FloatArray, hs: IntArray, n: int, key: float, s: int) -> None:  # pragma: no cover
+    """Add (key, s) to the heap of ``n`` entries (the caller makes room)."""
     i = n
     while i > 0:
         parent = (i - 1) >> 1
@@ -86,7 +96,6 @@ def _push(hk: FloatArray, hs: IntArray, n: int, key: float, s: int) -> tuple[Flo
         i = parent
     hk[i] = key
     hs[i] = s
-    return hk, hs
 
 
 @numba.njit(cache=True, inline="always")
@@ -125,20 +134,31 @@ def _cell_heuristic(  # pragma: no cover
     vectors: IntArray,
     goal_bits: Int32Array,
     start_cell: int,
+    beyond: float,
     h: FloatArray,
 ) -> None:
     """Fill ``h`` (cells, inf on entry) with a consistent lower bound on the cost from each cell to a goal cell.
 
-    Dijkstra backwards from the goal cells over the cells, where the cell graph has an edge u -> u + v_k
-    whenever the forward move along k is legal from (k, u), at that move's cost: every lattice path projects
-    onto a cell path of its forward moves (turns cost >= 0), so exact distances here never overestimate. The
-    search stops once the start cell is settled; cells not settled by then get the last settled distance,
-    which is still a lower bound (Dijkstra settles in order) and keeps h consistent.
+    A* backwards from the goal cells towards the start cell over the cells, where the cell graph has an edge
+    u -> u + v_k whenever the forward move along k is legal from (k, u), at that move's cost: every lattice
+    path projects onto a cell path of its forward moves (turns cost >= 0), so exact distances here never
+    overestimate. Its heuristic is ``lam`` times the straight-line distance (in cells) to the start cell,
+    ``lam`` the least cost per cell of length of any move, so it settles only cells that can lie on a path
+    to the start no dearer than the start's own distance, and stops once the start cell is settled (key
+    ``f``). A cell it did not settle gets ``max(0, f - lam * |c - start|)``: every such cell has true distance
+    at least that (A* settles in order of key), and the bound stays consistent with its settled neighbours
+    (their keys are at most ``f``, and a move costs at least ``lam`` per cell it spans). Goal cells keep 0.
     """
     K = vectors.shape[0]
     kf = 1 if free.shape[0] > 1 else 0
     _, H, W = free.shape
     n_cells = H * W
+    lam = np.inf
+    wmin = weight.min()
+    for k in range(K):
+        lam = min(lam, step_cost[k] * wmin / math.sqrt(vectors[k, 0] ** 2 + vectors[k, 1] ** 2))
+    sr = start_cell // W
+    sc = start_cell - sr * W
     done = np.zeros(n_cells, dtype=np.bool_)
     hk = np.empty(1024, dtype=np.float64)
     hs = np.empty(1024, dtype=np.int64)
@@ -146,20 +166,30 @@ def _cell_heuristic(  # pragma: no cover
     for v in range(n_cells):
         if goal_bits[v] != 0:
             h[v] = 0.0
-            hk, hs = _push(hk, hs, n, 0.0, v)
+            if n == len(hk):
+                hk, hs = _grown(hk, 2 * n), _grown(hs, 2 * n)
+            r = v // W
+            _push(hk, hs, n, lam * math.sqrt((r - sr) ** 2 + (v - r * W - sc) ** 2), v)
             n += 1
     last = 0.0
     stopped = False
+    bound = np.inf
     while n > 0:
-        d, v = _pop(hk, hs, n)
+        key, v = _pop(hk, hs, n)
         n -= 1
         if done[v]:
             continue
-        done[v] = True
-        last = d
-        if v == start_cell:
+        if key > bound:
+            last = key
             stopped = True
             break
+        done[v] = True
+        if v == start_cell:
+            bound = key * beyond
+            if not n:
+                last = key
+                stopped = True
+        d = h[v]
         r = v // W
         c = v - r * W
         for k in range(K):
@@ -173,12 +203,15 @@ def _cell_heuristic(  # pragma: no cover
             nd = d + step_cost[k] * (weight[ur, uc] + weight[r, c]) * 0.5
             if nd < h[u] and _legal(free, kf, swept, swept_n, k, ur, uc):
                 h[u] = nd
-                hk, hs = _push(hk, hs, n, nd, u)
+                if n == len(hk):
+                    hk, hs = _grown(hk, 2 * n), _grown(hs, 2 * n)
+                _push(hk, hs, n, nd + lam * math.sqrt((ur - sr) ** 2 + (uc - sc) ** 2), u)
                 n += 1
     if stopped:
         for u in range(n_cells):
-            if not done[u]:
-                h[u] = last
+            if not done[u] and goal_bits[u] == 0:
+                r = u // W
+                h[u] = max(0.0, last - lam * math.sqrt((r - sr) ** 2 + (u - r * W - sc) ** 2))
 
 
 @numba.njit(cache=True, inline="always")
@@ -261,12 +294,17 @@ def _search(  # pragma: no cover
         k2 = t // HW
         cell2 = t - k2 * HW
         nd = cellval[cell2 // W, cell2 % W] if mode == 1 else 0.0
-        better, used, scell, sdist, sh, spred, sflag = _relax(
+        if used == len(scell):
+            scell, sdist, sh = _grown(scell, 2 * used), _grown(sdist, 2 * used * K), _grown(sh, 2 * used * K)
+            spred, sflag = _grown(spred, 2 * used * K), _grown(sflag, 2 * used * K)
+        better, used = _relax(
             free, kf, swept, swept_n, weight, step_cost, turn_cost, vectors, hcell, goal_bits, mode,
             cellslot, used, scell, sdist, sh, spred, sflag, k2, cell2, nd, FROM_START,
         )
         if better:
-            hk, hs = _push(hk, hs, n, nd + sh[cellslot[cell2] * K + k2], t)
+            if n == len(hk):
+                hk, hs = _grown(hk, 2 * n), _grown(hs, 2 * n)
+            _push(hk, hs, n, nd + sh[cellslot[cell2] * K + k2], t)
             n += 1
     count = 0
     while n > 0:
@@ -308,12 +346,17 @@ def _search(  # pragma: no cover
                         v = cellval[r + swept[k, j, 1], c + swept[k, j, 0]]
                         if v > nd:
                             nd = v
-            better, used, scell, sdist, sh, spred, sflag = _relax(
+            if used == len(scell):
+                scell, sdist, sh = _grown(scell, 2 * used), _grown(sdist, 2 * used * K), _grown(sh, 2 * used * K)
+                spred, sflag = _grown(spred, 2 * used * K), _grown(sflag, 2 * used * K)
+            better, used = _relax(
                 free, kf, swept, swept_n, weight, step_cost, turn_cost, vectors, hcell, goal_bits, mode,
                 cellslot, used, scell, sdist, sh, spred, sflag, k2, cell2, nd, code,
             )
             if better:
-                hk, hs = _push(hk, hs, n, nd + sh[cellslot[cell2] * K + k2], k2 * HW + cell2)
+                if n == len(hk):
+                    hk, hs = _grown(hk, 2 * n), _grown(hs, 2 * n)
+                _push(hk, hs, n, nd + sh[cellslot[cell2] * K + k2], k2 * HW + cell2)
                 n += 1
     return -1, count, used, scell, sdist, spred, sflag
 
@@ -342,25 +385,13 @@ def _relax(  # pragma: no cover
     cell2: int,
     nd: float,
     code: int,
-) -> tuple[bool, int, IntArray, FloatArray, FloatArray, CodeArray, CodeArray]:
-    """Offer label ``nd`` (reached by move ``code``) to state (k2, cell2), giving its cell a slot if needed."""
+) -> tuple[bool, int]:
+    """Offer label ``nd`` (reached by move ``code``) to state (k2, cell2), giving its cell a slot if needed
+    (the caller makes room for one more slot); returns (whether the label improved, slots used)."""
     K = vectors.shape[0]
     W = free.shape[2]
     slot = cellslot[cell2]
     if slot < 0:
-        if used == len(scell):
-            cap = 2 * used
-            scell2 = np.empty(cap, dtype=np.int64)
-            scell2[:used] = scell
-            sdist2 = np.empty(cap * K, dtype=np.float64)
-            sdist2[: used * K] = sdist
-            sh2 = np.empty(cap * K, dtype=np.float64)
-            sh2[: used * K] = sh
-            spred2 = np.empty(cap * K, dtype=np.int8)
-            spred2[: used * K] = spred
-            sflag2 = np.empty(cap * K, dtype=np.int8)
-            sflag2[: used * K] = sflag
-            scell, sdist, sh, spred, sflag = scell2, sdist2, sh2, spred2, sflag2
         slot = used
         used += 1
         cellslot[cell2] = slot
@@ -378,11 +409,11 @@ def _relax(  # pragma: no cover
                 sh[base + j] = 0.0
     idx = slot * K + k2
     if sflag[idx] == SETTLED or not nd < sdist[idx]:
-        return False, used, scell, sdist, sh, spred, sflag
+        return False, used
     sdist[idx] = nd
     spred[idx] = code
     sflag[idx] = QUEUED
-    return True, used, scell, sdist, sh, spred, sflag
+    return True, used
 
 
 class SearchOutput:
@@ -500,7 +531,7 @@ def _run(lattice: LatticeSpec, starts: IntArray, goals: IntArray, mode: int) -> 
         hcell = np.full(H * W, np.inf)
         start_cell = int(starts[0]) % (H * W)
         _cell_heuristic(lattice.free, lattice.swept, lattice.swept_n, lattice.weight, lattice.step_cost,
-                        lattice.vectors, goal_bits, start_cell, hcell)
+                        lattice.vectors, goal_bits, start_cell, HEURISTIC_BEYOND, hcell)
     cellslot = np.full(H * W, -1, dtype=np.int32)
     goal, count, used, scell, sdist, spred, sflag = _search(
         lattice.free, lattice.swept, lattice.swept_n, lattice.weight, cellval, lattice.step_cost,
