@@ -69,7 +69,7 @@ def test_plan_4_additive_cost_equals_csgraph_oracle(problem: tuple[LatticeSpec, 
     """PLAN-4 PLAN-7 PLAN-8: least cost equals scipy dijkstra on the explicit lattice; certificates check."""
     lat, starts, goal_cell, goal_k = problem
     out = shortest(lat, starts, goal_cell, goal_k)
-    expected = oracle.best_cost(lat.free, lat.weight, lat.step_cost, lat.turn_cost, starts, goal_cell, goal_k)
+    expected = oracle.best_cost(lat.is_free(), lat.weight, lat.step_cost, lat.turn_cost, starts, goal_cell, goal_k)
     got = float(out.label(out.goal)) if out.goal >= 0 else math.inf
     assert got == expected or math.isclose(got, expected, rel_tol=1e-9)
     cert = _certificate(lat, starts, goal_cell, goal_k, out)
@@ -78,7 +78,7 @@ def test_plan_4_additive_cost_equals_csgraph_oracle(problem: tuple[LatticeSpec, 
     if out.goal >= 0:
         path = out.path()
         assert path[0] in starts
-        edges = {(a, b) for a, b, _ in oracle.edges(lat.free, lat.weight, lat.step_cost, lat.turn_cost)}
+        edges = {(a, b) for a, b, _ in oracle.edges(lat.is_free(), lat.weight, lat.step_cost, lat.turn_cost)}
         assert all((a, b) in edges for a, b in zip(path[:-1].tolist(), path[1:].tolist(), strict=True))
 
 
@@ -89,7 +89,7 @@ def test_plan_5_bottleneck_equals_threshold_oracle(problem: tuple[LatticeSpec, n
     lat, starts, goal_cell, goal_k = problem
     assert lat.bottleneck is not None
     out, limit, below = uncertainty(lat, starts, goal_cell, goal_k)
-    expected = oracle.best_bottleneck(lat.free, lat.bottleneck, starts, goal_cell, goal_k)
+    expected = oracle.best_bottleneck(lat.is_free(), lat.bottleneck, starts, goal_cell, goal_k)
     if out.goal < 0:
         assert expected == math.inf
         return
@@ -107,7 +107,7 @@ def test_plan_8_unreachable_goals_are_certified(problem: tuple[LatticeSpec, np.n
     """PLAN-8: when the oracle finds no path, the search says so and its closed reached set checks."""
     lat, starts, goal_cell, goal_k = problem
     out = shortest(lat, starts, goal_cell, goal_k)
-    reach = oracle.reachable(lat.free, starts)
+    reach = oracle.reachable(lat.is_free(), starts)
     goals = set(oracle.goal_states(lat.free.shape, goal_cell, goal_k))
     assert (out.goal < 0) == (not reach & goals)
     if out.goal < 0:
@@ -164,7 +164,7 @@ def test_plan_8_pipeline_cost_equals_oracle_on_random_worlds(
     lat = result.lattice
     assert lat is not None
     cert = result.certificate
-    expected = oracle.best_cost(lat.free, lat.weight, lat.step_cost, lat.turn_cost, cert.starts, cert.goal_cell, -1)
+    expected = oracle.best_cost(lat.is_free(), lat.weight, lat.step_cost, lat.turn_cost, cert.starts, cert.goal_cell, -1)
     if result.ok:
         assert math.isclose(result.cost, expected, rel_tol=1e-9, abs_tol=1e-12)
     else:
