@@ -20,6 +20,7 @@ import numpy as np
 
 from ark.errors import InvalidArgument, MapError
 from ark.planner.api import Endpoint, PlanResult, plan
+from ark.planner.grid import SPEED_BASE, SPEED_MULTIPLIER
 from ark.planner.lattice import HEADING_COUNTS
 from ark.planner.metrics import METRICS
 from ark.world.loading import load_map
@@ -44,6 +45,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="treat this door as closed (repeatable)")
     parser.add_argument("--through-unknown", action="store_true",
                         help="ROS maps: plan through unknown cells (default: they count as occupied)")
+    parser.add_argument("--keepout", metavar="MASK", help="a Nav2 keepout filter mask (map_server .yaml): its "
+                        "occupied cells are forbidden to the whole footprint")
+    parser.add_argument("--speed-mask", metavar="MASK", help="a Nav2 percent speed filter mask (map_server .yaml): "
+                        "forward cost in a cell limited to L %% is multiplied by 100 / L")
+    parser.add_argument("--speed-base", type=float, default=SPEED_BASE,
+                        help=f"speed limit %% = base + multiplier * mask value (default {SPEED_BASE:g})")
+    parser.add_argument("--speed-multiplier", type=float, default=SPEED_MULTIPLIER,
+                        help=f"see --speed-base (default {SPEED_MULTIPLIER:g})")
     parser.add_argument("--smooth", action="store_true",
                         help="shortcut the subgoals along clear lines of sight (off by default)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
@@ -128,6 +137,16 @@ def run(args: argparse.Namespace) -> int:
         print(f"{path}: error: {err.strerror or err}", file=sys.stderr)
         return 2
     try:
+        from ark.world.rosmap import load_mask
+
+        keepout = load_mask(args.keepout) if args.keepout else None
+        speed = load_mask(args.speed_mask) if args.speed_mask else None
+    except MapError as err:
+        from ark.cli.check import format_error
+
+        print(format_error(err), file=sys.stderr)
+        return 2
+    try:
         result = plan(
             map_,
             parse_endpoint(args.start),
@@ -138,6 +157,10 @@ def run(args: argparse.Namespace) -> int:
             margin=args.margin,
             closed_doors=tuple(args.closed_door),
             unknown_as_occupied=not args.through_unknown,
+            keepout=keepout,
+            speed_mask=speed,
+            speed_base=args.speed_base,
+            speed_multiplier=args.speed_multiplier,
         )
     except InvalidArgument as err:
         print(f"ark plan: error: {err}", file=sys.stderr)

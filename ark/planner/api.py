@@ -35,7 +35,9 @@ import numpy.typing as npt
 
 from ark.errors import InvalidArgument
 from ark.planner.certificate import Certificate, Verdict, check
-from ark.planner.grid import DEFAULT_UNKNOWN_DOOR_COST, Footprint, Grid
+from pathlib import Path
+
+from ark.planner.grid import DEFAULT_UNKNOWN_DOOR_COST, SPEED_BASE, SPEED_MULTIPLIER, Footprint, Grid
 from ark.planner.lattice import LatticeSpec, heading_angles, move_vectors, nearest_heading, state_index, state_parts
 from ark.planner.metrics import CLEARANCE_DECAY, CLEARANCE_WEIGHT, METRICS, build_lattice
 from ark.planner.peephole import Segment, segments_of, subgoals
@@ -44,6 +46,7 @@ from ark.planner.search import BYTES_PER_CELL, BYTES_PER_TOUCHED_STATE, shortest
 from ark.types import Pose
 from ark.world.model import World
 from ark.world.raster import OccupancyRaster
+from ark.world.rosmap import FilterMask, load_mask
 
 __all__ = ["Endpoint", "PlanResult", "plan"]
 
@@ -239,11 +242,18 @@ def plan(
     fix_range: float | None = None,
     verify: bool = True,
     max_states: int | None = None,
+    keepout: FilterMask | str | Path | None = None,
+    speed_mask: FilterMask | str | Path | None = None,
+    speed_base: float = SPEED_BASE,
+    speed_multiplier: float = SPEED_MULTIPLIER,
 ) -> PlanResult:
     """Plan from ``start`` to ``goal`` on a world, raster or prepared :class:`Grid` (see the module docstring).
 
     ``resolution`` defaults to 0.05 m for a world and to the raster's own for a raster; a :class:`Grid` keeps its
     own resolution, headings, footprint and margin. ``verify`` runs the independent certificate checker.
+    ``keepout`` and ``speed_mask`` are Nav2 costmap-filter masks (a :class:`~ark.world.rosmap.FilterMask` or
+    its map_server YAML path): see :meth:`Grid.with_keepout` and :meth:`Grid.with_speed_mask` (``speed_base``
+    and ``speed_multiplier`` convert mask values to percent limits; the defaults are Nav2's tutorial's).
     A lattice whose worst case (every state touched, see :func:`bytes_needed`) needs more memory than is
     available, or of more than ``max_states`` states, is refused with ``InvalidArgument`` naming both figures.
     """
@@ -253,6 +263,11 @@ def plan(
         raise InvalidArgument(f"unknown metric {metric!r} (choose from {', '.join(METRICS)})")
     _check_size(map_, resolution, headings, max_states)
     grid = _to_grid(map_, resolution, headings, footprint, margin, unknown_door_cost, closed_doors, unknown_as_occupied)
+    if keepout is not None:
+        grid = grid.with_keepout(keepout if isinstance(keepout, FilterMask) else load_mask(keepout))
+    if speed_mask is not None:
+        mask = speed_mask if isinstance(speed_mask, FilterMask) else load_mask(speed_mask)
+        grid = grid.with_speed_mask(mask, base=speed_base, multiplier=speed_multiplier)
     t1 = time.perf_counter()
     timings["grid"] = (t1 - t0) * 1e3
     shape = grid.shape

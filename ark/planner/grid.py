@@ -40,8 +40,9 @@ from ark.params import load as load_params
 from ark.planner.lattice import HEADING_COUNTS, heading_angles
 from ark.world.model import Cylinder, Point, Wall, World
 from ark.world.raster import OccupancyRaster
+from ark.world.rosmap import FilterMask
 
-__all__ = ["Footprint", "Grid", "footprint_kernels"]
+__all__ = ["SPEED_BASE", "SPEED_MULTIPLIER", "Footprint", "Grid", "footprint_kernels", "resample"]
 
 BoolArray = npt.NDArray[np.bool_]
 FloatArray = npt.NDArray[np.float64]
@@ -50,6 +51,11 @@ FloatArray = npt.NDArray[np.float64]
 Footprint = float | Sequence[Point]
 
 DEFAULT_UNKNOWN_DOOR_COST = 2.0  # forward-cost multiplier on an unknown door's cells (see SPEC PLAN-6)
+
+# A speed mask's percent limit is SPEED_BASE + SPEED_MULTIPLIER * value: Nav2's speed filter tutorial values
+# (a darker pixel, a larger OccupancyGrid value, a lower limit).
+SPEED_BASE = 100.0
+SPEED_MULTIPLIER = -1.0
 
 
 def _cell_centres(shape: tuple[int, int], origin: Point, res: float) -> tuple[FloatArray, FloatArray]:
@@ -188,6 +194,27 @@ def _free_space(occupied: BoolArray, kernels: list[list[tuple[int, int]]], outsi
     if all(k is kernels[0] for k in kernels):
         return (~_blocked(occupied, kernels[0], outside))[None]
     return np.stack([~_blocked(occupied, k, outside) for k in kernels])
+
+
+def _resample_max(values: FloatArray, fine: float, coarse: float, beyond: float) -> FloatArray:
+    """As :func:`resample` for numbers: a coarse cell takes the largest value of the fine cells it overlaps
+    (``beyond`` where it reaches past the raster)."""
+    out = values
+    for axis in (0, 1):
+        n_fine = out.shape[axis]
+        n = max(1, math.ceil(n_fine * fine / coarse - 1e-9))
+        edges = np.arange(n + 1, dtype=np.float64) * (coarse / fine)
+        lo = np.floor(edges[:-1] + 1e-9).astype(np.int64)
+        hi = np.ceil(edges[1:] - 1e-9).astype(np.int64)
+        moved = np.moveaxis(out, axis, 0)
+        merged = np.empty((n, *moved.shape[1:]))
+        for i in range(n):
+            part = moved[lo[i] : min(hi[i], n_fine)]
+            merged[i] = part.max(axis=0) if len(part) else beyond
+            if hi[i] > n_fine:
+                merged[i] = np.maximum(merged[i], beyond)
+        out = np.moveaxis(merged, 0, axis)
+    return np.ascontiguousarray(out, dtype=np.float64)
 
 
 def resample(occupied: BoolArray, fine: float, coarse: float) -> BoolArray:
@@ -405,15 +432,61 @@ class Grid:
             source=source,
         )
 
-    def with_obstacle(self, obstacle: Wall | Cylinder) -> Grid:
-        """A new grid with ``obstacle`` added permanently; only the obstacle is rasterised.
+    def _mask_on_grid(self, values: FloatArray, mask_res: float, mask_origin: Point, what: str,
+                      background: float) -> FloatArray:
+        """``values`` (a mask's cells, already conservative per cell) laid on this grid's cells: resampled
+        (largest value per cell) when the resolutions differ, then placed at its origin, which must fall on a
+        cell corner of the grid; cells the mask does not cover get ``background``."""
+        res = self.resolution
+        if not math.isclose(mask_res, res, rel_tol=1e-9):
+            values = _resample_max(values, mask_res, res, background)
+        corner = (self.origin[0] - res / 2, self.origin[1] - res / 2)
+        off = ((mask_origin[0] - corner[0]) / res, (mask_origin[1] - corner[1]) / res)
+        dc, dr = round(off[0]), round(off[1])
+        if abs(off[0] - dc) > 1e-6 or abs(off[1] - dr) > 1e-6:
+            raise InvalidArgument(
+                f"{what}: origin ({mask_origin[0]:g}, {mask_origin[1]:g}) is not on the map's cell grid (corner "
+                f"({corner[0]:g}, {corner[1]:g}), {res:g} m cells): it is {off[0]:.3f}, {off[1]:.3f} cells away; "
+                "give the mask the map's origin and resolution"
+            )
+        out = np.full(self.shape, background)
+        rows, cols = values.shape
+        r0, c0 = max(0, dr), max(0, dc)
+        r1, c1 = min(self.shape[0], dr + rows), min(self.shape[1], dc + cols)
+        if r0 < r1 and c0 < c1:
+            out[r0:r1, c0:c1] = values[r0 - dr : r1 - dr, c0 - dc : c1 - dc]
+        return out
 
-        Free space shrinks by the footprint-dilated new cells only; the distance field is recomputed
-        (one exact transform), region costs are kept.
-        """
-        added = np.zeros_like(self.occupied)
-        _mark_obstacle(added, self.origin, self.resolution, obstacle)
-        added &= ~self.occupied
+    def with_keepout(self, mask: FilterMask) -> Grid:
+        """A new grid where the mask's occupied cells (OccupancyGrid value 100, Nav2's keepout filter) are
+        forbidden to every pose of the footprint: they count as occupied."""
+        keep = self._mask_on_grid((mask.values >= 100).astype(np.float64), mask.resolution, mask.origin,
+                                  f"keepout mask {mask.source}", 0.0) > 0
+        return self._with_occupied(keep)
+
+    def with_speed_mask(self, mask: FilterMask, *, base: float = SPEED_BASE,
+                        multiplier: float = SPEED_MULTIPLIER) -> Grid:
+        """A new grid with a Nav2 percent speed mask applied: a cell of value v > 0 limits the speed to
+        ``L = base + multiplier * v`` percent, so forward cost there is multiplied by ``100 / L`` (as a region
+        cost: the largest multiplier wins); 0 and unknown cells set no limit, a limit of 100 % or more costs
+        nothing extra, and a limit of 0 % or less forbids the cell like a keepout."""
+        if not (math.isfinite(base) and math.isfinite(multiplier)):
+            raise InvalidArgument(f"speed mask base and multiplier must be finite, got {base!r}, {multiplier!r}")
+        v = mask.values.astype(np.float64)
+        limit = base + multiplier * v
+        limited = v > 0
+        factor = np.ones(v.shape)
+        factor[limited & (limit > 0)] = 100.0 / np.minimum(limit[limited & (limit > 0)], 100.0)
+        factor[limited & (limit <= 0)] = np.inf
+        on_grid = self._mask_on_grid(factor, mask.resolution, mask.origin, f"speed mask {mask.source}", 1.0)
+        stopped = np.isinf(on_grid)
+        grid = self._with_occupied(stopped) if stopped.any() else self
+        cost = np.maximum(self.region_cost, np.where(stopped, 1.0, on_grid))
+        return replace(grid, region_cost=np.ascontiguousarray(cost))
+
+    def _with_occupied(self, added: BoolArray) -> Grid:
+        """A new grid with the cells ``added`` occupied; free space shrinks by their footprint dilation."""
+        added = added & ~self.occupied
         if not added.any():
             return self
         occupied = self.occupied | added
@@ -421,10 +494,23 @@ class Grid:
             free = self.free_cells & ~_blocked(added, self.kernels[0], outside=False)[None]
         else:
             free = np.stack([self.free_cells[k] & ~_blocked(added, kern, False) for k, kern in enumerate(self.kernels)])
+        return replace(self, occupied=occupied, free_cells=free)
+
+    def with_obstacle(self, obstacle: Wall | Cylinder) -> Grid:
+        """A new grid with ``obstacle`` added permanently; only the obstacle is rasterised.
+
+        Free space shrinks by the footprint-dilated new cells only; the distance field is recomputed on first
+        use (one exact transform), region costs are kept.
+        """
+        added = np.zeros_like(self.occupied)
+        _mark_obstacle(added, self.origin, self.resolution, obstacle)
+        grid = self._with_occupied(added)
+        if grid is self:
+            return self
         world = self.world
         if world is not None:
             world = replace(world, obstacles=(*world.obstacles, obstacle))
-        return replace(self, occupied=occupied, free_cells=free, world=world)
+        return replace(grid, world=world)
 
 
 def _check_common(resolution: float, headings: int, margin: float) -> None:

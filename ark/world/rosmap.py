@@ -23,6 +23,9 @@ the colour channels for an RGB(A) PNG) and ``negate`` applied as ``v -> 255 - v`
 - ``raw``: the value *is* the occupancy percentage (0..100, as in an OccupancyGrid); ``p = v / 100`` is
   classified with the same thresholds, and values above 100 (255 is the grid's -1) are unknown.
 
+Costmap-filter masks (Nav2's keepout and speed filters) are map_server images too: :func:`load_mask` reads one
+into the OccupancyGrid values map_server would publish (:func:`grid_values`): 0..100, or -1 for unknown.
+
 Images are binary (P5, maxval up to 65535) or ASCII (P2) PGM, parsed here, and PNG, read with matplotlib.
 The image's first row is the top of the map; the raster's row 0 is the bottom, so rows are flipped.
 """
@@ -41,7 +44,7 @@ import numpy.typing as npt
 from ark.errors import MapError
 from ark.world.raster import OccupancyRaster
 
-__all__ = ["MODES", "MapYaml", "classify", "load", "parse_yaml", "read_image"]
+__all__ = ["MODES", "FilterMask", "MapYaml", "classify", "grid_values", "load", "load_mask", "parse_yaml", "read_image"]
 
 Mode = Literal["trinary", "scale", "raw"]
 MODES: tuple[Mode, ...] = ("trinary", "scale", "raw")
@@ -343,3 +346,54 @@ def load(yaml_path: str | Path) -> OccupancyRaster:
         yaw=yaw,
         source=path,
     )
+
+
+def grid_values(grey: npt.NDArray[np.float64], translucent: npt.NDArray[np.bool_],
+                meta: MapYaml) -> npt.NDArray[np.int16]:
+    """The OccupancyGrid value map_server publishes for each pixel: 100 above ``occupied_thresh``, 0 below
+    ``free_thresh``; between them -1 (``trinary``) or ``rint(100 * (p - free_thresh) / (occupied_thresh -
+    free_thresh))`` (``scale``; -1 where translucent), as Nav2's map_server does; in ``raw`` mode the value itself (0..100, else -1)."""
+    value = 255.0 - grey if meta.negate else grey
+    if meta.mode == "raw":
+        level = np.rint(value)
+        return np.where(level <= 100.0, level, -1).astype(np.int16)
+    p = (255.0 - value) / 255.0
+    out = np.full(p.shape, -1, dtype=np.int16)
+    if meta.mode == "scale":
+        span = meta.occupied_thresh - meta.free_thresh
+        between = np.rint(100.0 * (p - meta.free_thresh) / span) if span > 0 else np.full(p.shape, -1.0)
+        out = np.clip(between, 0, 100).astype(np.int16)
+        out[translucent] = -1
+    out[p > meta.occupied_thresh] = 100
+    out[p < meta.free_thresh] = 0
+    return out
+
+
+@dataclass(frozen=True, eq=False)
+class FilterMask:
+    """A costmap-filter mask: OccupancyGrid ``values`` (rows, cols; row 0 the bottom; -1 unknown, else 0..100),
+    its ``resolution`` (m/cell) and ``origin`` (the lower-left corner of cell (0, 0))."""
+
+    values: npt.NDArray[np.int16]
+    resolution: float
+    origin: tuple[float, float]
+    source: str = "<mask>"
+
+
+def load_mask(yaml_path: str | Path) -> FilterMask:
+    """Load a map_server YAML file and its image as a :class:`FilterMask` (errors as :func:`load`)."""
+    path = str(yaml_path)
+    try:
+        text = Path(yaml_path).read_bytes().decode("utf-8")
+    except OSError as exc:
+        raise MapError(f"cannot read mask: {exc.strerror or exc}", path=path) from None
+    except UnicodeDecodeError as exc:
+        raise MapError(f"mask YAML is not UTF-8 text (byte {exc.start})", path=path) from None
+    meta = parse_yaml(text, path)
+    if not meta.image.is_file():
+        v = _split(text, path)["image"]
+        raise MapError(f"image file not found: {meta.image}", path=path, line=v.line, column=v.column)
+    grey, translucent = read_image(meta.image)
+    values = grid_values(grey, translucent, meta)
+    x, y, _ = meta.origin
+    return FilterMask(np.ascontiguousarray(values[::-1]), meta.resolution, (x, y), path)
