@@ -5,8 +5,9 @@ A plan's certificate lists the labelled (settled) states with their distance lab
 (the move rules are re-implemented here on purpose, so a bug in the search cannot vouch for itself) and
 verifies, touching the labelled states, their moves and the cells' heuristic only:
 
-1. every labelled state is a free state with a label >= 0, listed once; every start state is labelled 0, or
-   unlabelled with its heuristic bound already ``>= d*``;
+1. every labelled state is a free state, listed once; every start state is labelled 0, or unlabelled with
+   its heuristic bound already ``>= d*`` (labels are then >= 0 and not NaN: a tight predecessor chain from a
+   start with label 0 and costs >= 0 admits nothing else, and NaN fails ``d(u) < d(v)``);
 2. every labelled non-start state has a predecessor that is labelled, a legal move away and tight
    (``d(v) = d(u) + c(u, v)``, with ``d(u) < d(v)``, so predecessor chains end at a start);
 3. for every legal move u -> v out of a labelled state: ``d(v) <= d(u) + c`` when v is labelled, and
@@ -66,7 +67,6 @@ CONDITIONS = {
     4: "a predecessor is not tight",
     5: "the triangle inequality fails on a move between labelled states",
     6: "a move leaves the labelled set for less than the goal's cost",
-    7: "a label is negative or not a number",
     8: "a reached state is not free",
     9: "the reached set is not closed under a legal move",
     10: "the reached set contains a goal state",
@@ -78,7 +78,6 @@ CONDITIONS = {
     16: "the path takes an illegal move",
     17: "the path is not tight",
     18: "the path's cost is not the least goal label",
-    19: "no goal state is labelled",
     20: "the reached set does not contain every start state",
 }
 
@@ -204,9 +203,9 @@ def _inconsistent(  # pragma: no cover
 
 
 @numba.njit(cache=True, nogil=True)
-def _index(states: IntArray, K: int, HW: int, cellslot: Int32Array) -> tuple[int, IntArray]:  # pragma: no cover
+def _index(states: IntArray, K: int, HW: int, cellslot: Int32Array, on: BoolArray) -> tuple[int, IntArray]:  # pragma: no cover
     """Give every cell holding a listed state a slot; returns (code, position of each state in the slot table,
-    ``slot * K + k``): code 11 when a state is listed twice or out of range."""
+    ``slot * K + k``): code 11 when a state is out of range, or listed twice (while condition 11 is on)."""
     pos = np.empty(len(states), dtype=np.int64)
     used = 0
     for i in range(len(states)):
@@ -220,7 +219,7 @@ def _index(states: IntArray, K: int, HW: int, cellslot: Int32Array) -> tuple[int
         pos[i] = cellslot[cell] * K + s // HW
     seen = np.zeros(used * K, dtype=np.bool_)
     for i in range(len(states)):
-        if seen[pos[i]]:
+        if seen[pos[i]] and on[11]:
             return 11, pos
         seen[pos[i]] = True
     return 0, pos
@@ -271,8 +270,10 @@ def _check_labels(  # pragma: no cover
     h: FloatArray,
     dstar: float,
     tol: float,
+    on: BoolArray,
 ) -> tuple[int, int]:
-    """Conditions 1-3 of the module docstring in one pass over the labelled states.
+    """Conditions 1-3 of the module docstring in one pass over the labelled states (``on[code]``: whether
+    the condition of that code is enforced; all are, except when a test switches one off).
 
     A state's predecessor claim is verified from the predecessor's side: the move i out of s is the claimed
     one for t exactly when ``pred[t] == i`` (0: t turned from k - 1, 1: from k + 1, 2: forward). Each claim
@@ -283,7 +284,7 @@ def _check_labels(  # pragma: no cover
     Kf, H, W = free.shape
     HW = H * W
     cellslot = np.full(HW, -1, dtype=np.int32)
-    code, pos = _index(states, K, HW, cellslot)
+    code, pos = _index(states, K, HW, cellslot, on)
     if code:
         return code, -1
     n_slots = 0
@@ -304,7 +305,7 @@ def _check_labels(  # pragma: no cover
         slot = cellslot[cell]
         if slot >= 0 and lab[slot * K + s // HW] != np.inf:
             start_flag[slot * K + s // HW] = True
-            if lab[slot * K + s // HW] != 0.0:
+            if lab[slot * K + s // HW] != 0.0 and on[2]:
                 return 2, s
             continue
         if bslot[cell] < 0:
@@ -316,7 +317,7 @@ def _check_labels(  # pragma: no cover
             _bound(free, swept, swept_n, weight, step_cost, turn_cost, vectors, h, goal_bits,
                    cell // W, cell % W, bounds[b_used * K : b_used * K + K])
             b_used += 1
-        if bounds[bslot[cell] * K + s // HW] < dstar - tol:
+        if bounds[bslot[cell] * K + s // HW] < dstar - tol and on[2]:
             return 2, s
     needed = 0
     verified = 0
@@ -327,9 +328,7 @@ def _check_labels(  # pragma: no cover
         cell = s - k * HW
         r = cell // W
         c = cell - r * W
-        if not (d >= 0.0):
-            return 7, s
-        if not free[k if Kf > 1 else 0, r, c]:
+        if not free[k if Kf > 1 else 0, r, c] and on[1]:
             return 1, s
         if not start_flag[pos[i]]:
             needed += 1
@@ -342,10 +341,10 @@ def _check_labels(  # pragma: no cover
             slot = cellslot[cell2]
             dt = lab[slot * K + k2] if slot >= 0 else np.inf
             if dt != np.inf:
-                if dt > d + cost + tol:
+                if dt > d + cost + tol and on[5]:
                     return 5, t
                 if prd[slot * K + k2] == m and not start_flag[slot * K + k2]:
-                    if abs(d + cost - dt) > tol or not d < dt:
+                    if (abs(d + cost - dt) > tol or not d < dt) and on[4]:
                         return 4, t
                     verified += 1
             else:
@@ -358,9 +357,9 @@ def _check_labels(  # pragma: no cover
                     _bound(free, swept, swept_n, weight, step_cost, turn_cost, vectors, h, goal_bits,
                            r2, c2, bounds[b_used * K : b_used * K + K])
                     b_used += 1
-                if d + cost + bounds[bslot[cell2] * K + k2] < dstar - tol:
+                if d + cost + bounds[bslot[cell2] * K + k2] < dstar - tol and on[6]:
                     return 6, s
-    if verified != needed:
+    if verified != needed and on[3]:
         return 3, -1
     return 0, -1
 
@@ -377,12 +376,14 @@ def _check_closed(  # pragma: no cover
     reached: IntArray,
     starts: IntArray,
     goal_bits: Int32Array,
+    on: BoolArray,
 ) -> tuple[int, int]:
+    """Conditions 8-10 and 20 over the reached set (``on`` as for :func:`_check_labels`)."""
     K = vectors.shape[0]
     Kf, H, W = free.shape
     HW = H * W
     cellslot = np.full(HW, -1, dtype=np.int32)
-    code, pos = _index(reached, K, HW, cellslot)
+    code, pos = _index(reached, K, HW, cellslot, on)
     if code:
         return code, -1
     n_slots = 0
@@ -393,23 +394,23 @@ def _check_closed(  # pragma: no cover
         inside[pos[i]] = True
     for s in starts:
         slot = cellslot[s % HW]
-        if slot < 0 or not inside[slot * K + s // HW]:
+        if (slot < 0 or not inside[slot * K + s // HW]) and on[20]:
             return 20, s
     for s in reached:
         k = s // HW
         cell = s - k * HW
         r = cell // W
         c = cell - r * W
-        if not free[k if Kf > 1 else 0, r, c]:
+        if not free[k if Kf > 1 else 0, r, c] and on[8]:
             return 8, s
-        if (goal_bits[cell] >> k) & 1:
+        if (goal_bits[cell] >> k) & 1 and on[10]:
             return 10, s
         for m in range(3):
             k2, r2, c2, cost = _step(free, swept, swept_n, weight, step_cost, turn_cost, vectors, k, r, c, m)
             if cost < 0.0:
                 continue
             slot = cellslot[r2 * W + c2]
-            if slot < 0 or not inside[slot * K + k2]:
+            if (slot < 0 or not inside[slot * K + k2]) and on[9]:
                 return 9, s
     return 0, -1
 
@@ -509,21 +510,26 @@ def _goal_bits(lat: LatticeSpec, goals: IntArray) -> Int32Array:
 
 
 def _check_reached(lat: LatticeSpec, reached: BoolArray | IntArray | None, cert: Certificate,
-                   goals: IntArray, prefix: str = "") -> Verdict:
+                   goals: IntArray, on: BoolArray, prefix: str = "") -> Verdict:
     if reached is None:
         return Verdict(False, prefix + "the reached set is missing")
     states = _as_states(reached)
-    code, state = _check_closed(*_args(lat), states, np.asarray(cert.starts, dtype=np.int64), _goal_bits(lat, goals))
+    code, state = _check_closed(*_args(lat), states, np.asarray(cert.starts, dtype=np.int64), _goal_bits(lat, goals),
+                                on)
     return _fail(code, state, prefix) if code else Verdict(True)
 
 
-def _check_heuristic(lat: LatticeSpec, h: FloatArray, goals: IntArray, tol: float) -> Verdict:
+def _check_heuristic(lat: LatticeSpec, h: FloatArray, goals: IntArray, tol: float, on: BoolArray) -> Verdict:
     """h2 is consistent on the lattice: >= 0, 0 on the goal cells, h2(u) <= c(u, v) + h2(v) on every legal
     forward move (turns do not change the cell); hence it never overestimates the cost to a goal."""
-    if h.shape != lat.shape or np.isnan(h).any() or (h < 0).any():
+    if h.shape != lat.shape:
         return _fail(12)
-    if (h.reshape(-1)[goals % (lat.shape[0] * lat.shape[1])] != 0.0).any():
+    if on[12] and (np.isnan(h).any() or (h < 0).any()):
+        return _fail(12)
+    if on[13] and (h.reshape(-1)[goals % (lat.shape[0] * lat.shape[1])] != 0.0).any():
         return _fail(13)
+    if not on[14]:
+        return Verdict(True)
     free, swept, swept_n, weight, step_cost, _, vectors = _args(lat)
     state = _inconsistent(free, swept, swept_n, weight, step_cost, vectors, np.ascontiguousarray(h, np.float64), tol)
     return _fail(14, state) if state >= 0 else Verdict(True)
@@ -545,7 +551,7 @@ def _labelled(lat: LatticeSpec, cert: Certificate) -> tuple[IntArray, FloatArray
     return states, np.ascontiguousarray(labels, np.float64), np.ascontiguousarray(pred, np.int8)
 
 
-def _check_optimal(lat: LatticeSpec, cert: Certificate, goals: IntArray) -> Verdict:
+def _check_optimal(lat: LatticeSpec, cert: Certificate, goals: IntArray, on: BoolArray) -> Verdict:
     compact = _labelled(lat, cert)
     path = cert.path
     if compact is None or path is None:
@@ -555,35 +561,34 @@ def _check_optimal(lat: LatticeSpec, cert: Certificate, goals: IntArray) -> Verd
         return Verdict(False, "the path is empty")
     if len(states) and (states.min() < 0 or states.max() >= lat.n_states):
         return _fail(11)
-    label_of = dict(zip(states[np.isin(states, np.concatenate([goals, path]))].tolist(),
-                        labels[np.isin(states, np.concatenate([goals, path]))].tolist(), strict=True))
-    goal_labels = [label_of[g] for g in goals.tolist() if g in label_of]
-    dstar = float(min(goal_labels)) if goal_labels else np.inf
-    if not np.isfinite(dstar):
-        return _fail(19)
-    tol = 1e-9 * max(1.0, dstar)
-    h = cert.heuristic if cert.heuristic is not None else np.zeros(lat.shape)
-    verdict = _check_heuristic(lat, h, goals, tol)
-    if not verdict:
-        return verdict
-    code, state = _check_labels(*_args(lat), states, labels, pred, np.asarray(cert.starts, dtype=np.int64),
-                                _goal_bits(lat, goals), np.ascontiguousarray(h, dtype=np.float64), dstar, tol)
-    if code:
-        return _fail(code, state)
+    # The path first (it is short): it must end at a labelled goal state, so d* below is finite.
     path_list = [int(p) for p in path]
-    if path_list[0] not in set(np.asarray(cert.starts).tolist()) or path_list[-1] not in set(goals.tolist()):
+    wanted = np.isin(states, np.concatenate([goals, np.asarray(path, dtype=np.int64)]))
+    label_of = dict(zip(states[wanted].tolist(), labels[wanted].tolist(), strict=True))
+    if on[15] and (path_list[0] not in set(np.asarray(cert.starts).tolist()) or path_list[-1] not in set(goals.tolist())):
         return _fail(15)
-    if any(p not in label_of for p in path_list):
-        return _fail(17, next(p for p in path_list if p not in label_of))
+    if path_list[-1] not in label_of or not np.isfinite(label_of[path_list[-1]]):
+        return _fail(17, path_list[-1])
+    dstar = float(min(label_of[g] for g in goals.tolist() if g in label_of))
+    tol = 1e-9 * max(1.0, abs(dstar))
     costs = _path_costs(*_args(lat), np.asarray(path, dtype=np.int64))
     for i, c in enumerate(costs.tolist()):
         if c < 0:
-            return _fail(16, path_list[i + 1])
-        if abs(label_of[path_list[i]] + c - label_of[path_list[i + 1]]) > tol:
+            if on[16]:
+                return _fail(16, path_list[i + 1])
+            continue
+        a, b = label_of.get(path_list[i]), label_of.get(path_list[i + 1])
+        if on[17] and (a is None or b is None or abs(a + c - b) > tol):
             return _fail(17, path_list[i + 1])
-    if abs(label_of[path_list[-1]] - dstar) > tol or abs(cert.cost - dstar) > tol:
+    if on[18] and (abs(label_of[path_list[-1]] - dstar) > tol or abs(cert.cost - dstar) > tol):
         return _fail(18)
-    return Verdict(True)
+    h = cert.heuristic if cert.heuristic is not None else np.zeros(lat.shape)
+    verdict = _check_heuristic(lat, h, goals, tol, on)
+    if not verdict:
+        return verdict
+    code, state = _check_labels(*_args(lat), states, labels, pred, np.asarray(cert.starts, dtype=np.int64),
+                                _goal_bits(lat, goals), np.ascontiguousarray(h, dtype=np.float64), dstar, tol, on)
+    return _fail(code, state) if code else Verdict(True)
 
 
 def path_cost(lattice: LatticeSpec, path: IntArray) -> float | None:
@@ -592,8 +597,14 @@ def path_cost(lattice: LatticeSpec, path: IntArray) -> float | None:
     return None if (costs < 0).any() else float(costs.sum())
 
 
-def check(cert: Certificate, lattice: LatticeSpec) -> Verdict:
-    """Verify ``cert`` against ``lattice`` independently of the search (see the module docstring)."""
+def check(cert: Certificate, lattice: LatticeSpec, *, without: frozenset[int] = frozenset()) -> Verdict:
+    """Verify ``cert`` against ``lattice`` independently of the search (see the module docstring).
+
+    ``without`` names conditions (codes of :data:`CONDITIONS`) not to enforce: only for showing that each
+    condition is needed (a certificate it alone rejects passes without it); never pass it to trust a plan.
+    """
+    on = np.ones(max(CONDITIONS) + 1, dtype=bool)
+    on[list(without)] = False
     n = lattice.n_states
     hw = lattice.shape[0] * lattice.shape[1]
     free = lattice.is_free()
@@ -620,19 +631,19 @@ def check(cert: Certificate, lattice: LatticeSpec) -> Verdict:
     if goals is None:
         return Verdict(False, "no goal state, or one out of range")
     if cert.kind == "unreachable":
-        return _check_reached(lattice, cert.reached, cert, goals)
+        return _check_reached(lattice, cert.reached, cert, goals, on)
     if cert.kind != "optimal":
         return Verdict(False, f"unknown certificate kind {cert.kind!r}")
     if cert.bottleneck is None:
-        return _check_optimal(lattice, cert, goals)
+        return _check_optimal(lattice, cert, goals, on)
     if lattice.bottleneck is None:
         return Verdict(False, "a bottleneck certificate needs a lattice with a bottleneck field")
     limit = float(cert.bottleneck)
     u = lattice.bottleneck
     start_cell = int(cert.starts[0]) % hw
     if u.reshape(-1)[start_cell] < limit:  # otherwise every path already reaches the limit at its start
-        verdict = _check_reached(lattice.restricted(limit, strict=True), cert.below, cert, goals,
+        verdict = _check_reached(lattice.restricted(limit, strict=True), cert.below, cert, goals, on,
                                  "bottleneck lower bound: ")
         if not verdict:
             return verdict
-    return _check_optimal(lattice.restricted(limit, strict=False), cert, goals)
+    return _check_optimal(lattice.restricted(limit, strict=False), cert, goals, on)
