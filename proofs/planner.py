@@ -127,8 +127,8 @@ def _checker_parts() -> list[Part]:
                 genuine_ok += 1
             else:
                 parts.append(Part(f"trial {trial}: genuine optimal certificate", False, "rejected"))
-            cheaper = certificate.Certificate("optimal", starts, goal_cell, -1, cert.cost * 0.5, out.dense_labels() * 0.5,
-                                              out.dense_pred(), path, **extra)
+            cheaper = certificate.Certificate("optimal", starts, goal_cell, -1, cert.cost * 0.5,
+                                              out.dense_labels() * 0.5, out.dense_pred(), path, **extra)
             false_unreachable = np.zeros(lat.n_states, dtype=bool)
             false_unreachable[starts] = True
             lie = certificate.Certificate("unreachable", starts, goal_cell, -1, reached=false_unreachable)

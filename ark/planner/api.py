@@ -28,6 +28,7 @@ import os
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -35,8 +36,6 @@ import numpy.typing as npt
 
 from ark.errors import InvalidArgument
 from ark.planner.certificate import Certificate, Verdict, check
-from pathlib import Path
-
 from ark.planner.grid import DEFAULT_UNKNOWN_DOOR_COST, SPEED_BASE, SPEED_MULTIPLIER, Footprint, Grid
 from ark.planner.lattice import LatticeSpec, heading_angles, move_vectors, nearest_heading, state_index, state_parts
 from ark.planner.metrics import CLEARANCE_DECAY, CLEARANCE_WEIGHT, METRICS, build_lattice

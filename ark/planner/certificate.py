@@ -195,15 +195,17 @@ def _inconsistent(  # pragma: no cover
                 c2 = c + vectors[k, 0]
                 if not (0 <= r2 < H and 0 <= c2 < W) or hu <= h[r2, c2] + tol:
                     continue
-                if _fwd(free, swept, swept_n, k, r, c):
-                    if hu > step_cost[k] * (weight[r, c] + weight[r2, c2]) * 0.5 + h[r2, c2] + tol:
-                        state: int = (k * H + r) * W + c
-                        return state
+                cost = step_cost[k] * (weight[r, c] + weight[r2, c2]) * 0.5
+                if hu > cost + h[r2, c2] + tol and _fwd(free, swept, swept_n, k, r, c):
+                    state: int = (k * H + r) * W + c
+                    return state
     return -1
 
 
 @numba.njit(cache=True, nogil=True)
-def _index(states: IntArray, K: int, HW: int, cellslot: Int32Array, on: BoolArray) -> tuple[int, IntArray]:  # pragma: no cover
+def _index(  # pragma: no cover
+    states: IntArray, K: int, HW: int, cellslot: Int32Array, on: BoolArray
+) -> tuple[int, IntArray]:
     """Give every cell holding a listed state a slot; returns (code, position of each state in the slot table,
     ``slot * K + k``): code 11 when a state is out of range, or listed twice (while condition 11 is on)."""
     pos = np.empty(len(states), dtype=np.int64)
@@ -565,7 +567,8 @@ def _check_optimal(lat: LatticeSpec, cert: Certificate, goals: IntArray, on: Boo
     path_list = [int(p) for p in path]
     wanted = np.isin(states, np.concatenate([goals, np.asarray(path, dtype=np.int64)]))
     label_of = dict(zip(states[wanted].tolist(), labels[wanted].tolist(), strict=True))
-    if on[15] and (path_list[0] not in set(np.asarray(cert.starts).tolist()) or path_list[-1] not in set(goals.tolist())):
+    ends_ok = path_list[0] in set(np.asarray(cert.starts).tolist()) and path_list[-1] in set(goals.tolist())
+    if on[15] and not ends_ok:
         return _fail(15)
     if path_list[-1] not in label_of or not np.isfinite(label_of[path_list[-1]]):
         return _fail(17, path_list[-1])

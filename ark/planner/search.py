@@ -28,6 +28,7 @@ thread does not stall the thread driving the robot.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numba
 import numpy as np
@@ -61,7 +62,9 @@ HEURISTIC_BEYOND = 1.05
 
 
 @numba.njit(cache=True, inline="always")
-def _legal(free: BoolArray, kf: int, swept: IntArray, swept_n: IntArray, k: int, r: int, c: int) -> bool:  # pragma: no cover
+def _legal(  # pragma: no cover
+    free: BoolArray, kf: int, swept: IntArray, swept_n: IntArray, k: int, r: int, c: int
+) -> bool:
     """The forward move out of (k, r, c) is legal: the state and every swept cell free for heading k."""
     _, H, W = free.shape
     fk = k * kf
@@ -76,7 +79,7 @@ def _legal(free: BoolArray, kf: int, swept: IntArray, swept_n: IntArray, k: int,
 
 
 @numba.njit(cache=True)
-def _grown(a: npt.NDArray[np.generic], size: int) -> npt.NDArray[np.generic]:  # pragma: no cover
+def _grown(a: Any, size: int) -> Any:  # pragma: no cover (one numba specialisation per array type)
     """A copy of ``a`` with room for ``size`` entries (the rest uninitialised)."""
     out = np.empty(size, dtype=a.dtype)
     out[: len(a)] = a
@@ -521,10 +524,7 @@ def _run(lattice: LatticeSpec, starts: IntArray, goals: IntArray, mode: int) -> 
     if lattice.headings > 31:
         raise InvalidArgument("the search packs a cell's goal headings in 32 bits: at most 31 headings")
     goal_bits = _goal_bits(lattice, goals)
-    if mode == 1 and lattice.bottleneck is not None:
-        cellval = lattice.bottleneck
-    else:
-        cellval = lattice.weight
+    cellval = lattice.bottleneck if mode == 1 and lattice.bottleneck is not None else lattice.weight
     hcell = np.zeros(H * W)
     starts = np.asarray(starts, dtype=np.int64)
     if mode == 0 and len(starts):

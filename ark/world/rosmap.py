@@ -352,7 +352,8 @@ def grid_values(grey: npt.NDArray[np.float64], translucent: npt.NDArray[np.bool_
                 meta: MapYaml) -> npt.NDArray[np.int16]:
     """The OccupancyGrid value map_server publishes for each pixel: 100 above ``occupied_thresh``, 0 below
     ``free_thresh``; between them -1 (``trinary``) or ``rint(100 * (p - free_thresh) / (occupied_thresh -
-    free_thresh))`` (``scale``; -1 where translucent), as Nav2's map_server does; in ``raw`` mode the value itself (0..100, else -1)."""
+    free_thresh))`` (``scale``; -1 where translucent), as Nav2's map_server does; in ``raw`` mode the value
+    itself (0..100, else -1)."""
     value = 255.0 - grey if meta.negate else grey
     if meta.mode == "raw":
         level = np.rint(value)

@@ -91,7 +91,7 @@ def t2(result: ark.PlanResult) -> Iterator[Certificate]:
 
 
 def _repointed(result: ark.PlanResult, want_labelled_source: bool) -> Iterator[Certificate]:
-    cert, lat, states, labels, pred = _parts(result)
+    cert, lat, states, _, pred = _parts(result)
     index = {s: i for i, s in enumerate(states.tolist())}
     K, hw = lat.headings, lat.shape[0] * lat.shape[1]
     for i in _off_path(cert, states)[::7]:
@@ -231,7 +231,8 @@ def t10(result: ark.PlanResult) -> Iterator[Certificate]:
     cert, lat = result.certificate, result.lattice
     assert lat is not None
     hw = lat.shape[0] * lat.shape[1]
-    free_goal = [k * hw + cert.goal_cell for k in range(lat.headings) if lat.is_free().reshape(-1)[k * hw + cert.goal_cell]]
+    free = lat.is_free().reshape(-1)
+    free_goal = [k * hw + cert.goal_cell for k in range(lat.headings) if free[k * hw + cert.goal_cell]]
     start_cell = int(cert.starts[0]) % hw
     flood = search.shortest(lat, np.array(free_goal[:1]), start_cell)  # cannot reach the start: floods
     assert flood.goal < 0

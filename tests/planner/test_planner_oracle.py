@@ -58,8 +58,8 @@ def _certificate(lat: LatticeSpec, starts: np.ndarray, goal_cell: int, goal_k: i
     if out.goal < 0:
         return Certificate("unreachable", starts, goal_cell, goal_k, reached=out.settled)
     return Certificate(
-        "optimal", starts, goal_cell, goal_k, cost=out.label(out.goal), labels=out.labels, pred=out.pred, labelled=out.states,
-        path=out.path(), bottleneck=limit, below=below, heuristic=out.heuristic,
+        "optimal", starts, goal_cell, goal_k, cost=out.label(out.goal), labels=out.labels, pred=out.pred,
+        labelled=out.states, path=out.path(), bottleneck=limit, below=below, heuristic=out.heuristic,
     )
 
 
@@ -164,7 +164,8 @@ def test_plan_8_pipeline_cost_equals_oracle_on_random_worlds(
     lat = result.lattice
     assert lat is not None
     cert = result.certificate
-    expected = oracle.best_cost(lat.is_free(), lat.weight, lat.step_cost, lat.turn_cost, cert.starts, cert.goal_cell, -1)
+    free = lat.is_free()
+    expected = oracle.best_cost(free, lat.weight, lat.step_cost, lat.turn_cost, cert.starts, cert.goal_cell, -1)
     if result.ok:
         assert math.isclose(result.cost, expected, rel_tol=1e-9, abs_tol=1e-12)
     else:
