@@ -8,7 +8,10 @@ prints side by side in one run:
 * scipy: build the same lattice as a CSR matrix (vectorised numpy), then ``dijkstra`` (``shortest``) or
   ``dijkstra(unweighted=True)`` (``steps``, the breadth-first metric) from the same start states; the optimum
   is compared with ark's;
-* the ratio, a scaling table at 0.1, 0.05 and 0.025 m, and memory per state.
+* the ratio, a scaling table at 0.1, 0.05 and 0.025 m, and peak memory per state (RSS delta, fresh process);
+* a large-map case: a 27 M-state warehouse-sized map built from the bundled AWS warehouse map (see
+  :func:`big_raster`) at its native 0.03 m, timed against York in the same run, and scipy's ratio on the same
+  map at resolutions scipy's CSR lattice fits in memory.
 
 Times are the median of several runs on one core (numba runs single-threaded here).
 """
@@ -21,7 +24,6 @@ import subprocess
 import sys
 import tempfile
 import time
-import tracemalloc
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -40,9 +42,6 @@ ROOT = Path(__file__).resolve().parents[1]
 MAP = ROOT / "maps" / "york-lab.ark"
 START, GOAL = "RoboticsLab", "Jenkin"
 RUNS = 5
-# The search's scratch arrays (heap slot int32, heap key float64, heap state int32) live in numba's allocator,
-# which tracemalloc does not see; they are added per state.
-KERNEL_SCRATCH_BYTES = 4 + 8 + 4
 
 
 def _median_ms(fn: Callable[[], Any], runs: int = RUNS) -> tuple[float, Any]:
@@ -56,13 +55,14 @@ def _median_ms(fn: Callable[[], Any], runs: int = RUNS) -> tuple[float, Any]:
 
 def csr_lattice(lat: LatticeSpec) -> csr_matrix:
     """The lattice as a sparse matrix: rotations both ways where both states are free, legal forward moves."""
-    K, H, W = lat.free.shape
+    free = lat.is_free()
+    K, H, W = free.shape
     ids = np.arange(K * H * W, dtype=np.int64).reshape(K, H, W)
     fwd = forward_legal(lat.free, lat.swept, lat.swept_n)
     rows, cols, vals = [], [], []
     for k in range(K):
         for k2 in ((k + 1) % K, (k - 1) % K):
-            both = lat.free[k] & lat.free[k2]
+            both = free[k] & free[k2]
             rows.append(ids[k][both])
             cols.append(ids[k2][both])
             vals.append(np.full(int(both.sum()), lat.turn_cost))
@@ -84,7 +84,7 @@ def scipy_plan(world: ark.World, resolution: float, metric: str) -> tuple[float,
     assert start is not None and goal is not None
     lat = build_lattice(grid, metric, start_cell=start)
     K, (H, W) = lat.headings, lat.shape
-    starts = [state_index(k, *start, (H, W)) for k in range(K) if lat.free[k][start]]
+    starts = [state_index(k, *start, (H, W)) for k in range(K) if lat.is_free()[k][start]]
     graph = csr_lattice(lat)
     d = dijkstra(graph, indices=starts, min_only=True, unweighted=(metric == "steps"))
     best = float(min(d[state_index(k, *goal, (H, W))] for k in range(K)))
@@ -112,13 +112,99 @@ def pipeline(world: ark.World, resolution: float, metric: str = "shortest") -> a
     return ark.plan(world, START, GOAL, metric=metric, resolution=resolution, headings=16)
 
 
+def rss_per_state(setup: str, call: str) -> float:
+    """Peak resident bytes one plan adds, per lattice state, measured in a fresh process: ``setup`` builds the
+    input (and warms the JIT on a small map), then ``call`` (an expression giving a PlanResult) runs once."""
+    code = (
+        "import resource, ark\n" + setup + "\n"
+        "before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss\n"
+        f"result = {call}\n"
+        "after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss\n"
+        "print((after - before) * 1024 / result.grid.n_states)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT)
+    return float(out.stdout.strip().splitlines()[-1])
+
+
 def memory_per_state(world: ark.World, resolution: float) -> float:
-    """Peak bytes per state of one plan: traced Python-side arrays plus the kernel's scratch arrays."""
-    tracemalloc.start()
-    result = pipeline(world, resolution)
-    _, peak = tracemalloc.get_traced_memory()
-    tracemalloc.stop()
-    return peak / result.grid.n_states + KERNEL_SCRATCH_BYTES
+    """Peak bytes per state of one York plan (RSS delta in a fresh process)."""
+    setup = (f"from ark.world.parser import load_world\nw = load_world({str(MAP)!r})\n"
+             f"ark.plan(w, {START!r}, {GOAL!r}, resolution=0.2)")
+    return rss_per_state(setup, f"ark.plan(w, {START!r}, {GOAL!r}, resolution={resolution}, headings=16)")
+
+
+BIG_SHAPE = (1006, 1674)  # a Nav2 warehouse map's size at its native 0.03 m
+BIG_RES = 0.03
+
+
+def big_raster() -> ark.OccupancyRaster:
+    """A warehouse-sized native-resolution map: the explored part of the bundled AWS small warehouse map
+    (``maps/ros/aws_small_warehouse_002``, 0.02 m) tiled 2 x 2 and read at 0.03 m cells (so every
+    feature is 1.5 times larger), cropped to 1006 x 1674 cells (30 m x 50 m); unknown cells are left free."""
+    from ark.world import rosmap
+    from ark.world.raster import OccupancyRaster
+
+    r = rosmap.load(ROOT / "maps" / "ros" / "aws_small_warehouse_002" / "map.yaml")
+    known = ~r.unknown
+    rows, cols = np.nonzero(known.any(axis=1))[0], np.nonzero(known.any(axis=0))[0]
+    occ = r.occupied[rows[0] : rows[-1] + 1, cols[0] : cols[-1] + 1]
+    tile = np.ascontiguousarray(np.tile(occ, (2, 2))[: BIG_SHAPE[0], : BIG_SHAPE[1]])
+    return OccupancyRaster(tile, np.zeros_like(tile), BIG_RES, (0.0, 0.0), source="tiled aws_small_warehouse_002")
+
+
+def big_endpoints(raster: ark.OccupancyRaster) -> tuple[tuple[float, float], tuple[float, float]]:
+    """Two far-apart corners of the largest free component at the big map's own resolution."""
+    from scipy import ndimage
+
+    grid = Grid.from_raster(raster, headings=16)
+    labels, _ = ndimage.label(grid.free[0])
+    sizes = np.bincount(labels.ravel())
+    sizes[0] = 0
+    ys, xs = np.nonzero(labels == sizes.argmax())
+    i, j = int(np.argmin(xs + ys)), int(np.argmax(xs + ys))
+    return grid.centre_of(int(ys[i]), int(xs[i])), grid.centre_of(int(ys[j]), int(xs[j]))
+
+
+def scipy_raster(raster: ark.OccupancyRaster, resolution: float, a: tuple[float, float],
+                 b: tuple[float, float]) -> tuple[float, float, int]:
+    """The csgraph baseline on a raster: (least goal cost, ms, states)."""
+    t = time.perf_counter()
+    grid = Grid.from_raster(raster, resolution=resolution, headings=16)
+    start, goal = grid.cell_of(*a), grid.cell_of(*b)
+    assert start is not None and goal is not None
+    lat = build_lattice(grid, "shortest")
+    K, (H, W) = lat.headings, lat.shape
+    starts = [state_index(k, *start, (H, W)) for k in range(K) if lat.is_free()[k][start]]
+    d = dijkstra(csr_lattice(lat), indices=starts, min_only=True)
+    best = float(min(d[state_index(k, *goal, (H, W))] for k in range(K)))
+    return best, (time.perf_counter() - t) * 1e3, grid.n_states
+
+
+def big_map(york_ms: float, york_states: int) -> None:
+    """The large-map case: ark at native resolution against York in the same run; scipy at a coarser one."""
+    raster = big_raster()
+    a, b = big_endpoints(raster)
+    ark.plan(raster, a, b, resolution=0.3)  # warm
+    ms, result = _median_ms(lambda: ark.plan(raster, a, b, headings=16), runs=3)
+    n = result.grid.n_states
+    print(f"\nlarge map ({raster.source}), {BIG_SHAPE[0]} x {BIG_SHAPE[1]} cells at {BIG_RES} m, 16 headings, "
+          f"{a[0]:.2f},{a[1]:.2f} -> {b[0]:.2f},{b[1]:.2f}:")
+    print(f"  ark: {n} states, {ms:.0f} ms ({', '.join(f'{k} {v:.0f}' for k, v in result.timings_ms.items())}), "
+          f"cost {result.cost:.3f} m, {result.certificate.labelled_states} labelled, "
+          f"{'checked' if result.checked else 'NOT CHECKED'}")
+    print(f"  against York in this run: {ms / york_ms:.1f}x the time (target <= 10x); per lattice state "
+          f"{(ms / n) / (york_ms / york_states):.2f}x York's (target <= 2x)")
+    mem = rss_per_state(
+        "import sys; sys.path.insert(0, '.')\nfrom bench.bench_planner import big_raster, big_endpoints\n"
+        "r = big_raster(); a, b = big_endpoints(r); ark.plan(r, a, b, resolution=0.3)",
+        "ark.plan(r, a, b, headings=16)")
+    print(f"  peak memory: {mem:.1f} bytes per lattice state (RSS delta of one plan in a fresh process)")
+    for res in (0.09, 0.12):
+        best, sp_ms, sp_n = scipy_raster(raster, res, a, b)
+        ark_ms, coarse = _median_ms(lambda r=res: ark.plan(raster, a, b, resolution=r, headings=16), runs=3)  # type: ignore[misc]
+        agree = "same" if abs(best - coarse.cost) <= 1e-9 * max(1.0, best) else f"DIFFERENT (scipy {best})"
+        print(f"  at {res} m ({sp_n} states): ark {ark_ms:.0f} ms, scipy {sp_ms:.0f} ms, ratio {sp_ms / ark_ms:.1f}x, "
+              f"cost {coarse.cost:.3f} ({agree})")
 
 
 def main() -> None:
@@ -134,8 +220,11 @@ def main() -> None:
     print(f"\n{MAP.name} at 0.05 m, 16 headings, {START} -> {GOAL}:")
     header = f"{'metric':<10} {'states':>10} {'ark ms':>8} {'(search':>8} {'check)':>7} {'scipy ms':>9} {'ratio':>6}"
     print(header + "  cost")
+    york: tuple[float, int] = (0.0, 0)
     for metric in ("shortest", "steps"):
         ark_ms, result = _median_ms(lambda m=metric: pipeline(world, 0.05, m))  # type: ignore[misc]
+        if metric == "shortest":
+            york = (ark_ms, result.grid.n_states)
         runs = [scipy_plan(world, 0.05, metric) for _ in range(3)]
         best = runs[0][0]
         sp_ms = statistics.median(ms for _, ms in runs)
@@ -150,6 +239,7 @@ def main() -> None:
         _, sp_ms = scipy_plan(world, res, "shortest")
         mem = memory_per_state(world, res)
         print(f"{res:>10} {result.grid.n_states:>10} {ark_ms:>8.1f} {sp_ms:>9.1f} {sp_ms / ark_ms:>5.1f}x {mem:>12.1f}")
+    big_map(*york)
 
 
 if __name__ == "__main__":
