@@ -104,9 +104,18 @@ def _skip_closure() -> AbstractContextManager[None]:
     return swap(certificate, "_check_closed", lambda *args: (0, -1))
 
 
+def _checker_without_triangle() -> AbstractContextManager[None]:
+    from ark.planner import certificate
+
+    original = certificate.check
+    return swap(certificate, "check", lambda cert, lat, **kw: original(cert, lat, without=frozenset({5})))
+
+
 def mutants() -> list[Mutant]:
     """The catalogue."""
     return [
+        Mutant("checker-triangle-dropped", "the certificate checker stops checking the triangle inequality",
+               _checker_without_triangle, ("PLAN-CERT/conformance",)),
         Mutant("priority-swapped", "move > avoid > escape instead of escape > avoid > move",
                lambda: _priorities((move.MOVE, avoid.AVOID, escape.ESCAPE)), ("ARB-1/priority", "BEH/avoid")),
         Mutant("latency-dropped", "the governor's latency terms dropped (tau = 0 in the stop distance)",

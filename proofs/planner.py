@@ -1,6 +1,6 @@
 """The planner's certificate checker (PLAN-CERT).
 
-Two parts:
+Three parts:
 
 * the checker's *conditions* are sound, by bounded model checking in z3 over every weighted digraph of up
   to ``NODES`` nodes: labels that pass them (start label 0; every labelled state has a tight labelled
@@ -10,7 +10,11 @@ Two parts:
   under moves and holds no goal admits no walk to the goal;
 * the shipped :func:`ark.planner.certificate.check` on seeded random small lattices accepts the search's
   certificates and rejects tampered ones whose claim is false (a cheaper labelling, a reached set that is
-  not closed while a path exists).
+  not closed while a path exists);
+* conformance: every certificate the shipped checker accepts (genuine or tampered) meets the conditions the
+  z3 part proves sound, evaluated with the checker's own move rule and heuristic bound, so the theorem is
+  about the shipped checker and not only its re-typed model. That each of the checker's conditions is needed
+  is shown per condition on the York map by ``tests/planner/test_planner_conditions.py``.
 """
 
 from __future__ import annotations
@@ -151,6 +155,99 @@ def _checker_parts() -> list[Part]:
     return parts
 
 
+def _model_holds(cert: Any, lat: Any) -> str:
+    """The conditions PLAN-CERT/labels proves sound, evaluated on one concrete (dense) certificate with the
+    checker's own move rule (``_step``) and heading-aware bound (``_bound``); returns the first that fails, or ""."""
+    from ark.planner import certificate as C
+
+    free, swept, swept_n, weight, step_cost, turn, vectors = C._args(lat)
+    K, (H, W) = lat.headings, lat.shape
+    hw, n = H * W, lat.n_states
+    goals = C._goal_states(lat, cert)
+    bits = C._goal_bits(lat, goals)
+    h2 = np.ascontiguousarray(cert.heuristic, dtype=np.float64)
+    d = cert.labels
+    h = np.empty(n)
+    for cell in range(hw):
+        out = np.empty(K)
+        C._bound(free, swept, swept_n, weight, step_cost, turn, vectors, h2, bits, cell // W, cell % W, out)
+        h[np.arange(K) * hw + cell] = out
+    dstar = min(d[g] for g in goals)
+    tol = 1e-9 * max(1.0, dstar)
+    edges = []
+    for s in range(n):
+        k, cell = divmod(s, hw)
+        if not free[k if free.shape[0] > 1 else 0, cell // W, cell % W]:
+            continue
+        for m in range(3):
+            k2, r2, c2, cost = C._step(free, swept, swept_n, weight, step_cost, turn, vectors, k, cell // W, cell % W, m)
+            if cost >= 0:
+                edges.append((s, (k2 * H + r2) * W + c2, cost))
+    if any(h[a] > c + h[b] + tol for a, b, c in edges) or any(h[g] != 0 for g in goals):
+        return "heuristic not consistent"
+    starts = set(cert.starts.tolist())
+    for s in starts:
+        if np.isfinite(d[s]) and d[s] != 0 or not np.isfinite(d[s]) and h[s] < dstar - tol:
+            return "start"
+    for a, b, c in edges:
+        if np.isfinite(d[a]) and np.isfinite(d[b]) and d[b] > d[a] + c + tol:
+            return "triangle"
+        if np.isfinite(d[a]) and not np.isfinite(d[b]) and d[a] + c + h[b] < dstar - tol:
+            return "frontier"
+    for v in np.flatnonzero(np.isfinite(d)).tolist():
+        if v not in starts and not any(b == v and np.isfinite(d[a]) and abs(d[a] + c - d[v]) <= tol and d[a] < d[v]
+                                       for a, b, c in edges):
+            return "predecessor"
+    return ""
+
+
+def _conformance_parts() -> list[Part]:
+    """Every certificate the shipped checker accepts, among genuine and tampered ones on seeded random lattices,
+    satisfies the conditions proved sound (so the z3 theorem covers the shipped checker)."""
+    from dataclasses import replace
+
+    from ark.planner import certificate, search
+
+    rng = np.random.default_rng(11)
+    accepted = rejected = 0
+    parts: list[Part] = []
+    for trial in range(12):
+        lat = _lattice(rng, 4, 5, 4)
+        free_states = np.flatnonzero(lat.is_free().reshape(-1))
+        hw = lat.shape[0] * lat.shape[1]
+        starts = np.array([int(free_states[0])], dtype=np.int64)
+        goal_cell = int(free_states[-1]) % hw
+        out = search.shortest(lat, starts, goal_cell)
+        if out.goal < 0:
+            continue
+        labels = out.dense_labels()
+        cert = certificate.Certificate("optimal", starts, goal_cell, -1, out.label(out.goal), labels,
+                                       out.dense_pred(), out.path(), heuristic=out.heuristic)
+        variants = [cert, replace(cert, heuristic=np.zeros_like(out.heuristic))]
+        for s in np.flatnonzero(np.isfinite(labels)).tolist():
+            lowered = labels.copy()
+            lowered[s] *= 0.5
+            variants.append(replace(cert, labels=lowered))
+        for z in free_states.tolist():  # an unlabelled free state made a start with label 0
+            if not np.isfinite(labels[z]):
+                zero = labels.copy()
+                zero[z] = 0.0
+                variants.append(replace(cert, starts=np.append(starts, z), labels=zero))
+        for v in variants:
+            if certificate.check(v, lat).ok:
+                accepted += 1
+                broken = _model_holds(v, lat)
+                if broken:
+                    parts.append(Part(f"trial {trial}: accepted a certificate breaking {broken}", False, ""))
+            else:
+                rejected += 1
+    parts.append(Part("vacuity: the checker both accepts and rejects", accepted > 0 and rejected > 0,
+                      f"{accepted} accepted, {rejected} rejected"))
+    parts.append(Part("every accepted certificate meets the proved conditions", not [p for p in parts if not p.ok],
+                      f"{accepted} accepted certificates evaluated with the checker's own move and bound code"))
+    return parts
+
+
 def obligations() -> list[Obligation]:
     """PLAN-CERT."""
     return [
@@ -161,6 +258,11 @@ def obligations() -> list[Obligation]:
         from_queries("PLAN-CERT/reached", ["PLAN-9"],
                      f"a closed reached set without the goal admits no path to it ({NODES} nodes, up to {STEPS} moves)",
                      "any digraph", _reached_queries),
+        from_check("PLAN-CERT/conformance", ["PLAN-9"],
+                   "every certificate the shipped checker accepts meets the conditions PLAN-CERT/labels proves sound, "
+                   "evaluated with the checker's own move rule and heading-aware bound",
+                   "seeded random 4x5 lattices, 4 headings; genuine, heuristic-free, label-lowered and extra-start "
+                   "certificates", _conformance_parts),
         from_check("PLAN-CERT/checker", ["PLAN-9"],
                    "the shipped checker accepts the search's certificates and rejects false ones on 40 random lattices",
                    "5x6 grids, 4 headings, 30 % blocked, seeded", _checker_parts),

@@ -41,12 +41,14 @@ CASES = [(verb, action.option_strings[-1]) for verb in VERBS for action in _valu
 
 
 def test_every_verb_has_value_options_under_test() -> None:
+    """PLAN-16: the cases below cover the value options of every verb."""
     verbs = {verb for verb, _ in CASES}
     assert {"plan", "run", "serve", "sim", "fuzz"} <= verbs and len(CASES) > 20
 
 
 @pytest.mark.parametrize(("verb", "option"), CASES)
 def test_negative_values_parse_as_typed(verb: str, option: str) -> None:
+    """PLAN-16: a negative number (or list of them) after an option is its value, as typed."""
     parser = _parser(verb)
     action = parser._option_string_actions[option]
     is_number = action.type in (int, float)
@@ -58,6 +60,7 @@ def test_negative_values_parse_as_typed(verb: str, option: str) -> None:
 
 
 def test_plan_accepts_negative_coordinates_end_to_end(capsys: pytest.CaptureFixture[str]) -> None:
+    """PLAN-16: ``ark plan MAP --from -1.8,-0.5 --to -0.5,-1.8,90`` plans on a map with a negative origin."""
     code = main(["plan", "maps/ros/turtlebot3_world/map.yaml", "--from", "-1.8,-0.5", "--to", "-0.5,-1.8,90",
                  "--resolution", "0.1", "--headings", "8"])
     out = capsys.readouterr()
