@@ -13,7 +13,8 @@ prints side by side in one run:
   :func:`big_raster`) at its native 0.03 m, timed against York in the same run, and scipy's ratio on the same
   map at resolutions scipy's CSR lattice fits in memory.
 
-Times are the median of several runs on one core (numba runs single-threaded here).
+Times are the median of several runs on one core (numba runs single-threaded here), in CPU time of the
+process (``--wall`` for wall time); the per-stage ``timings_ms`` of a plan are wall time.
 """
 
 from __future__ import annotations
@@ -39,6 +40,9 @@ from ark.planner.metrics import build_lattice
 from ark.world.parser import load_world
 
 ROOT = Path(__file__).resolve().parents[1]
+# CPU time of this process: both sides run on one core, and it stays meaningful on a shared, loaded machine
+# (wall time there mostly measures the other processes). ``--wall`` switches to wall time.
+CLOCK = time.perf_counter if "--wall" in sys.argv else time.process_time
 MAP = ROOT / "maps" / "york-lab.ark"
 START, GOAL = "RoboticsLab", "Jenkin"
 RUNS = 5
@@ -47,9 +51,9 @@ RUNS = 5
 def _median_ms(fn: Callable[[], Any], runs: int = RUNS) -> tuple[float, Any]:
     times, out = [], None
     for _ in range(runs):
-        t = time.perf_counter()
+        t = CLOCK()
         out = fn()
-        times.append((time.perf_counter() - t) * 1e3)
+        times.append((CLOCK() - t) * 1e3)
     return statistics.median(times), out
 
 
@@ -78,7 +82,7 @@ def csr_lattice(lat: LatticeSpec) -> csr_matrix:
 def scipy_plan(world: ark.World, resolution: float, metric: str) -> tuple[float, float]:
     """The csgraph baseline end to end: ark's grid (the same rasterised input) and weights, then the CSR
     lattice and dijkstra from the same start states. Returns (least goal cost, ms)."""
-    t = time.perf_counter()
+    t = CLOCK()
     grid = Grid.from_world(world, resolution=resolution, headings=16)
     start, goal = grid.cell_of(*grid.places[START]), grid.cell_of(*grid.places[GOAL])
     assert start is not None and goal is not None
@@ -88,7 +92,7 @@ def scipy_plan(world: ark.World, resolution: float, metric: str) -> tuple[float,
     graph = csr_lattice(lat)
     d = dijkstra(graph, indices=starts, min_only=True, unweighted=(metric == "steps"))
     best = float(min(d[state_index(k, *goal, (H, W))] for k in range(K)))
-    return best, (time.perf_counter() - t) * 1e3
+    return best, (CLOCK() - t) * 1e3
 
 
 def warmup_times() -> tuple[float, float]:
@@ -168,7 +172,7 @@ def big_endpoints(raster: ark.OccupancyRaster) -> tuple[tuple[float, float], tup
 def scipy_raster(raster: ark.OccupancyRaster, resolution: float, a: tuple[float, float],
                  b: tuple[float, float]) -> tuple[float, float, int]:
     """The csgraph baseline on a raster: (least goal cost, ms, states)."""
-    t = time.perf_counter()
+    t = CLOCK()
     grid = Grid.from_raster(raster, resolution=resolution, headings=16)
     start, goal = grid.cell_of(*a), grid.cell_of(*b)
     assert start is not None and goal is not None
@@ -177,7 +181,7 @@ def scipy_raster(raster: ark.OccupancyRaster, resolution: float, a: tuple[float,
     starts = [state_index(k, *start, (H, W)) for k in range(K) if lat.is_free()[k][start]]
     d = dijkstra(csr_lattice(lat), indices=starts, min_only=True)
     best = float(min(d[state_index(k, *goal, (H, W))] for k in range(K)))
-    return best, (time.perf_counter() - t) * 1e3, grid.n_states
+    return best, (CLOCK() - t) * 1e3, grid.n_states
 
 
 def big_map(york_ms: float, york_states: int) -> None:
@@ -195,8 +199,8 @@ def big_map(york_ms: float, york_states: int) -> None:
     print(f"  against York in this run: {ms / york_ms:.1f}x the time (target <= 10x); per lattice state "
           f"{(ms / n) / (york_ms / york_states):.2f}x York's (target <= 2x)")
     mem = rss_per_state(
-        "import sys; sys.path.insert(0, '.')\nfrom bench.bench_planner import big_raster, big_endpoints\n"
-        "r = big_raster(); a, b = big_endpoints(r); ark.plan(r, a, b, resolution=0.3)",
+        "import sys; sys.path.insert(0, '.')\nfrom bench.bench_planner import big_raster\n"
+        f"r = big_raster(); a, b = {a!r}, {b!r}; ark.plan(r, a, b, resolution=0.3)",
         "ark.plan(r, a, b, headings=16)")
     print(f"  peak memory: {mem:.1f} bytes per lattice state (RSS delta of one plan in a fresh process)")
     for res in (0.09, 0.12):

@@ -55,10 +55,11 @@ BYTES_PER_CELL = 4
 
 QUEUED, SETTLED = 1, 2
 
-# The 2-D bound keeps settling cells past the start cell's key f, up to HEURISTIC_BEYOND * f: the lattice
-# optimum exceeds f by its turns, and cells left unsettled get a bound of at least that key, so the 3-D search
-# does not wander into them.
+# The 2-D bound keeps settling cells past the start cell's key f, up to HEURISTIC_BEYOND * f plus
+# HEURISTIC_TURNS turns: the lattice optimum exceeds f by its turns, and cells left unsettled get a bound of at
+# least that key, so the 3-D search does not wander into them.
 HEURISTIC_BEYOND = 1.05
+HEURISTIC_TURNS = 16
 
 
 @numba.njit(cache=True, inline="always")
@@ -138,6 +139,7 @@ def _cell_heuristic(  # pragma: no cover
     goal_bits: Int32Array,
     start_cell: int,
     beyond: float,
+    slack: float,
     h: FloatArray,
 ) -> None:
     """Fill ``h`` (cells, inf on entry) with a consistent lower bound on the cost from each cell to a goal cell.
@@ -148,7 +150,7 @@ def _cell_heuristic(  # pragma: no cover
     overestimate. Its heuristic is ``lam`` times the straight-line distance (in cells) to the start cell,
     ``lam`` the least cost per cell of length of any move, so it settles only cells that can lie on a path
     to the start no dearer than the start's own distance, and stops once the start cell is settled (key
-    ``f``). A cell it did not settle gets ``max(0, f - lam * |c - start|)``: every such cell has true distance
+    ``f``, then goes on to ``beyond * f + slack``). A cell it did not settle gets ``max(0, f - lam * |c - start|)``: every such cell has true distance
     at least that (A* settles in order of key), and the bound stays consistent with its settled neighbours
     (their keys are at most ``f``, and a move costs at least ``lam`` per cell it spans). Goal cells keep 0.
     """
@@ -188,7 +190,7 @@ def _cell_heuristic(  # pragma: no cover
             break
         done[v] = True
         if v == start_cell:
-            bound = key * beyond
+            bound = key * beyond + slack
             if not n:
                 last = key
                 stopped = True
@@ -531,7 +533,8 @@ def _run(lattice: LatticeSpec, starts: IntArray, goals: IntArray, mode: int) -> 
         hcell = np.full(H * W, np.inf)
         start_cell = int(starts[0]) % (H * W)
         _cell_heuristic(lattice.free, lattice.swept, lattice.swept_n, lattice.weight, lattice.step_cost,
-                        lattice.vectors, goal_bits, start_cell, HEURISTIC_BEYOND, hcell)
+                        lattice.vectors, goal_bits, start_cell, HEURISTIC_BEYOND,
+                        HEURISTIC_TURNS * float(lattice.turn_cost), hcell)
     cellslot = np.full(H * W, -1, dtype=np.int32)
     goal, count, used, scell, sdist, spred, sflag = _search(
         lattice.free, lattice.swept, lattice.swept_n, lattice.weight, cellval, lattice.step_cost,
