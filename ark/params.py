@@ -51,9 +51,21 @@ _NUMERIC: tuple[tuple[str, str], ...] = (
     ("behaviour", "max_escapes"),
     ("safety", "governor_margin"),
     ("safety", "person_speed"),
+    ("camera", "mount_height"),
+    ("camera", "pan_min_deg"),
+    ("camera", "pan_max_deg"),
+    ("camera", "tilt_min_deg"),
+    ("camera", "tilt_max_deg"),
+    ("camera", "pan_rate_deg"),
+    ("camera", "tilt_rate_deg"),
+    ("camera", "range"),
+    ("camera", "hfov_deg"),
+    ("camera", "vfov_deg"),
 )
 # Parameters that may be zero (angles); every other numeric parameter must be strictly positive.
 _MAY_BE_ZERO = frozenset({"sonar.first_bearing_deg"})
+# Parameters of either sign (the camera's pan and tilt stops, measured from straight ahead and the horizontal).
+_SIGNED = frozenset({"camera.pan_min_deg", "camera.pan_max_deg", "camera.tilt_min_deg", "camera.tilt_max_deg"})
 
 
 @dataclass(frozen=True)
@@ -90,6 +102,16 @@ class RobotParams:
     max_escapes: int
     governor_margin: float
     person_speed: float
+    camera_height: float
+    camera_pan_min: float
+    camera_pan_max: float
+    camera_tilt_min: float
+    camera_tilt_max: float
+    camera_pan_rate: float
+    camera_tilt_rate: float
+    camera_range: float
+    camera_hfov: float
+    camera_vfov: float
     source: str = "<defaults>"
     _exact: dict[str, Fraction] = field(default_factory=dict, repr=False, compare=False)
 
@@ -121,6 +143,8 @@ class RobotParams:
 
 
 def _field_name(section: str, key: str) -> str:
+    if section == "camera":
+        return "camera_" + ("height" if key == "mount_height" else key.removesuffix("_deg"))
     if section == "sonar" and key != "count":
         name = "sonar_" + key
     elif section == "sonar":
@@ -162,7 +186,9 @@ def _from_mapping(data: dict[str, Any], source: str) -> RobotParams:
         if key not in table:
             raise ParamError(dotted, "missing")
         value = _to_fraction(dotted, table[key])
-        if dotted in _MAY_BE_ZERO:
+        if dotted in _SIGNED:
+            pass
+        elif dotted in _MAY_BE_ZERO:
             if value < 0:
                 raise ParamError(dotted, f"must be >= 0, got {value}")
         elif value <= 0:
@@ -178,7 +204,8 @@ def _from_mapping(data: dict[str, Any], source: str) -> RobotParams:
     values: dict[str, Any] = {_FIELD_OF[k]: float(v) for k, v in exact.items()}
     values["sonar_count"] = int(exact["sonar.count"])
     values["max_escapes"] = int(exact["behaviour.max_escapes"])
-    for deg_key in ("sonar_beam_width", "front_half_angle", "forward_half_angle", "heading_tolerance"):
+    for deg_key in ("sonar_beam_width", "front_half_angle", "forward_half_angle", "heading_tolerance",
+                    *(_FIELD_OF[k] for k in exact if k.startswith("camera.") and k.endswith("_deg"))):
         values[deg_key] = math.radians(values[deg_key])
     first = math.radians(values.pop("sonar_first_bearing_deg"))
     n = values["sonar_count"]
@@ -212,6 +239,12 @@ def _check_consistency(p: RobotParams) -> None:
     need(p.max_reverse_speed <= p.max_speed, "motion.max_reverse_speed", "must not exceed motion.max_speed")
     need(p.sonar_accuracy < 1, "sonar.accuracy", "must be a fraction below 1 (0.01 is 1 %)")
     need(p.forward_half_angle <= math.pi, "behaviour.forward_half_angle_deg", "must be at most 180 degrees")
+    need(-math.pi <= p.camera_pan_min < p.camera_pan_max <= math.pi, "camera.pan_min_deg",
+         "must be below camera.pan_max_deg, both within -180..180 degrees")
+    need(-math.pi / 2 <= p.camera_tilt_min < p.camera_tilt_max <= math.pi / 2, "camera.tilt_min_deg",
+         "must be below camera.tilt_max_deg, both within -90..90 degrees")
+    need(p.camera_hfov < math.pi and p.camera_vfov < math.pi, "camera.hfov_deg",
+         "camera fields of view must be below 180 degrees")
     need(p.backup_distance + p.rear_clearance < p.sonar_max_range, "behaviour.backup_distance",
          "plus behaviour.rear_clearance must be below sonar.max_range")
 
