@@ -34,6 +34,7 @@ import numpy.typing as npt
 
 from ark.errors import InvalidArgument
 from ark.planner.certificate import Certificate, Verdict, check
+from ark.planner.label_certificate import LabelCertificate
 from ark.planner.grid import DEFAULT_UNKNOWN_DOOR_COST, Footprint, Grid
 from ark.planner.lattice import LatticeSpec, heading_angles, move_vectors, nearest_heading, state_index, state_parts
 from ark.planner.metrics import CLEARANCE_DECAY, CLEARANCE_WEIGHT, METRICS, build_lattice
@@ -68,7 +69,7 @@ class PlanResult:
     cost: float
     length_m: float
     segments: tuple[Segment, ...]
-    certificate: Certificate
+    certificate: Certificate | LabelCertificate
     verdict: Verdict | None
     grid: Grid
     lattice: LatticeSpec | None
@@ -255,7 +256,11 @@ def plan(
     )
     t2 = time.perf_counter()
     timings["lattice"] = (t2 - t1) * 1e3
-    if metric == "uncertainty":
+    if metric == "uncertainty":  # path-dependent: its own label search and certificate
+        from ark.planner.uncertainty import plan_exact
+
+        return plan_exact(grid, lattice, starts, flat_goal, goal_k, verify=verify, timings=timings, t0=t0)
+    if metric == "uncertainty-bound":
         out, limit, below = uncertainty(lattice, starts, flat_goal, goal_k)
     else:
         out, limit, below = shortest(lattice, starts, flat_goal, goal_k), None, None

@@ -10,7 +10,9 @@ rotation step costs ``turn_cost``; the metrics differ only in ``step_cost``, ``w
 - ``clearance``: as ``shortest`` with ``w = region_cost * (1 + alpha * exp(-beta * max(0, d - radius)))``
   where ``d`` is the distance field: Nav2's exponential inflation decay (its ``cost_scaling_factor`` is
   ``beta``) added to the length, so a path trades ``alpha`` metres of length per metre near a wall.
-- ``uncertainty``: position-uncertainty minimisation. A *fix cell* is a cell that some landmark sees: within
+- ``uncertainty``: the paper's metric, exactly (:mod:`ark.planner.uncertainty`: the distance driven since the last
+  camera fix, carried in the search's labels); its lattice is the ``shortest`` one, its secondary cost.
+- ``uncertainty-bound``: a cheaper lower bound on it. A *fix cell* is a cell that some landmark sees: within
   ``fix_range`` (default: the sonar's maximum range) and reached by a ray from the landmark before any occupied
   cell (rays half a cell apart at full range, quarter-cell steps); the start cell is a fix too (its pose is
   given). Odometry uncertainty grows linearly with the distance travelled since the last fix, so the field
@@ -36,7 +38,7 @@ from ark.planner.lattice import LatticeSpec, move_vectors, swept_offsets
 
 __all__ = ["METRICS", "build_lattice", "fix_cells", "uncertainty_field"]
 
-METRICS = ("steps", "shortest", "clearance", "uncertainty")
+METRICS = ("steps", "shortest", "clearance", "uncertainty", "uncertainty-bound")
 
 # Defaults of the clearance metric (dimensionless weight alpha, decay beta in 1/m; see the module docstring).
 CLEARANCE_WEIGHT = 4.0
@@ -103,7 +105,7 @@ def build_lattice(
     clearance_decay: float = CLEARANCE_DECAY,
     fix_range: float | None = None,
 ) -> LatticeSpec:
-    """The weighted lattice of ``grid`` under ``metric`` (``start_cell`` is needed for ``uncertainty``)."""
+    """The weighted lattice of ``grid`` under ``metric`` (``start_cell`` is needed for ``uncertainty-bound``)."""
     if metric not in METRICS:
         raise InvalidArgument(f"unknown metric {metric!r} (choose from {', '.join(METRICS)})")
     K = grid.headings
@@ -123,9 +125,9 @@ def build_lattice(
             raise InvalidArgument("clearance_weight must be >= 0 and clearance_decay > 0")
         near = np.exp(-clearance_decay * np.maximum(0.0, grid.dist - grid.robot_radius))
         weight = grid.region_cost * (1.0 + clearance_weight * near)
-    elif metric == "uncertainty":
+    elif metric == "uncertainty-bound":
         if start_cell is None:
-            raise InvalidArgument("the uncertainty metric needs the start cell")
+            raise InvalidArgument("the uncertainty-bound metric needs the start cell")
         bottleneck = uncertainty_field(grid, start_cell, fix_range)
     weight = np.ascontiguousarray(weight)
     return LatticeSpec(grid.free, weight, step, float(turn_cost), vecs, swept, swept_n, bottleneck)

@@ -7,7 +7,8 @@ from ark.world.model import Landmark, Place, Wall, World
 
 def room_behind_walls(height: float) -> World:
     """A 10 m x 6 m hall; a 3 m x 2 m room in its east part, sealed by walls of ``height`` metres, holds a dial
-    at 1.5-1.6 m. The robot starts in the west."""
+    at 1.5-1.6 m. The robot starts in the west, behind a full-height screen (3 m, the hall's elevation) that
+    hides the dial: it must drive round one end of it."""
     h = (0.0, height)
     return World(
         "room",
@@ -20,6 +21,7 @@ def room_behind_walls(height: float) -> World:
             Wall("hall_n", (10.0, 6.0), (0.0, 6.0)), Wall("hall_w", (0.0, 6.0), (0.0, 0.0)),
             Wall("room_s", (6.0, 2.0), (9.0, 2.0), h), Wall("room_e", (9.0, 2.0), (9.0, 4.0), h),
             Wall("room_n", (9.0, 4.0), (6.0, 4.0), h), Wall("room_w", (6.0, 4.0), (6.0, 2.0), h),
+            Wall("screen", (3.0, 0.8), (3.0, 5.2)),
         ),
         landmarks=(Landmark("dial", "dial", (7.5, 3.0), (1.5, 1.6)),),
     )

@@ -1,0 +1,141 @@
+"""``ark.plan_acquire``: plan to the cheapest pose from which a landmark can be acquired by the camera.
+
+The paper's task "go and point the video sensor at dial 3" needs a path to *some* pose from which the dial is in
+sight, not to a named place. The goal set is every free lattice state (cell centre, heading) from which the
+landmark is acquirable (:func:`ark.world.visibility.acquirable`); the plan is optimal over that whole set under
+any metric (:mod:`ark.planner.goalset`), and its certificate says so, or, when no such state can be reached, the
+closed set of labelled states holds none of them, which proves the task cannot be done on the map::
+
+    answer = ark.plan_acquire(world, "BayCentre", "dial_3", resolution=0.1)
+    if answer.ok:
+        answer.plan.subgoals(), answer.pose, answer.sight.pan, answer.sight.tilt
+    else:
+        answer.plan.reason, answer.plan.certificate       # e.g. unreachable, with its closed labelled set
+
+Unknown landmark names raise :class:`~ark.errors.InvalidArgument` listing the known ones.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from ark.errors import InvalidArgument
+from ark.params import load as load_params
+from ark.planner.api import MAX_STATES, Endpoint, PlanResult, _check_size, _resolve
+from ark.planner.goalset import move_lengths, solve, to_result
+from ark.planner.grid import Grid
+from ark.planner.label_certificate import LabelCertificate, LabelProblem
+from ark.planner.lattice import heading_angles, state_index
+from ark.planner.metrics import METRICS, build_lattice
+from ark.planner.uncertainty import cell_centres, fix_states
+from ark.types import Pose
+from ark.world.model import Landmark, World
+from ark.world.visibility import Camera, Sight, acquirable, find_landmark, occluders, sight
+
+__all__ = ["AcquirePlan", "acquire_goals", "plan_acquire"]
+
+BoolArray = npt.NDArray[np.bool_]
+
+
+@dataclass(frozen=True, eq=False)
+class AcquirePlan:
+    """The answer to an acquisition request: the ``plan`` (an ``ark.PlanResult`` to the chosen pose), the
+    ``landmark``, the ``pose`` reached (None without a plan), how to aim the camera there (``sight``) and how many
+    lattice states could acquire it (``goal_states``)."""
+
+    plan: PlanResult
+    landmark: Landmark
+    pose: Pose | None
+    sight: Sight | None
+    goal_states: int
+
+    @property
+    def ok(self) -> bool:
+        """True when there is a checked plan to an acquiring pose."""
+        return self.plan.ok
+
+
+def acquire_goals(grid: Grid, landmark: Landmark, camera: Camera, exclude: Sequence[tuple[int, int]] = ()) -> BoolArray:
+    """The goal mask: free states of ``grid`` from which ``landmark`` is acquirable, less the ``exclude`` cells."""
+    world = grid.world
+    if world is None:
+        raise InvalidArgument("acquiring a landmark needs a grid built from a world (elevations)")
+    xs, ys = cell_centres(grid)
+    goal = acquirable(occluders(world), world, landmark, camera, xs, ys, heading_angles(grid.headings))
+    for r, c in exclude:
+        goal[:, r, c] = False
+    out: BoolArray = goal & grid.free
+    return out
+
+
+def plan_acquire(
+    map_: World | Grid,
+    start: Endpoint,
+    landmark: str,
+    *,
+    metric: str = "shortest",
+    resolution: float = 0.05,
+    headings: int = 16,
+    camera: Camera | None = None,
+    exclude: Sequence[tuple[int, int]] = (),
+    verify: bool = True,
+    max_states: int = MAX_STATES,
+) -> AcquirePlan:
+    """Plan from ``start`` to the cheapest lattice state from which ``landmark`` is acquirable (module docstring).
+
+    ``map_`` is a world or a :class:`~ark.planner.Grid` built from one (its resolution and headings then apply);
+    ``exclude`` lists (row, col) cells not to end in (poses from which acquisition was tried and failed).
+    """
+    t0 = time.perf_counter()
+    timings: dict[str, float] = {}
+    if metric not in METRICS:
+        raise InvalidArgument(f"unknown metric {metric!r} (choose from {', '.join(METRICS)})")
+    if isinstance(map_, World):
+        _check_size(map_, resolution, headings, max_states)
+        grid = Grid.from_world(map_, resolution=resolution, headings=headings)
+    elif isinstance(map_, Grid):
+        grid = map_
+    else:
+        raise InvalidArgument(f"cannot plan an acquisition on a {type(map_).__name__}: give a World or a Grid")
+    if grid.world is None:
+        raise InvalidArgument("acquiring a landmark needs a grid built from a world (elevations)")
+    world = grid.world
+    lm = find_landmark(world, landmark)
+    cam = camera if camera is not None else Camera.from_params(load_params())
+    start_cell, start_k = _resolve(grid, start, "start")
+    K = grid.headings
+    heads = range(K) if start_k < 0 else (start_k,)
+    starts = np.array([state_index(k, *start_cell, grid.shape) for k in heads] if start_cell else [], dtype=np.int64)
+    lattice = build_lattice(grid, metric, start_cell=start_cell or (0, 0))
+    goal = acquire_goals(grid, lm, cam, exclude)
+    fix = fix_states(grid, cam) if metric == "uncertainty" else np.zeros(grid.free.shape, dtype=bool)
+    timings["goals"] = (time.perf_counter() - t0) * 1e3
+    free_starts = starts[grid.free.reshape(-1)[starts]] if len(starts) else starts
+    problem = LabelProblem(lattice, starts, goal, fix, move_lengths(grid))
+    t = time.perf_counter()
+    if len(free_starts) == 0:
+        cert = LabelCertificate("endpoint", 0, math.inf)
+    else:
+        problem = LabelProblem(lattice, free_starts, goal, fix, move_lengths(grid))
+        cert = solve(problem, metric)
+    timings["search"] = (time.perf_counter() - t) * 1e3
+    result = to_result(grid, lattice, metric, problem, cert, verify=verify, timings=timings, t0=t0)
+    if start_cell is None and not result.ok:
+        result = _with_reason(result, "start-outside-map")
+    pose = result.poses[-1] if result.ok else None
+    aim = None
+    if pose is not None:
+        aim = sight(occluders(world), (pose.x, pose.y, pose.theta), lm, cam, world_for_defaults=world)
+    return AcquirePlan(result, lm, pose, aim, int(goal.sum()))
+
+
+def _with_reason(result: PlanResult, reason: str) -> PlanResult:
+    from dataclasses import replace
+
+    return replace(result, reason=reason)
