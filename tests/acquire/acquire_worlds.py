@@ -21,7 +21,7 @@ def room_behind_walls(height: float) -> World:
             Wall("hall_n", (10.0, 6.0), (0.0, 6.0)), Wall("hall_w", (0.0, 6.0), (0.0, 0.0)),
             Wall("room_s", (6.0, 2.0), (9.0, 2.0), h), Wall("room_e", (9.0, 2.0), (9.0, 4.0), h),
             Wall("room_n", (9.0, 4.0), (6.0, 4.0), h), Wall("room_w", (6.0, 4.0), (6.0, 2.0), h),
-            Wall("screen", (3.0, 0.8), (3.0, 5.2)),
+            Wall("screen", (3.0, 1.2), (3.0, 4.8)),
         ),
         landmarks=(Landmark("dial", "dial", (7.5, 3.0), (1.5, 1.6)),),
     )
