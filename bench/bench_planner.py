@@ -95,7 +95,7 @@ def warmup_times() -> tuple[float, float]:
     """(cold compile in a fresh numba cache, first call loading the cache) in ms, each in a new process."""
     code = (
         "import time; t=time.perf_counter(); import ark; from ark.world.parser import load_world; "
-        f"w=load_world({str(MAP)!r}); ark.plan(w, {START!r}, {GOAL!r}, resolution=0.2, metric='uncertainty'); "
+        f"w=load_world({str(MAP)!r}); ark.plan(w, {START!r}, {GOAL!r}, resolution=0.2, metric='uncertainty-bound'); "
         f"ark.plan(w, {START!r}, {GOAL!r}, resolution=0.2); print((time.perf_counter()-t)*1e3)"
     )
     out = []

@@ -20,10 +20,11 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import numpy.typing as npt
+from scipy import ndimage
 
 from ark.errors import InvalidArgument
 from ark.params import load as load_params
@@ -61,13 +62,29 @@ class AcquirePlan:
         return self.plan.ok
 
 
-def acquire_goals(grid: Grid, landmark: Landmark, camera: Camera, exclude: Sequence[tuple[int, int]] = ()) -> BoolArray:
-    """The goal mask: free states of ``grid`` from which ``landmark`` is acquirable, less the ``exclude`` cells."""
+def acquire_goals(grid: Grid, landmark: Landmark, camera: Camera, exclude: Sequence[tuple[int, int]] = (), *,
+                  margin: float = 0.0, heading_margin: float = 0.0) -> BoolArray:
+    """The goal mask: free states of ``grid`` from which ``landmark`` is acquirable, less the ``exclude`` cells.
+
+    With ``margin`` (metres) a state counts only if the landmark is acquirable, at its heading, from every cell
+    centre within ``margin`` of it; with ``heading_margin`` (radians) the pan must stay that far inside its stops:
+    a robot that stops within those tolerances of the planned pose can still acquire the landmark.
+    """
     world = grid.world
     if world is None:
         raise InvalidArgument("acquiring a landmark needs a grid built from a world (elevations)")
+    if heading_margin > 0:
+        if 2 * heading_margin >= camera.pan_max - camera.pan_min:
+            raise InvalidArgument("heading_margin leaves no pan range")
+        camera = replace(camera, pan_min=camera.pan_min + heading_margin, pan_max=camera.pan_max - heading_margin)
     xs, ys = cell_centres(grid)
     goal = acquirable(occluders(world), world, landmark, camera, xs, ys, heading_angles(grid.headings))
+    reach = int(math.floor(margin / grid.resolution + 1e-9))
+    if reach > 0:
+        offsets = np.arange(-reach, reach + 1)
+        disc = np.hypot(offsets[:, None], offsets[None, :]) * grid.resolution <= margin + 1e-9
+        for k in range(goal.shape[0]):
+            goal[k] = ndimage.binary_erosion(goal[k], structure=disc, border_value=0)
     for r, c in exclude:
         goal[:, r, c] = False
     out: BoolArray = goal & grid.free
@@ -84,13 +101,16 @@ def plan_acquire(
     headings: int = 16,
     camera: Camera | None = None,
     exclude: Sequence[tuple[int, int]] = (),
+    margin: float = 0.0,
+    heading_margin: float = 0.0,
     verify: bool = True,
     max_states: int = MAX_STATES,
 ) -> AcquirePlan:
     """Plan from ``start`` to the cheapest lattice state from which ``landmark`` is acquirable (module docstring).
 
     ``map_`` is a world or a :class:`~ark.planner.Grid` built from one (its resolution and headings then apply);
-    ``exclude`` lists (row, col) cells not to end in (poses from which acquisition was tried and failed).
+    ``exclude`` lists (row, col) cells not to end in (poses from which acquisition was tried and failed);
+    ``margin`` and ``heading_margin`` keep the goal set clear of the edge of visibility (:func:`acquire_goals`).
     """
     t0 = time.perf_counter()
     timings: dict[str, float] = {}
@@ -113,7 +133,7 @@ def plan_acquire(
     heads = range(K) if start_k < 0 else (start_k,)
     starts = np.array([state_index(k, *start_cell, grid.shape) for k in heads] if start_cell else [], dtype=np.int64)
     lattice = build_lattice(grid, metric, start_cell=start_cell or (0, 0))
-    goal = acquire_goals(grid, lm, cam, exclude)
+    goal = acquire_goals(grid, lm, cam, exclude, margin=margin, heading_margin=heading_margin)
     fix = fix_states(grid, cam) if metric == "uncertainty" else np.zeros(grid.free.shape, dtype=bool)
     timings["goals"] = (time.perf_counter() - t0) * 1e3
     free_starts = starts[grid.free.reshape(-1)[starts]] if len(starts) else starts
@@ -136,6 +156,4 @@ def plan_acquire(
 
 
 def _with_reason(result: PlanResult, reason: str) -> PlanResult:
-    from dataclasses import replace
-
     return replace(result, reason=reason)

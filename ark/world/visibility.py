@@ -38,7 +38,10 @@ from ark.errors import InvalidArgument
 from ark.params import RobotParams
 from ark.world.model import Cylinder, Door, Landmark, Wall, World
 
-__all__ = ["MOUNT_TOLERANCE", "Camera", "Occluders", "Sight", "acquirable", "find_landmark", "occluders", "sight"]
+__all__ = [
+    "MOUNT_TOLERANCE", "Camera", "Occluders", "Sight", "acquirable", "find_landmark", "landmark_elevation",
+    "line_clear", "occluders", "sight",
+]
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
@@ -284,6 +287,14 @@ def _visible_z(  # pragma: no cover
         gap_lo = blk_e
         gap_lo_closed = False
     return best
+
+
+def line_clear(occ: Occluders, eye: tuple[float, float, float], target: tuple[float, float, float]) -> bool:
+    """Whether the segment from ``eye`` to ``target`` (x, y, z) misses every occluder (the target's mount aside)."""
+    work = np.empty((max(len(occ), 1), 2))
+    z = _visible_z(eye[0], eye[1], eye[2], target[0], target[1], target[2], target[2], occ.kind, occ.a, occ.b,
+                   occ.elev, -math.pi / 2, math.pi / 2, math.inf, work)
+    return not math.isnan(z)
 
 
 def _camera_args(cam: Camera) -> tuple[float, float, float]:

@@ -65,13 +65,13 @@ def test_acq_6_corrupted_optimality_certificates_are_rejected(metric: str) -> No
         dataclasses.replace(cert, path=cert.path[:-1]),
         dataclasses.replace(cert, path=np.delete(cert.path, len(cert.path) // 2)),
         dataclasses.replace(cert, a=cert.a + np.where(np.arange(len(cert.a)) == _lone(cert), 5.0, 0.0)),
-        _drop(cert, len(cert.a) // 3),
+        _drop(cert, _lone(cert)),
         dataclasses.replace(cert, state=np.where(np.arange(len(cert.a)) == 0, cert.state[0] + 1, cert.state)),
     ]
     if cert.first is not None:
         mutants.append(dataclasses.replace(cert, first=dataclasses.replace(cert.first, value=cert.first.value * 0.5)))
         mutants.append(dataclasses.replace(cert, limit=cert.limit * 1.5))
-        mutants.append(dataclasses.replace(cert, first=_drop(cert.first, len(cert.first.a) // 2)))
+        mutants.append(dataclasses.replace(cert, first=_drop(cert.first, _lone(cert.first))))
     for i, bad in enumerate(mutants):
         assert not check(bad, problem).ok, i
 

@@ -129,7 +129,7 @@ def test_plan_9_reached_set_corruptions_are_rejected(unreachable: ark.PlanResult
 
 def test_plan_9_bottleneck_certificate_checks_both_halves() -> None:
     """PLAN-9: for the uncertainty metric, a lower or higher claimed bottleneck is rejected."""
-    result = ark.plan(two_rooms(), "West", "East", resolution=0.1, headings=8, metric="uncertainty")
+    result = ark.plan(two_rooms(), "West", "East", resolution=0.1, headings=8, metric="uncertainty-bound")
     assert result.ok and result.checked and result.bottleneck is not None
     u = result.lattice.bottleneck  # type: ignore[union-attr]
     assert u is not None

@@ -305,7 +305,7 @@ def test_plan_5_uncertainty_prefers_the_route_past_landmarks() -> None:
         landmarks=(Landmark("n1", "sign", (4.0, 6.9)), Landmark("n2", "sign", (8.0, 6.9))),
     )
     short = ark.plan(world, "A", "B", resolution=0.1, headings=8)
-    safe = ark.plan(world, "A", "B", resolution=0.1, headings=8, metric="uncertainty", fix_range=1.5)
+    safe = ark.plan(world, "A", "B", resolution=0.1, headings=8, metric="uncertainty-bound", fix_range=1.5)
     assert short.ok and safe.ok and safe.checked and safe.bottleneck is not None
     assert all(p.y < 5.0 for p in short.poses)  # the southern corridor is the shorter way
     assert any(p.y > 5.0 for p in safe.poses)   # the northern one passes the signs
