@@ -5,7 +5,9 @@
 2. Run the end-to-end task of the paper's Figures 3 and 8 on ``york-lab.ark`` (RoboticsLab to Jenkin,
    occupancy metric, an unmodelled railing, a walking person, a shut fire door that forces a replan):
    see :mod:`ark.executor.demo`. ``--maps-only`` skips it.
-3. Before the task, discharge the proof obligations (``ark prove --check-report``), so the task's report
+3. Run the paper's own task "go and point the video sensor at dial 3" on ``industrial-bay.ark``
+   (:mod:`ark.executor.acquire_demo`), drawn with its fix cells and the camera's frustum.
+4. Before the tasks, discharge the proof obligations (``ark prove --check-report``), so the task's report
    states a proofs status checked in this run; ``--no-proofs`` skips them.
 
 The exit code is 1 if any map fails or the task does not succeed, 2 if the maps folder does not exist.
@@ -122,6 +124,8 @@ def run(args: argparse.Namespace) -> int:
             print("ark demo: the proofs did not all hold (see above)", file=sys.stderr)
             return 1
         print(flush=True)
+    from ark.executor.acquire_demo import run_acquire_demo
     from ark.executor.demo import run_demo
 
-    return run_demo(args.out / "task")
+    status = run_demo(args.out / "task")
+    return max(status, run_acquire_demo(args.out / "task"))

@@ -5,7 +5,8 @@ and door schedules; a door the map leaves ``unknown`` is shut in the simulation 
 ``--connect`` the supervisor drives an ``ark serve`` over the wire protocol (``--from`` is then sent with
 SETPOS; without it the server's GETPOS is the start). Prints the outcome, replans and times (``--json`` for
 the full report); ``--log`` writes the event log as JSON lines and, in process, ``--plot`` draws the run.
-Exit 0 on SUCCESS, 1 on CANNOT_COMPLETE or FAILED, 2 on bad input.
+Exit 0 on SUCCESS, 1 on CANNOT_COMPLETE or FAILED, 2 on bad input. ``--acquire LANDMARK`` replaces ``--to``:
+the task "point the camera at LANDMARK" (``ark.cli.acquire``).
 """
 
 from __future__ import annotations
@@ -23,7 +24,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The verb's options."""
     parser.add_argument("map", metavar="MAP", help="a world-language map (.ark)")
     parser.add_argument("--from", dest="start", metavar="A", help="start: a place or x,y[,theta_deg]")
-    parser.add_argument("--to", dest="goal", metavar="B", required=True, help="goal: a place or x,y")
+    parser.add_argument("--to", dest="goal", metavar="B", help="goal: a place or x,y")
+    parser.add_argument("--acquire", metavar="LANDMARK",
+                        help="instead of --to: point the camera at this landmark (in process; see docs/ACQUIRE.md)")
     parser.add_argument("--connect", metavar="HOST:PORT", help="drive a remote reactive layer (ark serve)")
     parser.add_argument("--scenario", metavar="FILE", help="in process: simulate this scenario's extras too")
     parser.add_argument("--metric", default="clearance", help="planner metric (default clearance)")
@@ -45,6 +48,10 @@ def run(args: argparse.Namespace) -> int:
     from ark.params import load
     from ark.world.parser import load_world
 
+    if args.acquire is not None or args.goal is None:
+        from ark.cli.acquire import run_acquire_verb
+
+        return run_acquire_verb(args)
     try:
         params = load()
         world = load_world(args.map)
