@@ -50,7 +50,7 @@ def run_acquire_verb(args: argparse.Namespace) -> int:
                                       resolution=args.resolution,
                                       config=SupervisorConfig(concurrent=not args.sequential), log_path=args.log)
         if args.plot:
-            from ark.executor.demo import draw_acquire
+            from ark.executor.acquire_demo import draw_acquire
 
             draw_acquire(world, report, session, args.plot)
     except (ArkError, OSError) as exc:

@@ -79,7 +79,7 @@ def acquire_goals(grid: Grid, landmark: Landmark, camera: Camera, exclude: Seque
         camera = replace(camera, pan_min=camera.pan_min + heading_margin, pan_max=camera.pan_max - heading_margin)
     xs, ys = cell_centres(grid)
     goal = acquirable(occluders(world), world, landmark, camera, xs, ys, heading_angles(grid.headings))
-    reach = int(math.floor(margin / grid.resolution + 1e-9))
+    reach = math.floor(margin / grid.resolution + 1e-9)
     if reach > 0:
         offsets = np.arange(-reach, reach + 1)
         disc = np.hypot(offsets[:, None], offsets[None, :]) * grid.resolution <= margin + 1e-9

@@ -34,8 +34,8 @@ import numpy.typing as npt
 
 from ark.errors import InvalidArgument
 from ark.planner.certificate import Certificate, Verdict, check
-from ark.planner.label_certificate import LabelCertificate
 from ark.planner.grid import DEFAULT_UNKNOWN_DOOR_COST, Footprint, Grid
+from ark.planner.label_certificate import LabelCertificate
 from ark.planner.lattice import LatticeSpec, heading_angles, move_vectors, nearest_heading, state_index, state_parts
 from ark.planner.metrics import CLEARANCE_DECAY, CLEARANCE_WEIGHT, METRICS, build_lattice
 from ark.planner.peephole import Segment, segments_of, subgoals

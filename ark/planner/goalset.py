@@ -42,7 +42,9 @@ def move_lengths(grid: Grid) -> FloatArray:
     return lengths
 
 
-def _certificate(out: LabelSearch, *, restrict: bool = False, first: LabelCertificate | None = None) -> LabelCertificate:
+def _certificate(
+    out: LabelSearch, *, restrict: bool = False, first: LabelCertificate | None = None
+) -> LabelCertificate:
     reached = out.goal >= 0
     return LabelCertificate(
         "optimal" if reached else "unreachable", out.mode, out.value, out.a, out.x, out.state,

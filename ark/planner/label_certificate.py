@@ -132,10 +132,7 @@ def _extend(  # pragma: no cover
     arrive = x + step
     if mode == _BOUNDED and arrive > limit + tol:
         return False, 0.0, 0.0
-    if mode == _ADDITIVE or mode == _FIELD:
-        x2 = 0.0
-    else:
-        x2 = 0.0 if fix_t else arrive
+    x2 = 0.0 if mode in (_ADDITIVE, _FIELD) else 0.0 if fix_t else arrive
     if mode == _MINIMAX:
         return True, max(a, arrive), x2
     if mode == _FIELD:
@@ -178,7 +175,7 @@ def _check(  # pragma: no cover
             return 1, i
         if not (a[i] >= 0.0 and x[i] >= 0.0 and a[i] < np.inf and x[i] < np.inf):
             return 2, i
-        if (mode == _ADDITIVE or mode == _FIELD) and x[i] != 0.0:
+        if (mode in (_ADDITIVE, _FIELD)) and x[i] != 0.0:
             return 2, i
     order = np.argsort(state, kind="mergesort")  # each state's labels: order[offset[s]:offset[s + 1]]
     count = np.zeros(n_states, dtype=np.int64)
@@ -226,7 +223,7 @@ def objective(problem: LabelProblem, cert: LabelCertificate, path: IntArray) -> 
     """The objective of ``path`` under ``cert``'s mode (None when a step is not a legal allowed move)."""
     lat = _lattice(problem, cert)
     fwd, fmax = _forward(lat), _field_max(lat)
-    K, H, W = lat.free.shape
+    _K, H, W = lat.free.shape
     tol = 1e-9 * max(1.0, cert.limit) if np.isfinite(cert.limit) else 0.0
     a, x = 0.0, 0.0
     for s, t in zip(path[:-1].tolist(), path[1:].tolist(), strict=True):

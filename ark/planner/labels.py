@@ -45,7 +45,8 @@ MODES = {"additive": ADDITIVE, "minimax": MINIMAX, "bounded": BOUNDED, "field": 
 
 @numba.njit(cache=True, inline="always")
 def _less(a: FloatArray, x: FloatArray, i: int, j: int) -> bool:  # pragma: no cover
-    return a[i] < a[j] or (a[i] == a[j] and x[i] < x[j])
+    less: bool = a[i] < a[j] or (a[i] == a[j] and x[i] < x[j])
+    return less
 
 
 @numba.njit(cache=True, nogil=True)
@@ -148,7 +149,7 @@ def _search(  # pragma: no cover
             arrive = x + step
             if mode == BOUNDED and arrive > limit + tol:
                 continue
-            x2 = 0.0 if (fix[k2, r2, c2] or mode == ADDITIVE or mode == FIELD) else arrive
+            x2 = 0.0 if (fix[k2, r2, c2] or mode in (ADDITIVE, FIELD)) else arrive
             if minx[t] <= x2:
                 continue
             if mode == MINIMAX:
@@ -237,11 +238,12 @@ def search(
         fwdval = np.zeros((1, 1, 1))
     fwd = forward_legal(lattice.free, lattice.swept, lattice.swept_n)
     tol = 1e-9 * max(1.0, limit) if np.isfinite(limit) else 0.0
+    flat_goal = np.ascontiguousarray(goal, dtype=bool).reshape(-1)
     cap = min(max_labels, max(1024, 4 * lattice.n_states + len(starts)))
     while True:
         g, n, a, x, st, par, done = _search(
             lattice.free, fwd, lattice.weight, fwdval, lattice.step_cost, float(lattice.turn_cost), lattice.vectors,
-            len_arr, fix_arr, np.ascontiguousarray(goal, dtype=bool).reshape(-1), np.asarray(starts, dtype=np.int64), mode,
+            len_arr, fix_arr, flat_goal, np.asarray(starts, dtype=np.int64), mode,
             float(limit), tol, cap,
         )
         if g != -2:

@@ -11,12 +11,12 @@ import pytest
 from acquire_worlds import room_behind_walls
 
 import ark
+from ark.params import load as load_params
 from ark.planner.acquire import acquire_goals, plan_acquire
 from ark.planner.goalset import move_lengths
 from ark.planner.label_certificate import LabelCertificate, LabelProblem, check
 from ark.planner.uncertainty import fix_states
 from ark.world.visibility import Camera
-from ark.params import load as load_params
 
 CAMERA = Camera.from_params(load_params())
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import heapq
 import math
 import sys
@@ -13,18 +12,19 @@ import pytest
 from acquire_worlds import room_behind_walls
 
 import ark
-from ark.errors import InvalidArgument
 from ark.params import load as load_params
 from ark.planner.acquire import acquire_goals, plan_acquire
-from ark.planner.label_certificate import LabelCertificate, LabelProblem, check
 from ark.planner.grid import Grid
+from ark.planner.label_certificate import LabelCertificate, LabelProblem
 from ark.planner.lattice import nearest_heading
 from ark.planner.uncertainty import fix_states
 from ark.world.model import Landmark, Place, Wall, World
-from ark.world.visibility import Camera, find_landmark, sight
+from ark.world.visibility import Camera, sight
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "planner"))
-from planner_oracle import edges  # noqa: E402
+import itertools
+
+from planner_oracle import edges
 
 CAMERA = Camera.from_params(load_params())
 
@@ -77,7 +77,7 @@ def _exact_oracle(problem: LabelProblem, res: float, cost_limit: float | None) -
     held exactly as counts of straight and diagonal moves: the least largest uncertainty (``cost_limit`` None) or
     the least cost among paths whose uncertainty stays <= ``cost_limit``."""
     lat = problem.lattice
-    K, H, W = lat.free.shape
+    _K, H, W = lat.free.shape
     out: dict[int, list[tuple[int, float, int, int]]] = {}
     for u, v, w in edges(lat.free, lat.weight, lat.step_cost, lat.turn_cost):
         (ru, cu), (rv, cv) = divmod(u % (H * W), W), divmod(v % (H * W), W)
@@ -108,7 +108,7 @@ def _exact_oracle(problem: LabelProblem, res: float, cost_limit: float | None) -
 def _largest_uncertainty(poses: tuple[ark.Pose, ...], grid: Grid, fix: np.ndarray) -> float:
     """Metres driven since the last fix, maximised along a plan's poses (one per lattice state)."""
     worst = x = 0.0
-    for p, q in zip(poses[:-1], poses[1:], strict=True):
+    for p, q in itertools.pairwise(poses):
         x += math.hypot(q.x - p.x, q.y - p.y)
         worst = max(worst, x)
         cell = grid.cell_of(q.x, q.y)
