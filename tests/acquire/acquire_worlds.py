@@ -25,3 +25,18 @@ def room_behind_walls(height: float) -> World:
         ),
         landmarks=(Landmark("dial", "dial", (7.5, 3.0), (1.5, 1.6)),),
     )
+
+
+def free_standing_dial() -> World:
+    """A 6 m x 4 m room with a free-standing dial (1.2-1.4 m) at its centre and nothing else: every pose near
+    enough sees it."""
+    return World(
+        "dial_room",
+        (0.0, 6.0),
+        (0.0, 4.0),
+        elevation=(0.0, 3.0),
+        places=(Place("Start", 1.0, 1.0),),
+        obstacles=(Wall("s", (0.0, 0.0), (6.0, 0.0)), Wall("e", (6.0, 0.0), (6.0, 4.0)),
+                   Wall("n", (6.0, 4.0), (0.0, 4.0)), Wall("w", (0.0, 4.0), (0.0, 0.0))),
+        landmarks=(Landmark("dial", "dial", (4.5, 2.0), (1.2, 1.4)),),
+    )
