@@ -100,3 +100,25 @@ def test_acq_10_cli_exit_codes(room_file: Path, capsys: pytest.CaptureFixture[st
     assert "dial_9" in err and "known: dial" in err and "Traceback" not in err
     assert main(["run", str(room_file), "--from", "Start", "--acquire", "dial", "--to", "Far"]) == 2
     assert main(["run", str(room_file), "--from", "Start"]) == 2
+
+
+def test_acq_11_blockages_replan_as_for_place_goals() -> None:
+    """ACQ-11: the acquisition planner adds a blockage exactly as the place planner does (same grid change, same
+    cells removed) and plans round it to the goal set; the replan count keeps the free-cell bound."""
+    from ark.executor.acquire import AcquireRoutePlanner
+    from ark.executor.planning import GridRoutePlanner
+    from ark.planner.grid import Grid
+
+    world = room_behind_walls(1.2)
+    grid = Grid.from_world(world, resolution=0.1, headings=16)
+    inner = GridRoutePlanner.for_grid(grid, (1.0, 3.0), PARAMS)
+    planner = AcquireRoutePlanner(inner, "dial", CAMERA)
+    start = Pose(1.0, 3.0, math.pi / 2)
+    route = planner.plan(start)
+    assert route.ok and route.certificate["checked"]
+    blocked, blockage = planner.blocked_ahead(start, route)
+    _, same = inner.blocked_ahead(start, route)
+    assert isinstance(blocked, AcquireRoutePlanner) and blockage == same and blockage.cells_removed > 0
+    assert blocked.free_cells() == planner.free_cells() - blockage.cells_removed
+    again = blocked.plan(start)
+    assert again.ok and again.certificate["checked"] and again.poses != route.poses
