@@ -19,6 +19,8 @@ if TYPE_CHECKING:
     from ark.executor.supervisor import Outcome, Supervisor, SupervisorConfig
     from ark.params import RobotParams
     from ark.planner.api import PlanResult as PlanResult
+    from ark.planner.acquire import AcquirePlan as AcquirePlan
+    from ark.planner.acquire import plan_acquire as plan_acquire
     from ark.planner.api import plan as plan
     from ark.planner.grid import Grid as Grid
     from ark.sim.runner import SimResult, simulate
@@ -42,6 +44,8 @@ _LAZY: dict[str, str] = {
     "SupervisorConfig": "ark.executor.supervisor",
     "Outcome": "ark.executor.supervisor",
     "plan": "ark.planner.api",
+    "plan_acquire": "ark.planner.acquire",
+    "AcquirePlan": "ark.planner.acquire",
     "PlanResult": "ark.planner.api",
     "Grid": "ark.planner.grid",
     "Scenario": "ark.sim.scenario",

@@ -177,13 +177,18 @@ def _check(  # pragma: no cover
             return 2, i
         if (mode in (_ADDITIVE, _FIELD)) and x[i] != 0.0:
             return 2, i
-    order = np.argsort(state, kind="mergesort")  # each state's labels: order[offset[s]:offset[s + 1]]
+    # each state's labels are order[offset[s]:offset[s + 1]] (a counting sort: numba's argsort is not cached)
     count = np.zeros(n_states, dtype=np.int64)
     for i in range(n):
         count[state[i]] += 1
     offset = np.zeros(n_states + 1, dtype=np.int64)
     for s in range(n_states):
         offset[s + 1] = offset[s] + count[s]
+    fill = offset[:-1].copy()
+    order = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        order[fill[state[i]]] = i
+        fill[state[i]] += 1
     for s in starts:
         ok = False
         for j in range(offset[s], offset[s + 1]):

@@ -253,7 +253,12 @@ def _visible_z(  # pragma: no cover
     mid = min(max(0.5 * (z0 + z1), lo), hi)
     if n == 0:
         return mid
-    order = np.argsort(work[:n, 0])
+    order = np.arange(n)  # insertion sort by block start: n is small, and numba's argsort is not cached
+    for i in range(1, n):
+        j = i
+        while j > 0 and work[order[j - 1], 0] > work[order[j], 0]:
+            order[j - 1], order[j] = order[j], order[j - 1]
+            j -= 1
     best = math.nan
     best_gap = math.inf
     gap_lo = lo  # the free gap runs from gap_lo (closed iff gap_lo_closed) up to the next block's start
