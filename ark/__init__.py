@@ -18,9 +18,9 @@ if TYPE_CHECKING:
     from ark.executor.robot import Robot
     from ark.executor.supervisor import Outcome, Supervisor, SupervisorConfig
     from ark.params import RobotParams
-    from ark.planner.api import PlanResult as PlanResult
     from ark.planner.acquire import AcquirePlan as AcquirePlan
     from ark.planner.acquire import plan_acquire as plan_acquire
+    from ark.planner.api import PlanResult as PlanResult
     from ark.planner.api import plan as plan
     from ark.planner.grid import Grid as Grid
     from ark.sim.runner import SimResult, simulate

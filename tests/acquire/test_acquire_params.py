@@ -21,7 +21,8 @@ def test_param_5_camera_is_read_in_si_units() -> None:
     """PARAM-5: the [camera] table is read, degrees turned into radians (rates into rad/s)."""
     p = load()
     assert p.camera_height == 1.0 and p.camera_range == 8.0
-    assert p.camera_pan_min == pytest.approx(math.radians(-170)) and p.camera_pan_max == pytest.approx(math.radians(170))
+    assert p.camera_pan_min == pytest.approx(math.radians(-170))
+    assert p.camera_pan_max == pytest.approx(math.radians(170))
     assert p.camera_tilt_rate == pytest.approx(math.radians(45)) and p.camera_hfov == pytest.approx(math.radians(40))
 
 
@@ -47,5 +48,6 @@ def test_param_5_missing_camera_is_named() -> None:
     """PARAM-5: a robot.toml without the camera's range is refused, naming it."""
     data = tomllib.loads(DEFAULT_PATH.read_text(encoding="utf-8"))
     del data["camera"]["range"]
-    with pytest.raises(ParamError, match="camera.range"):
+    with pytest.raises(ParamError) as err:
         from_mapping(data)
+    assert err.value.key == "camera.range"
