@@ -285,6 +285,23 @@ def plan(
     return _result(grid, metric, "ok", cert, lattice, verify, timings, t0)
 
 
+def path_poses(grid: Grid, path: IntArray) -> tuple[list[Pose], float]:
+    """The pose of each state of ``path`` (cell centre, heading angle) and the metres its forward moves drive."""
+    angles = heading_angles(grid.headings).tolist()
+    poses = []
+    length_cells = 0.0
+    vecs = move_vectors(grid.headings)
+    prev: tuple[int, int, int] | None = None
+    for s in path.tolist():
+        k, r, c = state_parts(s, grid.shape)
+        x, y = grid.centre_of(r, c)
+        poses.append(Pose(x, y, angles[k]))
+        if prev is not None and (prev[1], prev[2]) != (r, c):
+            length_cells += math.hypot(float(vecs[k, 0]), float(vecs[k, 1]))
+        prev = (k, r, c)
+    return poses, length_cells * grid.resolution
+
+
 def _result(
     grid: Grid,
     metric: str,
@@ -304,18 +321,7 @@ def _result(
         ok, reason = False, f"certificate-rejected: {verdict.message}"
     t = time.perf_counter()
     path = cert.path if ok and cert.path is not None else np.zeros(0, dtype=np.int64)
-    angles = heading_angles(grid.headings).tolist()
-    poses = []
-    length_cells = 0.0
-    vecs = move_vectors(grid.headings)
-    prev: tuple[int, int, int] | None = None
-    for s in path.tolist():
-        k, r, c = state_parts(s, grid.shape)
-        x, y = grid.centre_of(r, c)
-        poses.append(Pose(x, y, angles[k]))
-        if prev is not None and (prev[1], prev[2]) != (r, c):
-            length_cells += math.hypot(float(vecs[k, 0]), float(vecs[k, 1]))
-        prev = (k, r, c)
+    poses, length_m = path_poses(grid, path)
     segments = tuple(segments_of(path, grid.shape, grid.headings, grid.origin, grid.resolution)) if ok else ()
     timings["peephole"] = (time.perf_counter() - t) * 1e3
     timings["total"] = (time.perf_counter() - t0) * 1e3
@@ -325,7 +331,7 @@ def _result(
         metric=metric,
         poses=tuple(poses),
         cost=cert.cost if ok else math.inf,
-        length_m=length_cells * grid.resolution if ok else math.inf,
+        length_m=length_m if ok else math.inf,
         segments=segments,
         certificate=cert,
         verdict=verdict,

@@ -21,13 +21,12 @@ import time
 import numpy as np
 import numpy.typing as npt
 
-from ark.planner.api import PlanResult
+from ark.planner.api import PlanResult, path_poses
 from ark.planner.grid import Grid
 from ark.planner.label_certificate import LabelCertificate, LabelProblem, check
 from ark.planner.labels import ADDITIVE, BOUNDED, FIELD, MINIMAX, LabelSearch, search
-from ark.planner.lattice import LatticeSpec, heading_angles, move_vectors, state_parts
+from ark.planner.lattice import LatticeSpec, move_vectors
 from ark.planner.peephole import segments_of
-from ark.types import Pose
 
 __all__ = ["move_lengths", "solve", "to_result"]
 
@@ -81,18 +80,7 @@ def to_result(grid: Grid, lattice: LatticeSpec, metric: str, problem: LabelProbl
     if verdict is not None and not verdict.ok:
         ok, reason = False, f"certificate-rejected: {verdict.message}"
     path = cert.path if ok and cert.path is not None else np.zeros(0, dtype=np.int64)
-    angles = heading_angles(grid.headings).tolist()
-    lengths = move_lengths(grid)
-    poses: list[Pose] = []
-    length_m = 0.0
-    prev: tuple[int, int, int] | None = None
-    for s in path.tolist():
-        k, r, c = state_parts(s, grid.shape)
-        x, y = grid.centre_of(r, c)
-        poses.append(Pose(x, y, angles[k]))
-        if prev is not None and (prev[1], prev[2]) != (r, c):
-            length_m += float(lengths[k])
-        prev = (k, r, c)
+    poses, length_m = path_poses(grid, path)
     segments = tuple(segments_of(path, grid.shape, grid.headings, grid.origin, grid.resolution)) if ok else ()
     timings["total"] = (time.perf_counter() - t0) * 1e3
     cost = cert.value if ok else math.inf
