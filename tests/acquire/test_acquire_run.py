@@ -122,3 +122,13 @@ def test_acq_11_blockages_replan_as_for_place_goals() -> None:
     assert blocked.free_cells() == planner.free_cells() - blockage.cells_removed
     again = blocked.plan(start)
     assert again.ok and again.certificate["checked"] and again.poses != route.poses
+
+
+def test_acq_7_the_demo_points_the_camera_at_dial_3(tmp_path: Path) -> None:
+    """ACQ-7: the demo's dial-3 task on the industrial bay succeeds and writes its figure and report."""
+    from ark.executor.acquire_demo import run_acquire_demo
+
+    assert run_acquire_demo(tmp_path) == 0
+    doc = json.loads((tmp_path / "acquire.json").read_text(encoding="utf-8"))
+    assert doc["outcome"] == "SUCCESS" and doc["landmark"] == "dial_3" and doc["certificate"]["checked"]
+    assert (tmp_path / "acquire.png").stat().st_size > 10_000
