@@ -25,6 +25,7 @@ settled labels are the certificate that :mod:`ark.planner.label_certificate` che
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numba
 import numpy as np
@@ -39,6 +40,7 @@ FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
 BoolArray = npt.NDArray[np.bool_]
 
+
 ADDITIVE, MINIMAX, BOUNDED, FIELD = 0, 1, 2, 3
 MODES = {"additive": ADDITIVE, "minimax": MINIMAX, "bounded": BOUNDED, "field": FIELD}
 
@@ -47,6 +49,13 @@ MODES = {"additive": ADDITIVE, "minimax": MINIMAX, "bounded": BOUNDED, "field": 
 def _less(a: FloatArray, x: FloatArray, i: int, j: int) -> bool:  # pragma: no cover
     less: bool = a[i] < a[j] or (a[i] == a[j] and x[i] < x[j])
     return less
+
+
+@numba.njit(cache=True)
+def _grown(arr: npt.NDArray[Any], size: int) -> npt.NDArray[Any]:  # pragma: no cover
+    out = np.zeros(size, dtype=arr.dtype)
+    out[: len(arr)] = arr
+    return out
 
 
 @numba.njit(cache=True, nogil=True)
@@ -66,8 +75,9 @@ def _search(  # pragma: no cover
     limit: float,
     tol: float,
     cap: int,
+    max_labels: int,
 ) -> tuple[int, int, FloatArray, FloatArray, IntArray, IntArray, BoolArray]:
-    """Returns (goal label or -1, labels used, a, x, state, parent, settled) over the label arrays."""
+    """Returns (goal label, -1 when none or -2 past ``max_labels``; labels used, a, x, state, parent, settled)."""
     K, H, W = free.shape
     HW = H * W
     n_states = K * HW
@@ -158,8 +168,16 @@ def _search(  # pragma: no cover
                 a2 = max(a, f)
             else:
                 a2 = a + w
-            if n == cap:
-                return -2, n, la, lx, ls, lp, done
+            if n == cap:  # grow the label arrays (and the heap, never longer than them) in place of a restart
+                if cap >= max_labels:
+                    return -2, n, la, lx, ls, lp, done
+                cap = min(max_labels, 2 * cap)
+                la = _grown(la, cap)
+                lx = _grown(lx, cap)
+                ls = _grown(ls, cap)
+                lp = _grown(lp, cap)
+                done = _grown(done, cap)
+                heap = _grown(heap, cap)
             la[n] = a2
             lx[n] = x2
             ls[n] = t
@@ -239,18 +257,13 @@ def search(
     fwd = forward_legal(lattice.free, lattice.swept, lattice.swept_n)
     tol = 1e-9 * max(1.0, limit) if np.isfinite(limit) else 0.0
     flat_goal = np.ascontiguousarray(goal, dtype=bool).reshape(-1)
-    cap = min(max_labels, max(1024, 4 * lattice.n_states + len(starts)))
-    while True:
-        g, n, a, x, st, par, done = _search(
-            lattice.free, fwd, lattice.weight, fwdval, lattice.step_cost, float(lattice.turn_cost), lattice.vectors,
-            len_arr, fix_arr, flat_goal, np.asarray(starts, dtype=np.int64), mode,
-            float(limit), tol, cap,
-        )
-        if g != -2:
-            break
-        if cap >= max_labels:
-            raise InvalidArgument(f"more than {max_labels} labels: plan at a coarser resolution")
-        cap = min(max_labels, cap * 4)
+    cap = min(max_labels, max(1024, lattice.n_states // 8 + 2 * len(starts)))
+    g, n, a, x, st, par, done = _search(
+        lattice.free, fwd, lattice.weight, fwdval, lattice.step_cost, float(lattice.turn_cost), lattice.vectors,
+        len_arr, fix_arr, flat_goal, np.asarray(starts, dtype=np.int64), mode, float(limit), tol, cap, max_labels,
+    )
+    if g == -2:
+        raise InvalidArgument(f"more than {max_labels} labels: plan at a coarser resolution")
     keep = np.flatnonzero(done[:n])
     remap = np.full(n, -1, dtype=np.int64)
     remap[keep] = np.arange(len(keep))
