@@ -331,9 +331,8 @@ def sight(world: World | Occluders, pose: tuple[float, float, float], landmark: 
     pan = _wrap(math.atan2(ly - y, lx - x) - theta)
     d = math.hypot(lx - x, ly - y)
     tilt = math.atan2(z - camera.height, d)
-    if not camera.pan_min <= pan <= camera.pan_max:
-        return Sight(landmark.name, False, pan, tilt, z, math.hypot(d, z - camera.height))
-    return Sight(landmark.name, True, pan, tilt, z, math.hypot(d, z - camera.height))
+    within_stops = camera.pan_min <= pan <= camera.pan_max  # else in sight, but behind the pan unit's stops
+    return Sight(landmark.name, within_stops, pan, tilt, z, math.hypot(d, z - camera.height))
 
 
 @numba.njit(cache=True, nogil=True)
