@@ -37,6 +37,7 @@ import numpy.typing as npt
 from ark.errors import InvalidArgument
 from ark.planner.certificate import Certificate, Verdict, check
 from ark.planner.grid import DEFAULT_UNKNOWN_DOOR_COST, SPEED_BASE, SPEED_MULTIPLIER, Footprint, Grid
+from ark.planner.label_certificate import LabelCertificate
 from ark.planner.lattice import LatticeSpec, heading_angles, move_vectors, nearest_heading, state_index, state_parts
 from ark.planner.metrics import CLEARANCE_DECAY, CLEARANCE_WEIGHT, METRICS, build_lattice
 from ark.planner.peephole import Segment, segments_of, subgoals
@@ -93,7 +94,7 @@ class PlanResult:
     cost: float
     length_m: float
     segments: tuple[Segment, ...]
-    certificate: Certificate
+    certificate: Certificate | LabelCertificate
     verdict: Verdict | None
     grid: Grid
     lattice: LatticeSpec | None
@@ -305,7 +306,11 @@ def plan(
     )
     t2 = time.perf_counter()
     timings["lattice"] = (t2 - t1) * 1e3
-    if metric == "uncertainty":
+    if metric == "uncertainty":  # path-dependent: its own label search and certificate
+        from ark.planner.uncertainty import plan_exact
+
+        return plan_exact(grid, lattice, starts, flat_goal, goal_k, verify=verify, timings=timings, t0=t0)
+    if metric == "uncertainty-bound":
         out, limit, below = uncertainty(lattice, starts, flat_goal, goal_k)
     else:
         out, limit, below = shortest(lattice, starts, flat_goal, goal_k), None, None
@@ -331,6 +336,23 @@ def plan(
     return _result(grid, metric, "ok", cert, lattice, verify, timings, t0)
 
 
+def path_poses(grid: Grid, path: IntArray) -> tuple[list[Pose], float]:
+    """The pose of each state of ``path`` (cell centre, heading angle) and the metres its forward moves drive."""
+    angles = heading_angles(grid.headings).tolist()
+    poses = []
+    length_cells = 0.0
+    vecs = move_vectors(grid.headings)
+    prev: tuple[int, int, int] | None = None
+    for s in path.tolist():
+        k, r, c = state_parts(s, grid.shape)
+        x, y = grid.centre_of(r, c)
+        poses.append(Pose(x, y, angles[k]))
+        if prev is not None and (prev[1], prev[2]) != (r, c):
+            length_cells += math.hypot(float(vecs[k, 0]), float(vecs[k, 1]))
+        prev = (k, r, c)
+    return poses, length_cells * grid.resolution
+
+
 def _result(
     grid: Grid,
     metric: str,
@@ -350,18 +372,7 @@ def _result(
         ok, reason = False, f"certificate-rejected: {verdict.message}"
     t = time.perf_counter()
     path = cert.path if ok and cert.path is not None else np.zeros(0, dtype=np.int64)
-    angles = heading_angles(grid.headings).tolist()
-    poses = []
-    length_cells = 0.0
-    vecs = move_vectors(grid.headings)
-    prev: tuple[int, int, int] | None = None
-    for s in path.tolist():
-        k, r, c = state_parts(s, grid.shape)
-        x, y = grid.centre_of(r, c)
-        poses.append(Pose(x, y, angles[k]))
-        if prev is not None and (prev[1], prev[2]) != (r, c):
-            length_cells += math.hypot(float(vecs[k, 0]), float(vecs[k, 1]))
-        prev = (k, r, c)
+    poses, length_m = path_poses(grid, path)
     segments = tuple(segments_of(path, grid.shape, grid.headings, grid.origin, grid.resolution)) if ok else ()
     timings["peephole"] = (time.perf_counter() - t) * 1e3
     timings["total"] = (time.perf_counter() - t0) * 1e3
@@ -371,7 +382,7 @@ def _result(
         metric=metric,
         poses=tuple(poses),
         cost=cert.cost if ok else math.inf,
-        length_m=length_cells * grid.resolution if ok else math.inf,
+        length_m=length_m if ok else math.inf,
         segments=segments,
         certificate=cert,
         verdict=verdict,
