@@ -32,6 +32,8 @@ _NUMERIC: tuple[tuple[str, str], ...] = (
     ("sonar", "accuracy"),
     ("timing", "reaction_latency"),
     ("timing", "control_period"),
+    ("timing", "sensing_age"),
+    ("timing", "actuation_delay"),
     ("motion", "max_speed"),
     ("motion", "max_reverse_speed"),
     ("motion", "max_accel"),
@@ -53,7 +55,7 @@ _NUMERIC: tuple[tuple[str, str], ...] = (
     ("safety", "person_speed"),
 )
 # Parameters that may be zero (angles); every other numeric parameter must be strictly positive.
-_MAY_BE_ZERO = frozenset({"sonar.first_bearing_deg"})
+_MAY_BE_ZERO = frozenset({"sonar.first_bearing_deg", "timing.actuation_delay"})
 
 
 @dataclass(frozen=True)
@@ -71,6 +73,8 @@ class RobotParams:
     sonar_accuracy: float
     reaction_latency: float
     control_period: float
+    sensing_age: float
+    actuation_delay: float
     max_speed: float
     max_reverse_speed: float
     max_accel: float
@@ -204,7 +208,9 @@ def _check_consistency(p: RobotParams) -> None:
          "must exceed sonar.min_range (an obstacle closer than the minimum range is never seen)")
     need(p.escape_distance < p.avoid_distance, "behaviour.escape_distance", "must be below behaviour.avoid_distance")
     need(p.avoid_distance < p.sonar_max_range, "behaviour.avoid_distance", "must be below sonar.max_range")
-    need(p.control_period <= p.reaction_latency, "timing.control_period", "must not exceed timing.reaction_latency")
+    chain = sum(p.exact(f"timing.{k}") for k in ("sensing_age", "control_period", "actuation_delay"))
+    need(chain <= p.exact("timing.reaction_latency"), "timing.control_period",
+         "plus timing.sensing_age and timing.actuation_delay must not exceed timing.reaction_latency")
     need(p.sonar_count >= 3, "sonar.count", "must be at least 3 to surround the robot")
     need(p.sonar_beam_width < math.pi, "sonar.beam_width_deg", "must be below 180 degrees")
     need(p.front_half_angle <= p.forward_half_angle, "behaviour.front_half_angle_deg",

@@ -38,7 +38,7 @@ def _model_check() -> list[Part]:
     ab = model()
     graph = modelcheck.explore(ab.states(), ab.successors)
     parts = [Part("vacuity: states explored", graph.states > 0,
-                  f"{graph.states} states, {graph.transitions} transitions in {graph.seconds:.2f} s", graph.seconds)]
+                  f"{graph.states} states, {graph.transitions} transitions", graph.seconds)]
     dead = modelcheck.deadlocks(graph)
     parts.append(Part("deadlock-free: every state has a successor", not dead,
                       "none" if not dead else " | ".join(modelcheck.path_to(graph, dead[0], AState_show))))

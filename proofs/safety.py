@@ -28,6 +28,7 @@ from typing import Any
 
 import z3
 
+from ark import plant
 from ark.arbiter import governor
 from ark.behaviours import common
 from ark.verify.obligation import Obligation, Query, from_queries
@@ -78,15 +79,27 @@ def _root_queries(passive: bool) -> list[Query]:
     ]
 
 
-def _cycle(s: Symbolic, v: Any, dist: Any, safe: Any, obstacle: Any, tau: Fraction, a: Fraction,
-           b: Fraction) -> tuple[list[Any], Any, Any]:
-    """The plant over one cycle of length t <= tau: (constraints, distance after, speed after)."""
+def _govern_facts(s: Symbolic, u: Any, c: Any, free: Any, backwards: bool, passive: bool) -> list[Any]:
+    """What the shipped governor guarantees about its command ``c`` at current speed ``u`` (proved on ``govern``
+    itself by SAFE-1/brake and ARB-3/dominance), as hypotheses of the cycle proof.
+
+    Along the direction of travel (``sign`` 1 ahead, -1 behind): a command with travel that way fits its stop
+    distance in ``free``; a current speed that does not fit gets a command with no travel that way.
+    """
+    sign = -1 if backwards else 1
+    stop_c = governor.stop_distance(sign * c, s.d, s.ops, passive=passive)
+    stop_u = governor.stop_distance(sign * u, s.d, s.ops, passive=passive)
+    p = s.p
+    return [z3.Implies(sign * c > 0, stop_c <= free), z3.Implies(z3.And(sign * u > 0, stop_u > free), sign * c <= 0),
+            c <= p.exact("motion.max_speed"), c >= -p.exact("motion.max_reverse_speed")]
+
+
+def _cycle(s: Symbolic, u: Any, c: Any, tau: Fraction) -> tuple[Any, Any, Any]:
+    """The shipped plant (:func:`ark.plant.step`) for one cycle of length ``0 <= t <= tau``: (t, speed after, distance)."""
     t = s.real(f"{s.ops.prefix}_t", lo=0, hi=tau)
-    x, v2 = z3.Real(f"{s.ops.prefix}_x"), z3.Real(f"{s.ops.prefix}_v2")
-    accelerate = z3.And(v2 >= 0, v2 <= v + a * t, x <= v * t + a * t * t / 2)
-    brake = z3.If(v >= b * t, z3.And(v2 == v - b * t, x == v * t - b * t * t / 2),
-                  z3.And(v2 == 0, x == v * v / (2 * b)))
-    return [z3.If(safe, accelerate, brake)], dist - x - obstacle, v2
+    state, x = plant.step(plant.DriveState(u, s.ops.const(0)), c, s.ops.const(0), t, plant.constants(s.p, s.ops),
+                          s.ops)
+    return t, state.v, x
 
 
 def _static_queries(backwards: bool) -> list[Query]:
@@ -100,20 +113,22 @@ def _static_queries_for(backwards: bool, *, binary: bool) -> list[Query]:
     ranges = s.ranges()
     terms = s.d.behind_terms if backwards else s.d.ahead_terms
     free = common.free_distance(ranges, terms, s.d, s.ops)
-    speed = s.real("speed", lo=0)  # the speed along the direction of travel
+    sign = -1 if backwards else 1
+    u = s.real("u")  # the base's signed speed (forward positive) at the cycle's start
+    c = s.real("c")  # the governed command
     dist = s.real("D")  # the true free distance along the corridor
 
-    def inv(d_: Any, v_: Any) -> Any:
-        return z3.And(v_ >= 0, d_ >= v_ * v_ / (2 * b) + m)
+    def inv(d_: Any, along: Any) -> Any:
+        return d_ >= z3.If(along > 0, along * along / (2 * b), 0) + m
 
-    safe = governor.stop_distance(speed, s.d, s.ops) <= free
-    plant, dist2, speed2 = _cycle(s, speed, dist, safe, 0, tau, a, b)
-    hyps = [*s.all_hyps(), dist >= free]
+    _, u2, x = _cycle(s, u, c, tau)
+    hyps = [*s.all_hyps(), dist >= free, *_govern_facts(s, u, c, free, backwards, False)]
     side = ("behind" if backwards else "ahead") + (", binary64 constants" if binary else "")
     return [
-        Query.valid(f"Init => Inv ({side})", [*hyps, speed == 0, dist >= m], inv(dist, speed)),
-        Query.valid(f"Inv and cycle => Inv' ({side})", [*hyps, inv(dist, speed), *plant], inv(dist2, speed2)),
-        Query.valid(f"Inv => separation > 0 ({side})", [*hyps, inv(dist, speed)], dist > 0),
+        Query.valid(f"Init => Inv ({side})", [*hyps, u == 0, dist >= m], inv(dist, sign * u)),
+        Query.valid(f"Inv and a cycle of the shipped plant => Inv' ({side})", [*hyps, inv(dist, sign * u)],
+                    inv(dist - sign * x, sign * u2)),
+        Query.valid(f"Inv => separation > 0 ({side})", [*hyps, inv(dist, sign * u)], dist > 0),
     ]
 
 
@@ -122,26 +137,66 @@ def _passive_queries() -> list[Query]:
     a, b, tau, m, big_v = _consts(s)
     ranges = s.ranges()
     free = common.free_distance(ranges, s.d.ahead_terms, s.d, s.ops)
-    speed = s.real("speed", lo=0)
-    dist = s.real("D")
+    u, c, dist = s.real("u"), s.real("c"), s.real("D")
     approach = s.real("approach", lo=0)  # how far the obstacle moves towards the robot in the cycle
 
     def inv(d_: Any, v_: Any) -> Any:
-        return z3.And(v_ >= 0, z3.Or(v_ == 0, d_ >= v_ * v_ / (2 * b) + big_v * v_ / b + m))
+        return z3.Or(v_ <= 0, d_ >= v_ * v_ / (2 * b) + big_v * v_ / b + m)
 
-    safe = governor.stop_distance(speed, s.d, s.ops, passive=True) <= free
-    plant, dist2, speed2 = _cycle(s, speed, dist, safe, approach, tau, a, b)
-    t = z3.Real("pas_t")
-    hyps = [*s.all_hyps(), dist >= free, approach <= big_v * t]
-    stop = governor.stop_distance(speed, s.d, s.ops, passive=True)
+    t, u2, x = _cycle(s, u, c, tau)
+    hyps = [*s.all_hyps(), dist >= free, approach <= big_v * t, *_govern_facts(s, u, c, free, False, True)]
+    stop = governor.stop_distance(u, s.d, s.ops, passive=True)
     return [
         Query.valid("passive stop_distance = Mitsch passive + margin", s.all_hyps(),
-                    stop == _mitsch(speed, a, b, tau, big_v) + m),
-        Query.valid("Init => Inv", [*hyps, speed == 0], inv(dist, speed)),
-        Query.valid("Inv and cycle (obstacle speed <= V) => Inv'", [*hyps, inv(dist, speed), *plant],
-                    inv(dist2, speed2)),
-        Query.valid("Inv and contact => stopped", [*s.all_hyps(), inv(dist, speed), dist <= 0], speed == 0),
+                    stop == _mitsch(u, a, b, tau, big_v) + m),
+        Query.valid("Init => Inv", [*hyps, u == 0], inv(dist, u)),
+        Query.valid("Inv and a cycle of the shipped plant (obstacle speed <= V) => Inv'", [*hyps, inv(dist, u)],
+                    inv(dist - x - approach, u2)),
+        Query.valid("Inv and contact => stopped or backing away", [*s.all_hyps(), inv(dist, u), dist <= 0], u <= 0),
     ]
+
+
+def _brake_queries() -> list[Query]:
+    """The link from the governor to braking at b, on the shipped ``govern`` and the shipped plant."""
+    queries = []
+    for passive in (False, True):
+        for backwards in (False, True):
+            tag = f"brk{'p' if passive else ''}{'b' if backwards else 'f'}"
+            s = fresh(tag)
+            ranges = s.ranges()
+            sign = -1 if backwards else 1
+            terms = s.d.behind_terms if backwards else s.d.ahead_terms
+            free = common.free_distance(ranges, terms, s.d, s.ops)
+            u, v, w = s.real(f"{tag}_u"), s.real(f"{tag}_v"), s.real(f"{tag}_w")
+            g = governor.govern(v, w, ranges, s.d, s.ops, passive=passive, speed=u)
+            # the corridor speed bound the governor computed (the same square root: Z3Ops names it once)
+            limit = s.d.max_reverse_speed if backwards else s.d.max_speed
+            corridor = s.ops.min(limit, governor.max_safe_speed(free, s.d, s.ops, passive=passive))
+            stop_u = governor.stop_distance(sign * u, s.d, s.ops, passive=passive)
+            side = ("behind" if backwards else "ahead") + (", passive" if passive else "")
+            hyps = list(s.hyps)  # the roots' side conditions left out: a stronger statement, and linear
+            queries += [
+                Query.valid(f"govern ({side}): a current speed above the corridor bound gets no travel that way",
+                            [*hyps, sign * u > corridor], sign * g.v <= 0),
+                Query.valid(f"govern ({side}): a command with travel that way is within the corridor bound",
+                            [*hyps, sign * g.v > 0], sign * g.v <= corridor),
+                Query.valid(f"the corridor bound ({side}): a speed whose stop distance exceeds the free distance is "
+                            "above it", [*s.all_hyps(), sign * u > 0, stop_u > free], sign * u > corridor),
+            ]
+    s = fresh("brkp")
+    b = s.p.exact("motion.max_brake")
+    u, c, t = s.real("bp_u", lo=0), s.real("bp_c"), s.real("bp_t", lo=0)
+    k = plant.constants(s.p, s.ops)
+    (u2, x) = plant.speed_step(u, c, t, k, s.ops)
+    queries += [
+        Query.valid("plant: a command below the current speed brakes at b (until the command or a stop)",
+                    [*s.all_hyps(), u > 0, c < u, u - b * t >= z3.If(c > 0, c, 0)],
+                    z3.And(u2 == u - b * t, x == u * t - b * t * t / 2)),
+        Query.valid("plant: a command <= 0 at positive speed brakes at b to a stop and never reverses in the step",
+                    [*s.all_hyps(), u > 0, c <= 0],
+                    z3.And(u2 == z3.If(u - b * t > 0, u - b * t, 0), x >= 0, x <= u * u / (2 * b))),
+    ]
+    return queries
 
 
 def _relative(bearing: float, backwards: bool) -> float:
@@ -289,7 +344,8 @@ def _float_queries() -> list[Query]:
 
 def obligations() -> list[Obligation]:
     """SAFE-1, SAFE-2, SAFE-3, SAFE-5."""
-    static = "obstacles stationary; sensed obstacles only (free <= true corridor distance, SAFE-4); cycle <= tau"
+    static = ("obstacles stationary; sensed obstacles only (free <= true corridor distance, SAFE-4); straight-line "
+              "travel; the command holds for one cycle of length <= tau from the sensing (TIME-1)")
     return [
         from_queries("SAFE-1/bound", ["SAFE-1"],
                      "the governor's stop distance is Mitsch's v^2/(2b) + (A/b+1)(A tau^2/2 + tau v) plus the margin, "
@@ -298,21 +354,25 @@ def obligations() -> list[Obligation]:
         from_queries("SAFE-1/root", ["SAFE-1"],
                      "max_safe_speed(free) is the largest speed whose stop distance fits in free",
                      "0 <= free <= sonar max range", lambda: _root_queries(False)),
-        from_queries("SAFE-1/forward", ["SAFE-1"],
-                     "static safety ahead: Init => Inv, Inv and one control cycle => Inv', Inv => separation > 0 "
-                     "(decimal and binary64 constants)",
-                     static + "; accel <= A while the governor passes the speed, else braking b",
-                     lambda: _static_queries(False)),
-        from_queries("SAFE-1/reverse", ["SAFE-1", "SAFE-6"],
-                     "static safety behind (reverse, rear sonars): the same inductive invariant",
-                     static + "; accel <= A while the governor passes the speed, else braking b",
-                     lambda: _static_queries(True)),
+        from_queries("SAFE-1/brake", ["SAFE-1", "SAFE-7"],
+                     "the governor's command at a speed it no longer allows has no travel that way, a command with "
+                     "travel is within the corridor bound (whose stop distance fits, SAFE-1/root), and the shipped "
+                     "plant then brakes at b to a stop (ahead, behind, static and passive)",
+                     "any sonar ranges within the sensor's range; any proposal; any current speed", _brake_queries),
+        from_queries("SAFE-1/forward", ["SAFE-1", "SAFE-7"],
+                     "static safety ahead over the shipped plant: Init => Inv, Inv and one cycle of ark.plant under "
+                     "the governed command => Inv', Inv => separation > 0 (decimal and binary64 constants)",
+                     static + "; the command's properties are SAFE-1/brake's", lambda: _static_queries(False)),
+        from_queries("SAFE-1/reverse", ["SAFE-1", "SAFE-6", "SAFE-7"],
+                     "static safety behind (reverse, rear sonars) over the shipped plant: the same inductive invariant",
+                     static + "; the command's properties are SAFE-1/brake's", lambda: _static_queries(True)),
         from_queries("SAFE-2/root", ["SAFE-2"],
                      "the passive max_safe_speed is the largest speed whose passive stop distance fits",
                      "0 <= free <= sonar max range", lambda: _root_queries(True)),
         from_queries("SAFE-2/passive", ["SAFE-2"],
                      "passive safety with obstacles of speed <= V: if contact happens the robot is stopped",
-                     "obstacles move at most V = person_speed towards the robot; sensed obstacles only; cycle <= tau",
+                     "obstacles move at most V = person_speed towards the robot; sensed obstacles only; straight-line "
+                     "travel; one cycle of the shipped plant of length <= tau (TIME-1)",
                      _passive_queries),
         from_queries("SAFE-2/omni", ["SAFE-2"],
                      "passive safety from every bearing: at a speed within a sonar's passive_speed, an obstacle it "

@@ -2,7 +2,8 @@
 
 Arbitration rule: behaviours are evaluated every cycle in priority order (highest first); the
 highest-priority behaviour whose proposal is ``active`` wins; with none active the command is a stop;
-the safety governor (:mod:`ark.arbiter.governor`) is applied last, whatever won. ``winner`` is the
+the safety governor (:mod:`ark.arbiter.governor`) is applied last, whatever won, given the
+base's current speed (``inputs.v``). ``winner`` is the
 winning behaviour's index in the priority tuple, or ``len(behaviours)`` for "none". Every behaviour is
 stepped every cycle, winner or not, so its state machine keeps watching.
 
@@ -72,5 +73,5 @@ def arbitrate(behaviours: Sequence[Behaviour], states: Sequence[Any], inputs: In
         winner = ops.ite(p.active, ops.const(index), winner)
         v = ops.ite(p.active, p.v, v)
         omega = ops.ite(p.active, p.omega, omega)
-    governed = govern(v, omega, inputs.ranges, d, ops, passive=passive)
+    governed = govern(v, omega, inputs.ranges, d, ops, passive=passive, speed=inputs.v)
     return new_states, Arbitration(proposals, winner, v, omega, governed)

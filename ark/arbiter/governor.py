@@ -16,6 +16,12 @@ A moving obstacle need not come from the corridor: with ``passive`` the governor
 by every sonar, whatever its bearing (:func:`passive_speed`): the robot must be able to stop before an
 obstacle closing at ``V`` from that echo reaches it, counting its own displacement towards the echo.
 A reading at or below the sonar's minimum range counts as range 0 in both bounds.
+
+Given the base's current ``speed``, a speed the bound no longer allows (the obstacle came nearer than the
+robot can stop from that speed) makes the bound of that direction 0: the command is then below the current
+speed, and the drive (:mod:`ark.plant`) brakes at ``b`` until the robot stops, which is exactly the braking
+branch of the safety proofs. Without it the base would brake only down to a smaller positive command and
+then hold that speed, a plant the stopping-distance argument does not cover.
 """
 
 from __future__ import annotations
@@ -72,10 +78,12 @@ class Governed(NamedTuple, Generic[R, B]):
 
 
 def govern(v: R, omega: R, ranges: tuple[R, ...], d: Derived[R], ops: Ops[R, B], *,
-           passive: bool = False) -> Governed[R, B]:
+           passive: bool = False, speed: R | None = None) -> Governed[R, B]:
     """Clamp a proposed ``(v, omega)`` to the command limits and to the stopping-distance bound.
 
-    With ``passive`` the bounds are also limited by :func:`passive_speed` over every sonar.
+    With ``passive`` the bounds are also limited by :func:`passive_speed` over every sonar. With the base's
+    current ``speed``, a direction whose bound that speed exceeds gets the bound 0 (brake; see the module
+    docstring).
     """
     v_ahead = ops.min(d.max_speed, max_safe_speed(free_distance(ranges, d.ahead_terms, d, ops), d, ops,
                                                   passive=passive))
@@ -84,6 +92,9 @@ def govern(v: R, omega: R, ranges: tuple[R, ...], d: Derived[R], ops: Ops[R, B],
     if passive:  # moving obstacles may come from any side, not only along the corridor
         v_ahead = ops.min(v_ahead, passive_speed(ranges, d.passive_ahead, d, ops))
         v_behind = ops.min(v_behind, passive_speed(ranges, d.passive_behind, d, ops))
+    if speed is not None:
+        v_ahead = ops.ite(ops.gt(speed, v_ahead), d.zero, v_ahead)
+        v_behind = ops.ite(ops.gt(ops.neg(speed), v_behind), d.zero, v_behind)
     v_out = clamp(v, ops.neg(v_behind), v_ahead, ops)
     omega_out = clamp(omega, ops.neg(d.max_turn_rate), d.max_turn_rate, ops)
     clamped = ops.or_(ops.not_(ops.eq(v_out, v)), ops.not_(ops.eq(omega_out, omega)))

@@ -1,10 +1,12 @@
-"""``ark prove``: discharge every proof obligation, print the table, write ``proofs/REPORT.md``.
+"""``ark prove``: discharge every proof obligation and print the table; writes nothing unless asked.
 
 Options: ``--json`` (machine-readable), ``--only ID`` (an obligation ID or a spec ID it covers; repeatable),
-``--mutants`` (run the seeded-fault catalogue and print the mutation score), ``--check-report`` (run,
-then fail if ``proofs/REPORT.md`` is stale instead of rewriting it), ``--no-trace`` (skip the
-traceability check). Exit 0 when everything is proved (and, for ``--mutants``, every mutant is killed),
-1 otherwise, 2 for an unknown ``--only`` ID.
+``--mutants`` (run the seeded-fault catalogue and print the mutation score), ``--write-report`` (write
+``proofs/REPORT.md`` and the untracked ``proofs/timings.json``), ``--check-report`` (fail if
+``proofs/REPORT.md`` differs from this run in a result, a statement, a constant of ``spec/robot.toml`` or a
+proved source file's hash; timings are never compared), ``--no-trace`` (skip the traceability check).
+Exit 0 when everything is proved (and, for ``--mutants``, every mutant is killed), 1 otherwise, 2 for an
+unknown ``--only`` ID.
 """
 
 from __future__ import annotations
@@ -24,8 +26,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--only", action="append", default=[], metavar="ID",
                         help="run only this obligation (or the obligations covering this spec ID); repeatable")
     parser.add_argument("--mutants", action="store_true", help="run the mutant catalogue; print the mutation score")
+    parser.add_argument("--write-report", action="store_true",
+                        help="write proofs/REPORT.md (and the untracked proofs/timings.json)")
     parser.add_argument("--check-report", action="store_true",
-                        help="do not rewrite proofs/REPORT.md; exit 1 when it is stale")
+                        help="exit 1 when proofs/REPORT.md differs from this run (results, constants, file hashes)")
     parser.add_argument("--no-trace", action="store_true", help="skip the spec traceability check")
 
 
@@ -77,7 +81,7 @@ def _run_mutants(as_json: bool) -> int:
 
 def run(args: argparse.Namespace) -> int:
     """Run the obligations (or the mutants); returns the exit code."""
-    from ark.verify import registry, report, trace
+    from ark.verify import registry, report, symbolic, trace
 
     if not registry.PROOFS_DIR.is_dir():
         print(f"ark prove: error: the proof modules are not here ({registry.PROOFS_DIR}): run from a source checkout",
@@ -106,14 +110,18 @@ def run(args: argparse.Namespace) -> int:
         ok = ok and trace_result.ok
 
     stale: tuple[set[Any], set[Any]] | None = None
-    if not args.only:
-        text = report.render(results, total_seconds=total)
+    moved: list[str] = []
+    if not args.only and (args.check_report or args.write_report):
+        pinned = report.pins(symbolic.robot())
         if args.check_report:
             old = report.REPORT_PATH.read_text(encoding="utf-8") if report.REPORT_PATH.exists() else ""
             stale = report.stale_rows(old, report.rows_of(results))
-            ok = ok and not (stale[0] or stale[1])
-        else:
-            report.REPORT_PATH.write_text(text + "\n", encoding="utf-8")
+            moved = report.stale_pins(old, pinned)
+            ok = ok and not (stale[0] or stale[1] or moved)
+        if args.write_report:
+            report.REPORT_PATH.write_text(report.render(results, pinned) + "\n", encoding="utf-8")
+            report.TIMINGS_PATH.write_text(report.timings_json(results, total_seconds=total) + "\n",
+                                           encoding="utf-8")
 
     if args.json:
         payload: dict[str, Any] = {
@@ -129,7 +137,8 @@ def run(args: argparse.Namespace) -> int:
             payload["trace"] = {"ok": trace_result.ok, "missing": list(trace_result.missing),
                                 "unknown_proof_ids": list(trace_result.unknown_proof_ids)}
         if stale is not None:
-            payload["report_stale"] = bool(stale[0] or stale[1])
+            payload["report_stale"] = bool(stale[0] or stale[1] or moved)
+            payload["pins_changed"] = moved
         print(json.dumps(payload, indent=2))
         return 0 if ok else 1
 
@@ -150,8 +159,10 @@ def run(args: argparse.Namespace) -> int:
         if trace_result.ok:
             print(f"traceability: all {len(trace_result.ids)} spec IDs covered")
     if stale is not None:
-        if stale[0] or stale[1]:
-            print("proofs/REPORT.md is stale: run `ark prove` to regenerate it", file=sys.stderr)
+        if stale[0] or stale[1] or moved:
+            print("proofs/REPORT.md is stale: run `ark prove --write-report` to regenerate it", file=sys.stderr)
+            for key in moved:
+                print(f"  changed since the report: {key}", file=sys.stderr)
             for row in sorted(stale[0]):
                 print(f"  only in report: {row.id}: {row.result}: {row.statement}", file=sys.stderr)
             for row in sorted(stale[1]):

@@ -1,9 +1,9 @@
 """The simulated robot: a driven circle in a :class:`~ark.sim.world.SimWorld`, implementing the Robot seam.
 
-A synchro-drive base: it translates along its heading at ``v`` and turns at ``omega``; each physics step
-the actual velocity moves towards the commanded one within the acceleration, braking and turn-acceleration
-limits, and is clamped to the speed limits of ``robot.toml``. Odometry integrates the wheel velocities,
-scaled by a configurable drift (default none); contact with an obstacle does not stop the wheels (slip).
+A synchro-drive base: it translates along its heading and turns at ``omega``; each physics step runs the drive
+model :func:`ark.plant.step` (the plant the safety proofs reason about) on floats, and the body moves along
+its heading by exactly the plant's distance for the step. Odometry integrates the same distance and turn
+rate, scaled by a configurable drift (default none); contact with an obstacle does not stop the wheels (slip).
 
 The sonar ring fires at the end of every control period; what :meth:`SimRobot.read_sonar` returns is the
 ring fired one period earlier (``sonar_delay`` periods, default 1), so the controller always acts on a
@@ -17,20 +17,15 @@ import math
 import numpy as np
 import pymunk
 
+from ark import plant
 from ark.executor.robot import Odometry, SonarReading
 from ark.params import RobotParams
 from ark.sim.sonar import ConeReading, SonarRing
 from ark.sim.world import SimWorld
 from ark.types import STOP, Command, Pose
+from ark.verify.ops import FLOAT
 
 __all__ = ["Ring", "SimRobot"]
-
-
-def _approach(current: float, target: float, up: float, down: float) -> float:
-    """Move ``current`` towards ``target`` by at most ``up`` when speeding up, ``down`` when slowing down."""
-    speeding_up = abs(target) > abs(current) and (target >= 0) == (current >= 0)
-    limit = up if speeding_up or current == 0 else down
-    return current + max(-limit, min(limit, target - current))
 
 
 class Ring:
@@ -70,8 +65,13 @@ class SimRobot:
         self.shape = pymunk.Circle(self.body, params.radius)
         sim.add_robot(self.shape)
         self.command = STOP
+        self._drive_k = plant.constants(params, FLOAT)
         self.v = 0.0
         self.omega = 0.0
+        # the drive state when the current command arrived, how long it has been held, and the distance since
+        self._hold: plant.DriveState[float] = plant.DriveState(0.0, 0.0)
+        self._held = 0.0
+        self._held_x = 0.0
         self.odo = start
         self.drift = odometry_drift
         self.substeps = substeps
@@ -99,10 +99,11 @@ class SimRobot:
     def send(self, command: Command) -> None:
         """Drive at ``command`` from now on (the base's own limits apply)."""
         self.command = command
+        self._hold, self._held, self._held_x = plant.DriveState(self.v, self.omega), 0.0, 0.0
 
     def stop(self) -> None:
         """Command a halt (the base brakes at its braking limit)."""
-        self.command = STOP
+        self.send(STOP)
 
     def wait(self, seconds: float) -> None:
         """Step the physics for ``seconds`` (in ``substeps`` steps per control period), then fire the ring."""
@@ -136,13 +137,14 @@ class SimRobot:
         return float(vel.x * math.cos(self.body.angle) + vel.y * math.sin(self.body.angle))
 
     def _drive(self, dt: float) -> None:
-        p = self.params
-        cmd_v = max(-p.max_reverse_speed, min(p.max_speed, self.command.v))
-        cmd_w = max(-p.max_turn_rate, min(p.max_turn_rate, self.command.omega))
-        self.v = _approach(self.v, cmd_v, p.max_accel * dt, p.max_brake * dt)
-        self.omega = _approach(self.omega, cmd_w, p.max_turn_accel * dt, p.max_turn_accel * dt)
+        # one plant step over the whole time the command has been held, so physics substeps change nothing
+        self._held += dt
+        state, held_x = plant.step(self._hold, self.command.v, self.command.omega, self._held, self._drive_k, FLOAT)
+        x, self._held_x = held_x - self._held_x, held_x
+        self.v, self.omega = state.v, state.omega
         heading = self.body.angle
-        self.body.velocity = (self.v * math.cos(heading), self.v * math.sin(heading))
+        mean = x / dt  # the step's mean speed: the body travels exactly the plant's distance
+        self.body.velocity = (mean * math.cos(heading), mean * math.sin(heading))
         self.body.angular_velocity = self.omega
         before = self.body.position
         seen = len(self.sim.touches)
@@ -151,9 +153,9 @@ class SimRobot:
             self.contact_log.append((t, ident, self.v, self.command.v, self.pose))
         self.distance += float((self.body.position - before).length)
         o = self.odo
-        v_odo, w_odo = self.v * (1.0 + self.drift[0]), self.omega * (1.0 + self.drift[1])
+        w_odo = self.omega * (1.0 + self.drift[1])
         # the same explicit step the physics takes, so odometry without drift tracks the true pose in free space
-        step = v_odo * dt
+        step = x * (1.0 + self.drift[0])
         self.odo = Pose(o.x + step * math.cos(o.theta), o.y + step * math.sin(o.theta), o.theta + w_odo * dt)
 
     def sensed_throughout(self, ident: int, start: float, end: float) -> bool:

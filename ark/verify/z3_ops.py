@@ -173,10 +173,20 @@ class Z3Ops:
         return z3.Not(_lift(a))
 
     def sqrt(self, a: Any) -> Any:
-        """A fresh real ``s`` with the recorded side condition ``s >= 0 and s * s == a``."""
+        """A fresh real ``s`` with the recorded side condition ``s >= 0 and s * s == a``.
+
+        The root of a structurally equal argument (z3 terms are hash-consed) is the same variable, so a proof
+        may recompute a shipped function's square root and name the very value the function used.
+        """
+        arg = _lift(a)
+        memo: dict[int, tuple[Any, Any]] = self.__dict__.setdefault("_roots", {})
+        known = memo.get(arg.get_id())
+        if known is not None:
+            return known[1]
         self._fresh += 1
         s = z3.Real(f"{self.prefix}!sqrt{self._fresh}")
-        self.side_conditions.append(z3.And(s >= 0, s * s == _lift(a)))
+        self.side_conditions.append(z3.And(s >= 0, s * s == arg))
+        memo[arg.get_id()] = (arg, s)  # the argument is kept alive so that its id is never reused
         return s
 
 

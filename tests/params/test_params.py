@@ -115,6 +115,9 @@ def test_missing_key_is_named(tmp_path: Path) -> None:
         ({("behaviour", "avoid_distance"): 11.0}, "behaviour.avoid_distance"),
         ({("sonar", "min_range"): 11.0}, "sonar.min_range"),
         ({("timing", "control_period"): 0.1}, "timing.control_period"),
+        ({("timing", "control_period"): "1/15"}, "timing.control_period"),  # TIME-1: period = tau leaves no age
+        ({("timing", "sensing_age"): "1/20"}, "timing.control_period"),
+        ({("timing", "actuation_delay"): "1/100"}, "timing.control_period"),
         ({("motion", "max_reverse_speed"): 0.5}, "motion.max_reverse_speed"),
     ],
 )

@@ -44,18 +44,27 @@ def test_failed_proof_exits_1(capsys: pytest.CaptureFixture[str]) -> None:
 
 def test_check_report_detects_stale(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
                                     capsys: pytest.CaptureFixture[str]) -> None:
-    """--check-report fails on a stale report and leaves it untouched; a plain run rewrites it."""
+    """--check-report fails on a stale report and leaves it untouched; a plain run writes nothing; --write-report
+    rewrites it (timings to the untracked file), after which --check-report passes."""
     from ark.verify import registry
 
     subset = [ob for ob in registry.load_obligations() if ob.id in ("SAFE-1/bound", "ARB-1/priority")]
     monkeypatch.setattr(registry, "load_obligations", lambda: subset)  # the check is the same for any set
     stale = tmp_path / "REPORT.md"
-    stale.write_text("| OLD/1 | X-1 | gone | proved | 0.1 |\n", encoding="utf-8")
+    stale.write_text("| OLD/1 | X-1 | gone | proved |\n", encoding="utf-8")
     monkeypatch.setattr(report, "REPORT_PATH", stale)
+    monkeypatch.setattr(report, "TIMINGS_PATH", tmp_path / "timings.json")
     assert main(["prove", "--check-report", "--no-trace"]) == 1
     assert "stale" in capsys.readouterr().err
     assert "OLD/1" in stale.read_text(encoding="utf-8")
     assert main(["prove", "--no-trace"]) == 0
+    assert "OLD/1" in stale.read_text(encoding="utf-8") and not (tmp_path / "timings.json").exists()
+    assert main(["prove", "--no-trace", "--write-report"]) == 0
+    assert (tmp_path / "timings.json").exists()
+    first = stale.read_text(encoding="utf-8")
+    assert main(["prove", "--no-trace", "--check-report"]) == 0
+    assert main(["prove", "--no-trace", "--write-report"]) == 0
+    assert stale.read_text(encoding="utf-8") == first  # re-proving an unchanged tree changes nothing tracked
     rows = report.parse_rows(stale.read_text(encoding="utf-8"))
     assert "OLD/1" not in {r.id for r in rows} and "SAFE-1/bound" in {r.id for r in rows}
 

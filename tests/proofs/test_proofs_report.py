@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
+import ark.params
 from ark.verify import report
 from ark.verify.obligation import Obligation, Outcome, Part
 
@@ -10,9 +13,25 @@ def test_staleness_detected() -> None:
     """A changed statement or result makes the report stale."""
     ob = Obligation("X/1", ("X-1",), "a | b holds", "none", lambda: Outcome((), 0.0))
     good = Outcome((Part("q", True, "valid"),), 0.5)
-    text = report.render([(ob, good)], total_seconds=0.5)
+    text = report.render([(ob, good)], {"const timing.x": "1/15"})
     assert report.parse_rows(text) == {report.Row("X/1", "a | b holds", "proved")}
     assert report.stale_rows(text, report.rows_of([(ob, good)])) == (set(), set())
     bad = Outcome((Part("q", False, "counterexample"),), 0.7)
     old, new = report.stale_rows(text, report.rows_of([(ob, bad)]))
     assert old == {report.Row("X/1", "a | b holds", "proved")} and new == {report.Row("X/1", "a | b holds", "FAILED")}
+
+
+def test_pins_cover_constants_and_proved_files(tmp_path: Path) -> None:
+    """TIME-1: the report pins every robot.toml constant and every proved file; a change to either is stale."""
+    p = ark.params.load()
+    pinned = report.pins(p)
+    assert pinned["const timing.reaction_latency"] == "1/15"
+    assert any(k == "sha256 ark/plant.py" for k in pinned) and any(k.startswith("sha256 proofs/") for k in pinned)
+    ob = Obligation("X/1", ("X-1",), "holds", "none", lambda: Outcome((), 0.0))
+    text = report.render([(ob, Outcome((Part("q", True, "valid", 1.25),), 1.25))], pinned)
+    assert "1.25" not in text  # timings are not in the tracked report
+    assert report.stale_pins(text, pinned) == []
+    slower = report.pins(p.replace(control_period=1 / 60))
+    assert report.stale_pins(text, slower) == ["const timing.control_period"]
+    edited = dict(pinned, **{"sha256 ark/plant.py": "0" * 64})
+    assert report.stale_pins(text, edited) == ["sha256 ark/plant.py"]

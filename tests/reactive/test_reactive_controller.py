@@ -227,4 +227,4 @@ def test_reactive_cycle_steps_every_behaviour_once() -> None:
     for k in range(5):
         c.step(percept(Pose(0, 0), k * DT))
     assert c.state.behaviour_states[:3] == (5, 5, 5)
-    assert PARAMS.control_period <= PARAMS.reaction_latency
+    assert PARAMS.sensing_age + PARAMS.control_period + PARAMS.actuation_delay <= PARAMS.reaction_latency + 1e-12

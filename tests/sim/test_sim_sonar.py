@@ -134,7 +134,8 @@ def test_robot_sonar_age_is_one_period() -> None:
         robot.wait(P.control_period)
         age = robot.read_odometry().stamp - robot.read_sonar().stamp
         assert math.isclose(age, P.control_period, abs_tol=1e-12)
-        assert age + P.control_period <= P.reaction_latency + 1e-12
+        assert age <= P.sensing_age + 1e-12  # the age TIME-1 budgets for
+        assert age + P.control_period + P.actuation_delay <= P.reaction_latency + 1e-12
 
 
 def test_sonar_ray_queries_see_obstacles_never_the_robot() -> None:

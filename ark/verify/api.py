@@ -1,0 +1,52 @@
+"""Proving obligations from Python: :func:`prove_all` for a set of robot parameters.
+
+``prove_all(params)`` runs every obligation of ``proofs/`` (or those named in ``only``) against ``params``
+(default: the bundled ``spec/robot.toml``) and returns each one's :class:`~ark.verify.obligation.Outcome`
+keyed by obligation ID. A caller that gates a run on the proofs (e.g. refusing parameters no proof covers)
+needs nothing else: ``all(o.proved for o in prove_all(p).values())``, or the failing IDs from
+:func:`failed`. Obligations read the robot through :func:`ark.verify.symbolic.robot`, which is pointed at
+``params`` for the duration of the call (and restored afterwards, also on error).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+
+from ark.params import RobotParams
+from ark.verify import registry, symbolic
+from ark.verify.obligation import Obligation, Outcome
+
+__all__ = ["failed", "prove_all", "robot_params"]
+
+
+@contextmanager
+def robot_params(params: RobotParams | None) -> Iterator[None]:
+    """Make the obligations reason about ``params`` (``None``: leave the bundled robot) within the block."""
+    if params is None:
+        yield
+        return
+    saved = list(symbolic._ROBOT)
+    symbolic._ROBOT[:] = [params]
+    try:
+        yield
+    finally:
+        symbolic._ROBOT[:] = saved
+
+
+def select(obligations: Sequence[Obligation], only: Sequence[str]) -> list[Obligation]:
+    """The obligations whose ID, or one of whose spec IDs, is in ``only`` (all when ``only`` is empty)."""
+    if not only:
+        return list(obligations)
+    return [ob for ob in obligations if ob.id in only or any(s in only for s in ob.spec_ids)]
+
+
+def prove_all(params: RobotParams | None = None, *, only: Sequence[str] = ()) -> dict[str, Outcome]:
+    """Every obligation's outcome for ``params``, keyed by obligation ID, in registry order."""
+    with robot_params(params):
+        return {ob.id: ob.run() for ob in select(registry.load_obligations(), only)}
+
+
+def failed(outcomes: dict[str, Outcome]) -> list[str]:
+    """The IDs of the obligations that were not proved."""
+    return [oid for oid, out in outcomes.items() if not out.proved]
