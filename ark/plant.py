@@ -4,8 +4,8 @@ A synchro-drive base tracks its commanded velocity. The commanded speed and turn
 ``robot.toml``'s command limits. Over a step of length ``t >= 0`` with the command held:
 
 * **slowing down** (the command is below the current speed, in the direction of travel): the base brakes at
-  ``b`` (``motion.max_brake``) down to the command, but not through zero: a command of the other sign brakes
-  to a stop first and reverses only in a later step;
+  ``b`` (``motion.max_brake``) down to the command, or to a stop when the command has the other sign, and
+  from the stop speeds up backwards as below;
 * **speeding up** otherwise (including from rest): it accelerates at ``A`` (``motion.max_accel``) towards the
   command and then holds it;
 * the turn rate moves towards its command at ``motion.max_turn_accel`` either way.
@@ -64,32 +64,48 @@ def _limit(x: R, lo: R, hi: R, ops: Ops[R, Any]) -> R:
     return ops.max(lo, ops.min(x, hi))
 
 
-def speed_step(v: R, c: R, t: R, k: DriveConstants[R], ops: Ops[R, B]) -> tuple[R, R]:
-    """Speed ``v`` under command ``c`` (already limited) for ``t``: the new speed and the signed distance."""
-    bt, at = ops.mul(k.brake, t), ops.mul(k.accel, t)
-    half_bt2, half_at2 = ops.div_const(ops.mul(bt, t), 2.0), ops.div_const(ops.mul(at, t), 2.0)
-    # slowing forward: brake at b towards g = max(c, 0)
-    g_f = ops.max(c, ops.const(0))
-    fwd_v = ops.max(g_f, ops.sub(v, bt))
-    fwd_x = ops.ite(ops.ge(ops.sub(v, bt), g_f), ops.sub(ops.mul(v, t), half_bt2),
-                    ops.add(ops.mul(g_f, t), ops.div_const(ops.mul(ops.sub(v, g_f), ops.sub(v, g_f)), k.two_b)))
-    # slowing backwards: brake at b towards g = min(c, 0)
-    g_r = ops.min(c, ops.const(0))
-    rev_v = ops.min(g_r, ops.add(v, bt))
-    rev_x = ops.ite(ops.le(ops.add(v, bt), g_r), ops.add(ops.mul(v, t), half_bt2),
-                    ops.sub(ops.mul(g_r, t), ops.div_const(ops.mul(ops.sub(v, g_r), ops.sub(v, g_r)), k.two_b)))
-    # speeding up (or from rest): at most A towards c, then hold c
+def _speed_up(v: R, c: R, t: R, k: DriveConstants[R], ops: Ops[R, B]) -> tuple[R, R]:
+    """From ``v``, accelerate at most ``A`` towards ``c`` for ``t``, then hold ``c``: (speed, distance)."""
+    at = ops.mul(k.accel, t)
+    half_at2 = ops.div_const(ops.mul(at, t), 2.0)
     gap = ops.sub(c, v)
     up = ops.ge(gap, ops.const(0))
+    far = ops.ge(ops.abs(gap), at)
     # the command itself once within reach (not v + (c - v), which may round past a limit the governor compares to)
-    acc_v = ops.ite(ops.ge(ops.abs(gap), at), ops.add(v, ops.ite(up, at, ops.neg(at))), c)
-    acc_x = ops.ite(ops.ge(ops.abs(gap), at), ops.add(ops.mul(v, t), ops.ite(up, half_at2, ops.neg(half_at2))),
-                    ops.sub(ops.mul(c, t), ops.div_const(ops.mul(gap, ops.abs(gap)), k.two_a)))
-    slowing_fwd = ops.and_(ops.gt(v, ops.const(0)), ops.lt(c, v))
-    slowing_rev = ops.and_(ops.lt(v, ops.const(0)), ops.gt(c, v))
-    new_v = ops.ite(slowing_fwd, fwd_v, ops.ite(slowing_rev, rev_v, acc_v))
-    x = ops.ite(slowing_fwd, fwd_x, ops.ite(slowing_rev, rev_x, acc_x))
+    new_v = ops.ite(far, ops.add(v, ops.ite(up, at, ops.neg(at))), c)
+    x = ops.ite(far, ops.add(ops.mul(v, t), ops.ite(up, half_at2, ops.neg(half_at2))),
+                ops.sub(ops.mul(c, t), ops.div_const(ops.mul(gap, ops.abs(gap)), k.two_a)))
     return new_v, x
+
+
+def _slow_down(v: R, c: R, g: R, t: R, k: DriveConstants[R], ops: Ops[R, B]) -> tuple[R, R]:
+    """From ``v``, brake at ``b`` to ``g`` (the command, or 0 when the command reverses), then speed up towards ``c``.
+
+    ``sign`` of travel is that of ``v - g``; the braking phase lasts ``|v - g| / b``.
+    """
+    span = ops.abs(ops.sub(v, g))
+    t_brake = ops.div_const(span, float(k.two_b) / 2.0)
+    bt = ops.mul(k.brake, t)
+    half_bt2 = ops.div_const(ops.mul(bt, t), 2.0)
+    forward = ops.gt(v, g)
+    braking = ops.le(t, t_brake)
+    brake_v = ops.ite(forward, ops.sub(v, bt), ops.add(v, bt))
+    brake_x = ops.ite(forward, ops.sub(ops.mul(v, t), half_bt2), ops.add(ops.mul(v, t), half_bt2))
+    then_v, then_x = _speed_up(g, c, ops.sub(t, t_brake), k, ops)
+    braked = ops.div_const(ops.mul(ops.sub(v, g), ops.add(v, g)), k.two_b)  # (v^2 - g^2) / 2b
+    stopping_x = ops.ite(forward, braked, ops.neg(braked))  # signed like the travel
+    return ops.ite(braking, brake_v, then_v), ops.ite(braking, brake_x, ops.add(stopping_x, then_x))
+
+
+def speed_step(v: R, c: R, t: R, k: DriveConstants[R], ops: Ops[R, B]) -> tuple[R, R]:
+    """Speed ``v`` under command ``c`` (already limited) for ``t``: the new speed and the signed distance."""
+    zero = ops.const(0)
+    slowing_fwd = ops.and_(ops.gt(v, zero), ops.lt(c, v))
+    slowing_rev = ops.and_(ops.lt(v, zero), ops.gt(c, v))
+    # braking ends at the command, or at a stop when the command reverses the direction of travel
+    g = ops.ite(slowing_fwd, ops.max(c, zero), ops.min(c, zero))
+    return ops.select(ops.or_(slowing_fwd, slowing_rev), lambda: _slow_down(v, c, g, t, k, ops),
+                      lambda: _speed_up(v, c, t, k, ops))
 
 
 def step(state: DriveState[R], command_v: R, command_omega: R, t: R, k: DriveConstants[R],

@@ -15,7 +15,7 @@ import z3
 from ark.arbiter import arbiter, governor
 from ark.behaviours import common
 from ark.verify.obligation import Obligation, Query, from_queries
-from ark.verify.symbolic import Symbolic, fresh
+from ark.verify.symbolic import Symbolic, executor_behaviours, fresh
 
 
 def free_behaviours(n: int, tag: str) -> tuple[tuple[common.Behaviour, ...], list[tuple[Any, Any, Any]]]:
@@ -58,6 +58,10 @@ def _priority_queries() -> list[Query]:
     order = tuple(b.name for b in inserted)
     queries.append(Query.valid(f"with_behaviour(..., after='avoid') gives {' > '.join(order)}", [],
                                z3.BoolVal(order == ("escape", "avoid", "door_transit", "move"))))
+    executor = tuple(b.name for b in executor_behaviours())
+    queries.append(Query.valid("the executor's list for a world with a door (controller_for) is escape > avoid > "
+                               f"door_transit > move (it is {' > '.join(executor)})", [],
+                               z3.BoolVal(executor == ("escape", "avoid", "door_transit", "move"))))
     names = tuple(b.name for b in arbiter.DEFAULT_BEHAVIOURS)
     queries.append(Query.valid(f"the default priority list is escape > avoid > move (it is {' > '.join(names)})",
                                [], z3.BoolVal(names == ("escape", "avoid", "move"))))
@@ -135,7 +139,8 @@ def obligations() -> list[Obligation]:
     return [
         from_queries("ARB-1/priority", ["ARB-1", "ARB-4"],
                      "the highest-priority active behaviour wins (3 or 4 behaviours); none active: stop; "
-                     "the default order is escape > avoid > move", anything, _priority_queries),
+                     "the default order is escape > avoid > move, the executor's (controller_for, a world with a door) "
+                     "escape > avoid > door_transit > move", anything, _priority_queries),
         from_queries("ARB-2/total", ["ARB-2"],
                      "arbitration is total and deterministic: exactly one outcome, a winner index in 0..n, "
                      "equal inputs give equal commands", anything, _totality_queries),

@@ -8,14 +8,16 @@ wrong threshold in the code is caught.
 from __future__ import annotations
 
 import math
+from fractions import Fraction
+from collections.abc import Sequence
 from typing import Any
 
 import z3
 
-from ark.arbiter import arbiter
-from ark.behaviours import avoid, common, escape, move
+from ark.arbiter import arbiter, governor
+from ark.behaviours import avoid, common, door_transit, escape, move
 from ark.verify.obligation import Obligation, Query, from_queries
-from ark.verify.symbolic import Symbolic, fresh
+from ark.verify.symbolic import Symbolic, executor_behaviours, executor_world, fresh
 
 
 def escape_state(s: Symbolic, tag: str) -> tuple[Any, list[Any]]:
@@ -39,16 +41,27 @@ def move_state(tag: str) -> tuple[Any, list[Any]]:
     return move.MoveState(mode), [z3.Or(*[mode == int(m) for m in move.MoveMode])]
 
 
-def default_states(s: Symbolic, tag: str) -> tuple[tuple[Any, ...], list[Any]]:
-    """Symbolic states for the default behaviours, in priority order (by name)."""
+def door_state(tag: str) -> tuple[Any, list[Any]]:
+    """A symbolic door-transit state (any mode, any stamp)."""
+    mode, since = z3.Reals(f"{tag}_mode {tag}_since")
+    return door_transit.DoorState(mode, since), [z3.Or(*[mode == int(m) for m in door_transit.DoorMode])]
+
+
+def states_for(s: Symbolic, behaviours: Sequence[common.Behaviour], tag: str) -> tuple[tuple[Any, ...], list[Any]]:
+    """Symbolic states (every mode, every stored value) for a priority list, by behaviour name."""
     makers = {"escape": lambda: escape_state(s, f"{tag}e"), "avoid": lambda: avoid_state(f"{tag}a"),
-              "move": lambda: move_state(f"{tag}m")}
+              "move": lambda: move_state(f"{tag}m"), "door_transit": lambda: door_state(f"{tag}d")}
     states, hyps = [], []
-    for b in arbiter.DEFAULT_BEHAVIOURS:
+    for b in behaviours:
         st, ok = makers[b.name]()
         states.append(st)
         hyps += ok
     return tuple(states), hyps
+
+
+def default_states(s: Symbolic, tag: str) -> tuple[tuple[Any, ...], list[Any]]:
+    """Symbolic states for the default behaviours, in priority order (by name)."""
+    return states_for(s, arbiter.DEFAULT_BEHAVIOURS, tag)
 
 
 def _escape_queries() -> list[Query]:
@@ -87,8 +100,9 @@ def _avoid_queries() -> list[Query]:
     p, d, ops = s.p, s.d, s.ops
     ranges = s.ranges()
     inputs = s.inputs(ranges)
-    states, ok = default_states(s, "avd")
-    _, arb = arbiter.arbitrate(arbiter.DEFAULT_BEHAVIOURS, states, inputs, d, ops)
+    listed = executor_behaviours()  # escape > avoid > door_transit > move, as the executor runs it
+    states, ok = states_for(s, listed, "avd")
+    _, arb = arbiter.arbitrate(listed, states, inputs, d, ops)
     ahead = common.free_distance(ranges, d.ahead_terms, d, ops)
     near = ahead < p.exact("behaviour.avoid_distance")
     a_state, a_ok = avoid_state("avd1")
@@ -106,8 +120,9 @@ def _avoid_queries() -> list[Query]:
                     [*hyps, *a_ok, a_prop.v > 0], z3.Not(near)),
         Query.valid("an obstacle within the avoid distance ahead => avoid takes control, with no forward speed",
                     [*hyps, *a_ok, near], z3.And(a_prop.active, a_prop.v <= 0)),
-        Query.valid("an obstacle within the avoid distance ahead => the arbitrated command has no forward speed",
-                    [*hyps, near], z3.And(arb.v <= 0, arb.governed.v <= 0)),
+        Query.valid("an obstacle within the avoid distance ahead => the command of the executor's priority list "
+                    f"({' > '.join(b.name for b in listed)}) has no forward speed", [*hyps, near],
+                    z3.And(arb.v <= 0, arb.governed.v <= 0)),
     ]
 
 
@@ -136,6 +151,65 @@ def _move_queries() -> list[Query]:
     ]
 
 
+def _door_queries() -> list[Query]:
+    s = fresh("door")
+    p, d, ops = s.p, s.d, s.ops
+    inputs = s.inputs(s.ranges())
+    listed = executor_behaviours()
+    door = next(b for b in listed if b.name == "door_transit")
+    state, ok = door_state("door")
+    new, prop = door.step(state, inputs, d, ops)
+    hyps = [*s.all_hyps(), *ok]
+    # the door speed from robot.toml and the world's 1 m door, independently of the code's geometry
+    width = Fraction(1)
+    clearance = (width - p.exact("base.diameter")) / 2
+    v_door = p.exact("motion.max_speed") * min(Fraction(1), clearance / p.exact("behaviour.avoid_distance"))
+    geometry = door_transit.door_geometry(executor_world().doors, p)
+    outside = z3.And(*[z3.Not(door_transit.in_zone(g, inputs.x, inputs.y, ops)) for g in geometry])
+    w_max = p.exact("motion.max_turn_rate")
+    return [
+        Query.valid(f"door transit never reverses and drives at most the door speed ({float(v_door):.3f} m/s, "
+                    "to 1e-12 m/s: the geometry is computed in floats)",
+                    hyps, z3.And(prop.v >= 0, prop.v <= v_door + Fraction(1, 10**12))),
+        Query.valid("door transit's turn rate is within max_turn_rate", hyps, z3.And(prop.omega <= w_max,
+                                                                                      prop.omega >= -w_max)),
+        Query.valid("no goal, or outside every door's zone => door transit is idle",
+                    [*hyps, z3.Or(z3.Not(inputs.has_goal), outside)],
+                    z3.And(z3.Not(prop.active), new.mode == int(door_transit.DoorMode.IDLE))),
+        Query.valid("WAITING (the doorway ahead is filled) => door transit holds the robot still",
+                    [*hyps, new.mode == int(door_transit.DoorMode.WAITING)],
+                    z3.And(prop.active, prop.v == 0, prop.omega == 0)),
+        Query.witness("door transit may pass (PASSING with forward speed)", hyps,
+                      z3.And(new.mode == int(door_transit.DoorMode.PASSING), prop.v > 0)),
+    ]
+
+
+def _blanking_queries() -> list[Query]:
+    """A reading at or below the minimum range counts as no room in every corridor bound."""
+    queries = []
+    for backwards in (False, True):
+        s = fresh("blk" + ("b" if backwards else "f"))
+        d, ops = s.d, s.ops
+        ranges = s.ranges()
+        terms = d.behind_terms if backwards else d.ahead_terms
+        side = "behind" if backwards else "ahead"
+        free = common.free_distance(ranges, terms, d, ops)
+        v, w, u = s.real("blk_v"), s.real("blk_w"), s.real("blk_u")
+        for passive in (False, True):
+            g = governor.govern(v, w, ranges, d, ops, passive=passive, speed=u)
+            blanked = z3.Or(*[ranges[t.index] <= d.blanking for t in terms])
+            travel = -g.v if backwards else g.v
+            queries.append(Query.valid(
+                f"a corridor sonar ({side}: {', '.join(str(t.index) for t in terms)}) at or below the minimum range "
+                f"=> free distance {side} 0 and no travel {side}{' (passive)' if passive else ''}",
+                [*s.all_hyps(), blanked], z3.And(free == 0, travel <= 0)))
+        pterms = d.passive_behind if backwards else d.passive_ahead
+        speed = governor.passive_speed(ranges, pterms, d, ops)
+        queries.append(Query.valid(f"any sonar at or below the minimum range => passive speed {side} 0",
+                                   [*s.hyps, z3.Or(*[r <= d.blanking for r in ranges])], speed == 0))
+    return queries
+
+
 def obligations() -> list[Obligation]:
     """Behaviour invariants (BEH)."""
     anything = "every behaviour state; any inputs; sonar ranges within the sensor's range"
@@ -148,6 +222,16 @@ def obligations() -> list[Obligation]:
                      "avoid proposes forward speed only when it sees no threat (a PASSING witness shows it may), so "
                      "never while an obstacle is within the avoid distance in the swept corridor; then it takes "
                      "control and the arbitrated command has no forward speed", anything, _avoid_queries),
+        from_queries("BEH/door", ["BEH-9"],
+                     "door transit (as the executor builds it for a world with a door) never reverses, drives at "
+                     "most the door speed, turns within max_turn_rate, is idle without a goal or outside every "
+                     "door's zone, and holds the robot still while WAITING", anything, _door_queries),
+        from_queries("SAFE-4/blanking", ["SAFE-4", "SAFE-8"],
+                     "a reading at or below the minimum range counts as no room in every bound: the free distance "
+                     "ahead and behind is 0 and the governed command has no travel that way (static and passive), "
+                     "and the passive speed ahead and behind is 0",
+                     anything + "; any proposal and current speed",
+                     _blanking_queries),
         from_queries("BEH/move", ["BEH-7", "BEH-8"],
                      "move's command is within the limits, idle without a goal, stops within the goal tolerance, and "
                      "reports a goal reached only within the goal (and heading) tolerance",

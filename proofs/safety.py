@@ -192,9 +192,9 @@ def _brake_queries() -> list[Query]:
         Query.valid("plant: a command below the current speed brakes at b (until the command or a stop)",
                     [*s.all_hyps(), u > 0, c < u, u - b * t >= z3.If(c > 0, c, 0)],
                     z3.And(u2 == u - b * t, x == u * t - b * t * t / 2)),
-        Query.valid("plant: a command <= 0 at positive speed brakes at b to a stop and never reverses in the step",
-                    [*s.all_hyps(), u > 0, c <= 0],
-                    z3.And(u2 == z3.If(u - b * t > 0, u - b * t, 0), x >= 0, x <= u * u / (2 * b))),
+        Query.valid("plant: a command <= 0 at positive speed brakes at b until the stop, and the robot travels no "
+                    "farther than its braking distance u^2 / 2b", [*s.all_hyps(), u > 0, c <= 0],
+                    z3.And(x <= u * u / (2 * b), z3.Implies(b * t <= u, u2 == u - b * t))),
     ]
     return queries
 

@@ -18,7 +18,7 @@ from ark.behaviours import common
 from ark.params import RobotParams
 from ark.verify.z3_ops import Z3Ops
 
-__all__ = ["Symbolic", "enclose", "fresh", "robot"]
+__all__ = ["Symbolic", "enclose", "executor_behaviours", "executor_world", "fresh", "robot"]
 
 _ROBOT: list[RobotParams] = []
 
@@ -28,6 +28,28 @@ def robot() -> RobotParams:
     if not _ROBOT:
         _ROBOT.append(params_mod.load())
     return _ROBOT[0]
+
+
+def executor_world() -> Any:
+    """A 6 m x 4 m room split at x = 3 by a wall with one open 1 m door (from y = 1.5 to 2.5)."""
+    from ark.world.model import Door, Wall, World
+
+    walls = (Wall("south", (0.0, 0.0), (6.0, 0.0)), Wall("north", (0.0, 4.0), (6.0, 4.0)),
+             Wall("west", (0.0, 0.0), (0.0, 4.0)), Wall("east", (6.0, 0.0), (6.0, 4.0)),
+             Wall("mid_s", (3.0, 0.0), (3.0, 1.5)), Wall("mid_n", (3.0, 2.5), (3.0, 4.0)))
+    return World("one_door", (0.0, 6.0), (0.0, 4.0), None, (), walls, (), (),
+                  (Door("door", (3.0, 1.5), (3.0, 2.5), "open"),))
+
+
+def executor_behaviours() -> tuple[common.Behaviour, ...]:
+    """The priority list the executor runs for :func:`executor_world` (``controller_for``), highest first.
+
+    Whatever the shipped ``controller_for`` builds (looked up at call time, so a mutant of it is what the proofs
+    see): escape > avoid > door_transit > move.
+    """
+    from ark.executor import controller as executor_controller
+
+    return executor_controller.controller_for(executor_world(), robot()).config.behaviours
 
 
 def enclose(value: float, width: float = 1e-12) -> tuple[Fraction, Fraction]:
