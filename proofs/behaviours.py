@@ -8,8 +8,8 @@ wrong threshold in the code is caught.
 from __future__ import annotations
 
 import math
-from fractions import Fraction
 from collections.abc import Sequence
+from fractions import Fraction
 from typing import Any
 
 import z3

@@ -138,8 +138,72 @@ def _latch_queries() -> list[Query]:
     ]
 
 
+def _cycle_check() -> list[Part]:
+    """``cycle`` (the glue the controller runs) against the proved ``arbitrate`` on a grid of percepts.
+
+    Every percept of the grid goes through the shipped ``controller.cycle`` of a controller (the default one and
+    the executor's for a world with a door), and, from the same state, through the interpreted ``arbitrate`` with
+    the inputs ``cycle`` builds; the command must be bit-identical to the governed one, the winner the behaviour
+    at the winning index, ``clamped`` and the proposal those of the arbitration.
+    """
+    from ark.arbiter import controller as ctl
+    from ark.executor.controller import controller_for
+    from ark.types import Percept, Pose
+    from ark.verify.ops import FLOAT
+    from ark.verify.symbolic import executor_world
+
+    p = robot()
+    n = p.sonar_count
+    levels = (p.sonar_min_range, 0.2, 0.32, 0.5, 0.8, p.sonar_max_range)
+    patterns = [tuple([x] * n) for x in levels]
+    patterns += [tuple(x if j == i else p.sonar_max_range for j in range(n)) for i in range(n) for x in levels[:-1]]
+    speeds = (-p.max_reverse_speed, 0.0, 0.2, p.max_speed)
+    goals = (Pose(2.0, 0.0, 0.0), Pose(1.0, 1.0, 0.0), Pose(-1.0, 0.5, 0.0), Pose(0.05, 0.0, 0.0))
+    checked = mismatches = clamped = 0
+    winners: set[str] = set()
+    first_bad = ""
+    makers = (lambda: ctl.ReactiveController(p, fast=False), lambda: ctl.ReactiveController(p, passive=True),
+              lambda: controller_for(executor_world(), p))
+    for make in makers:
+        proto = make()
+        cfg = proto.config
+        for goal in goals:
+            c = make()
+            c.setpos(Pose(1.0, 1.0, 0.0))
+            c.setgoal(Pose(1.0 + goal.x, 1.0 + goal.y, 0.0))
+            base = c.state
+            for ranges in patterns:
+                for v in speeds:
+                    percept = Percept(ranges, p.sonar_bearings, Pose(0.0, 0.0, 0.0), v, 0.0, 1.0)
+                    _, decision, _ = ctl.cycle(cfg, base, percept)
+                    anchor = base.anchor_odometry or percept.pose
+                    est = ctl.estimate_pose(base.anchor, anchor, percept.pose)
+                    target = base.goals[0] if base.goals else (base.hold or est)
+                    inputs = ctl._inputs(est, target, percept, cfg.align_theta and len(base.goals) <= 1)
+                    _, arb = arbiter.arbitrate(cfg.behaviours, base.behaviour_states, inputs, cfg.derived, FLOAT,
+                                               passive=cfg.passive)
+                    g = arb.governed
+                    index = int(arb.winner)
+                    name = cfg.behaviours[index].name if index < len(cfg.behaviours) else "none"
+                    same = (decision.command.v == g.v and decision.command.omega == g.omega
+                            and decision.winner == name and decision.clamped == bool(g.clamped))
+                    checked += 1
+                    clamped += bool(g.clamped)
+                    winners.add(name)
+                    if not same:
+                        mismatches += 1
+                        first_bad = first_bad or (f"ranges {ranges}, v {v}: cycle {decision.command} "
+                                                  f"{decision.winner}, arbitrate ({g.v}, {g.omega}) {name}")
+    return [
+        Part("vacuity: clamped and unclamped cycles, several winners", 0 < clamped < checked and len(winners) >= 3,
+             f"{checked} cycles, {clamped} clamped, winners {', '.join(sorted(winners))}"),
+        Part("cycle's command, winner and clamped flag are the proved arbitration's", mismatches == 0,
+             "all equal" if not mismatches else f"{mismatches} differ, e.g. {first_bad}"),
+    ]
+
+
 def obligations() -> list[Obligation]:
-    """CTL-LIVE."""
+    """CTL-LIVE, CTL-1."""
     env = "a goal is set and unchanged; stamps advance >= control_period a cycle; no progress of progress_epsilon"
     return [
         from_queries("CTL-LIVE/window", ["CTL-LIVE"],
@@ -154,6 +218,12 @@ def obligations() -> list[Obligation]:
                    f"sonar sectors clear/clearing/near/very near, goal bearing classes, every mode, timer and counter; "
                    f"window "
                    f"{MC_WINDOW_CYCLES} periods, {MC_LEVELS} progress levels; any environment", _model_check),
+        from_check("CTL-1/cycle", ["CTL-1", "CTL-10"],
+                   "ReactiveController.cycle's command, winner and clamped flag are bit-identical to the proved "
+                   "arbitrate's (with the governor and the current speed) on a grid of percepts, for the default "
+                   "and the executor's priority lists, static and passive",
+                   "a grid: each sonar alone and all together at 6 range levels, 4 speeds, 4 goals; 3 controllers",
+                   _cycle_check),
         from_queries("CTL-LIVE/latch", ["CTL-LIVE", "CTL-6"],
                      "BLOCKED stays until progress or new goals; new goals clear it when there is room",
                      "any window state", _latch_queries),

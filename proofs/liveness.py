@@ -84,7 +84,8 @@ def _live1_queries() -> list[Query]:
     hyps = [*s.all_hyps(), *ok, *_open(s, ranges), *idle, *outside, *ahead]
     v_max = p.exact("motion.max_speed")
     return [
-        Query.valid(f"open space, subgoal ahead: move wins ({' > '.join(names)})", hyps, arb.winner == names.index("move")),
+        Query.valid(f"open space, subgoal ahead: move wins ({' > '.join(names)})", hyps,
+                    arb.winner == names.index("move")),
         Query.valid(f"the governor does not clamp, and the command is at least {float(V_LIVE)} m/s",
                     hyps, z3.And(g.v == arb.v, g.omega == arb.omega, g.v >= V_LIVE)),
         Query.valid("one control period of the shipped plant travels between V_LIVE T and max_speed T",

@@ -104,6 +104,100 @@ def _skip_closure() -> AbstractContextManager[None]:
     return swap(certificate, "_check_closed", lambda *args: (0, -1))
 
 
+def _executor_order_wrong() -> AbstractContextManager[None]:
+    """controller_for slots door transit in just below escape (escape > door_transit > avoid > move)."""
+    from ark.executor import controller as executor_controller
+
+    original = executor_controller.with_behaviour
+    return swap(executor_controller, "with_behaviour", lambda bs, new, after: original(bs, new, after="escape"))
+
+
+def _avoid_in_open_space() -> AbstractContextManager[None]:
+    """avoid also reacts to anything within twice its distance on a forward sonar (it acts in open space)."""
+    original = avoid.threat
+
+    def threat(ranges: Any, d: Any, ops: Any) -> Any:
+        near = ops.lt(ops.min_n([ranges[i] for i in d.forward]), ops.mul(d.avoid_distance, 2))
+        return ops.or_(original(ranges, d, ops), near)
+
+    return swap(avoid, "threat", threat)
+
+
+@contextmanager
+def _blanking_ignored() -> Iterator[None]:
+    """free_distance without the blanking rule (a reading at the minimum range counts as that range)."""
+
+    def free_distance(ranges: Any, terms: Any, d: Any, ops: Any) -> Any:
+        bounds = [d.max_range]
+        for t in terms:
+            bound = ops.add(t.offset, ops.mul(t.gain, ranges[t.index]))
+            bounds.append(bound if t.cut is None else ops.ite(ops.le(ranges[t.index], t.cut), bound, d.max_range))
+        return ops.min_n(bounds)
+
+    with swap(common, "free_distance", free_distance), swap(governor, "free_distance", free_distance):
+        yield
+
+
+def _door_drives_while_waiting() -> AbstractContextManager[None]:
+    """door transit proposes the door speed while WAITING at a filled doorway."""
+    from ark.behaviours import door_transit
+    from ark.executor import controller as executor_controller
+
+    original = executor_controller.door_transit
+
+    def build(doors: Any, params: Any, **kw: Any) -> Any:
+        b = original(doors, params, **kw)
+
+        def step(state: Any, inputs: Any, d: Any, ops: Any) -> Any:
+            new, prop = b.step(state, inputs, d, ops)
+            waiting = ops.eq(new.mode, door_transit.DoorMode.WAITING)
+            return new, common.Proposal(prop.active, ops.ite(waiting, d.max_speed, prop.v), prop.omega)
+
+        return replace(b, step=step)
+
+    return swap(executor_controller, "door_transit", build)
+
+
+def _period_equals_tau() -> AbstractContextManager[None]:
+    """control_period = reaction_latency (what passed unnoticed before TIME-1); built without load's check."""
+    p = symbolic.robot()
+    tau = p.exact("timing.reaction_latency")
+    exact = dict(p._exact, **{"timing.control_period": tau})
+    bad = replace(p, control_period=float(tau), _exact=exact)
+    return swap(symbolic, "_ROBOT", [bad])
+
+
+def _governor_ignores_speed() -> AbstractContextManager[None]:
+    """the governor no longer brakes a current speed its bound does not allow (the plant would hold it)."""
+    original = governor.govern
+    return swap(governor, "govern", lambda v, w, r, d, ops, *, passive=False, speed=None:
+                original(v, w, r, d, ops, passive=passive))
+
+
+def _plant_brakes_softly() -> AbstractContextManager[None]:
+    """the drive brakes at b / 2 instead of b."""
+    from ark import plant
+
+    original = plant.constants
+
+    def constants(p: Any, ops: Any) -> Any:
+        k = original(p, ops)
+        return k._replace(brake=ops.mul(k.brake, 0.5), two_b=k.two_b / 2)
+
+    return swap(plant, "constants", constants)
+
+
+def _cycle_ungoverned() -> AbstractContextManager[None]:
+    """the controller's cycle sends the winning proposal, not the governed command."""
+    original = controller.cycle
+
+    def cycle(config: Any, state: Any, percept: Any) -> Any:
+        new, decision, arb = original(config, state, percept)
+        return new, replace(decision, command=decision.proposed or decision.command), arb
+
+    return swap(controller, "cycle", cycle)
+
+
 def mutants() -> list[Mutant]:
     """The catalogue."""
     return [
@@ -143,4 +237,23 @@ def mutants() -> list[Mutant]:
                _skip_closure, ("PLAN-CERT/checker",)),
         Mutant("top-speed-too-high", "a top speed (0.5 m/s) above what the latency allows",
                _faster_robot, ("SAFE-3/top-speed",)),
+        Mutant("executor-order-wrong", "controller_for builds escape > door_transit > avoid > move",
+               _executor_order_wrong, ("ARB-1/priority", "BEH/avoid")),
+        Mutant("avoid-in-open-space", "avoid reacts to anything within twice its distance (it acts in open space)",
+               _avoid_in_open_space, ("LIVE-1/progress",)),
+        Mutant("blanking-ignored-in-corridor", "the corridor bound reads a blanked sonar as its minimum range",
+               _blanking_ignored, ("SAFE-4/blanking",)),
+        Mutant("door-drives-while-waiting", "door transit proposes speed while waiting at a filled doorway",
+               _door_drives_while_waiting, ("BEH/door",)),
+        Mutant("period-equals-tau", "control_period = reaction_latency: no time left for the reading's age",
+               _period_equals_tau, ("TIME-1/chain",)),
+        Mutant("governor-ignores-speed", "the governor does not brake a current speed its bound no longer allows",
+               _governor_ignores_speed, ("SAFE-1/brake",)),
+        Mutant("plant-brakes-softly", "the drive brakes at b/2 instead of b", _plant_brakes_softly,
+               ("SAFE-1/brake", "SAFE-1/forward")),
+        Mutant("cycle-ungoverned", "the controller's cycle sends the proposal instead of the governed command",
+               _cycle_ungoverned, ("CTL-1/cycle",)),
+        Mutant("blocked-window-short", "a BLOCKED window of one control period (fires while progressing)",
+               _derived(lambda d, p, ops: {"blocked_window": ops.const(p.exact("timing.control_period"))}),
+               ("LIVE-2/no-blocked",)),
     ]

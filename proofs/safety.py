@@ -95,7 +95,7 @@ def _govern_facts(s: Symbolic, u: Any, c: Any, free: Any, backwards: bool, passi
 
 
 def _cycle(s: Symbolic, u: Any, c: Any, tau: Fraction) -> tuple[Any, Any, Any]:
-    """The shipped plant (:func:`ark.plant.step`) for one cycle of length ``0 <= t <= tau``: (t, speed after, distance)."""
+    """The shipped plant (:func:`ark.plant.step`) for one cycle of ``0 <= t <= tau``: (t, speed after, distance)."""
     t = s.real(f"{s.ops.prefix}_t", lo=0, hi=tau)
     state, x = plant.step(plant.DriveState(u, s.ops.const(0)), c, s.ops.const(0), t, plant.constants(s.p, s.ops),
                           s.ops)
@@ -109,7 +109,7 @@ def _static_queries(backwards: bool) -> list[Query]:
 def _static_queries_for(backwards: bool, *, binary: bool) -> list[Query]:
     tag = ("rev" if backwards else "fwd") + ("b" if binary else "")
     s = fresh(tag, ops=BinaryOps(tag) if binary else None)
-    a, b, tau, m, _ = _consts(s)
+    _, b, tau, m, _ = _consts(s)
     ranges = s.ranges()
     terms = s.d.behind_terms if backwards else s.d.ahead_terms
     free = common.free_distance(ranges, terms, s.d, s.ops)

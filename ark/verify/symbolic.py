@@ -15,6 +15,10 @@ import z3
 
 from ark import params as params_mod
 from ark.behaviours import common
+
+# imported here, not on first use: a module importing names at load time while a mutant is applied would keep
+# the mutant's objects for good (ark.executor.controller binds DEFAULT_BEHAVIOURS when it is loaded)
+from ark.executor import controller as executor_controller
 from ark.params import RobotParams
 from ark.verify.z3_ops import Z3Ops
 
@@ -47,8 +51,6 @@ def executor_behaviours() -> tuple[common.Behaviour, ...]:
     Whatever the shipped ``controller_for`` builds (looked up at call time, so a mutant of it is what the proofs
     see): escape > avoid > door_transit > move.
     """
-    from ark.executor import controller as executor_controller
-
     return executor_controller.controller_for(executor_world(), robot()).config.behaviours
 
 
