@@ -27,7 +27,7 @@ bench: $(STAMP)
 	$(BIN)/python -m bench
 
 prove: $(STAMP)
-	$(BIN)/ark prove
+	$(BIN)/ark prove --write-report
 
 clean:
 	rm -rf $(VENV) demo-out .pytest_cache .mypy_cache .hypothesis

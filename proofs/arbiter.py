@@ -96,12 +96,13 @@ def _dominance_queries() -> list[Query]:
     p = s.p
     limits = z3.And(g.v <= p.exact("motion.max_speed"), g.v >= -p.exact("motion.max_reverse_speed"),
                     g.omega <= p.exact("motion.max_turn_rate"), g.omega >= -p.exact("motion.max_turn_rate"))
+    structural = s.hyps  # the roots' side conditions left out: these hold for any value of the roots (stronger)
     return [
-        Query.valid("the command is within the governor's bounds", s.all_hyps(),
+        Query.valid("the command is within the governor's bounds", structural,
                     z3.And(g.v <= g.v_ahead, g.v >= -g.v_behind)),
-        Query.valid("clamped is true exactly when the governed command differs from the proposal", s.all_hyps(),
+        Query.valid("clamped is true exactly when the governed command differs from the proposal", structural,
                     g.clamped == z3.Or(g.v != arb.v, g.omega != arb.omega)),
-        Query.valid("the command is within the command limits", s.all_hyps(), limits),
+        Query.valid("the command is within the command limits", structural, limits),
         Query.valid("forward: the command's stop distance fits in the free distance ahead",
                     [*s.all_hyps(), g.v > 0], governor.stop_distance(g.v, d, ops) <= ahead),
         Query.valid("reverse: the command's stop distance fits in the free distance behind",
@@ -110,26 +111,33 @@ def _dominance_queries() -> list[Query]:
 
 
 def _passive_dominance_queries() -> list[Query]:
-    """With ``passive=True`` the command respects every sonar's passive bound: one linear query per sonar.
+    """The command respects every sonar's bound (passive=True: moving obstacles; else still ones, for turning
+    paths): one linear query per sonar.
 
     The square roots of the corridor bound stay unconstrained (their side conditions are left out of the
     hypotheses): fewer hypotheses make a stronger theorem, and the goal does not need them.
     """
-    s = fresh("pdom")
-    behaviours, _ = free_behaviours(4, "pdom")
-    ranges = s.ranges()
-    _, arb = arbiter.arbitrate(behaviours, [0] * 4, s.inputs(ranges), s.d, s.ops, passive=True)
-    v = arb.governed.v
     queries = []
-    for side, terms, sign in (("ahead", s.d.passive_ahead, 1), ("behind", s.d.passive_behind, -1)):
-        covered = {t.index for t in terms}
-        missing = [i for i in range(s.p.sonar_count) if i not in covered]
-        queries.append(Query.valid(f"travel {side}: every sonar has a passive term (missing: {missing or 'none'})",
-                                   [], z3.BoolVal(not missing)))
-        for t in terms:
-            bound = governor.passive_speed(ranges, (t,), s.d, s.ops)
-            queries.append(Query.valid(f"travel {side}: the command's speed <= sonar {t.index}'s passive_speed",
-                                       s.hyps, sign * v <= bound))
+    for passive in (True, False):
+        tag = "pdom" if passive else "sdom"
+        s = fresh(tag)
+        behaviours, _ = free_behaviours(4, tag)
+        ranges = s.ranges()
+        _, arb = arbiter.arbitrate(behaviours, [0] * 4, s.inputs(ranges), s.d, s.ops, passive=passive)
+        v = arb.governed.v
+        kind = "passive" if passive else "still-obstacle"
+        sides = (("ahead", s.d.passive_ahead, 1), ("behind", s.d.passive_behind, -1)) if passive else (
+            ("ahead", s.d.static_ahead, 1), ("behind", s.d.static_behind, -1))
+        for side, terms, sign in sides:
+            if passive:
+                covered = {t.index for t in terms}
+                missing = [i for i in range(s.p.sonar_count) if i not in covered]
+                queries.append(Query.valid(f"travel {side}: every sonar has a passive term "
+                                           f"(missing: {missing or 'none'})", [], z3.BoolVal(not missing)))
+            for t in terms:
+                bound = governor.passive_speed(ranges, (t,), s.d, s.ops)
+                queries.append(Query.valid(f"travel {side}: the command's speed <= sonar {t.index}'s {kind} bound",
+                                           s.hyps, sign * v <= bound))
     return queries
 
 
@@ -148,9 +156,10 @@ def obligations() -> list[Obligation]:
                      "whatever the behaviours output, the command never exceeds the governor's bound (ahead and "
                      "behind) nor the command limits; clamped says exactly when it changed",
                      anything, _dominance_queries),
-        from_queries("ARB-3/passive", ["ARB-3", "SAFE-2"],
-                     "with passive=True, whatever the behaviours output, the command's speed never exceeds any "
-                     "sonar's passive_speed (so nor their minimum), ahead and behind; every sonar has a term",
+        from_queries("ARB-3/passive", ["ARB-3", "SAFE-2", "SAFE-7"],
+                     "whatever the behaviours output, the command's speed never exceeds any sonar's passive_speed "
+                     "with passive=True (every sonar has a term), nor any sonar's still-obstacle bound without it "
+                     "(so nor their minimum), ahead and behind",
                      anything + "; the corridor bound's square roots left free (a stronger statement)",
                      _passive_dominance_queries),
     ]

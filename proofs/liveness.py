@@ -25,8 +25,8 @@ from typing import Any
 import z3
 
 from ark import plant
-from ark.arbiter import arbiter, progress
-from ark.behaviours import door_transit, escape
+from ark.arbiter import arbiter, governor, progress
+from ark.behaviours import common, door_transit, escape
 from ark.verify import registry
 from ark.verify.obligation import Obligation, Query, from_queries
 from ark.verify.symbolic import Symbolic, enclose, executor_behaviours, executor_world, fresh
@@ -35,6 +35,8 @@ from ark.verify.symbolic import Symbolic, enclose, executor_behaviours, executor
 V_LIVE = Fraction(3, 10)
 #: the stated progress per control period towards a subgoal ahead (m)
 DELTA = Fraction(9, 1000)
+#: in open space the free distance ahead is at least this (m): the front sonar's term cos(w/2) * (avoid + R)
+OPEN_FREE = Fraction(7, 10)
 #: a subgoal is "ahead" from this distance on (m)
 D0 = Fraction(1, 2)
 
@@ -59,6 +61,8 @@ def _open(s: Symbolic, ranges: tuple[Any, ...]) -> list[Any]:
 
 
 def _live1_queries() -> list[Query]:
+    """Three lemmas on the shipped code, chained: the arbitration (move wins, its proposal), the governor (passes
+    that proposal unchanged in open space at a cruising speed), the plant (one period's distance)."""
     s = fresh("lv1")
     p, d, ops = s.p, s.d, s.ops
     ranges = s.ranges()
@@ -73,25 +77,51 @@ def _live1_queries() -> list[Query]:
     outside = [z3.Not(door_transit.in_zone(g, inputs.x, inputs.y, ops))
                for g in door_transit.door_geometry(executor_world().doors, p)]
     dx, dy = inputs.goal_dx, inputs.goal_dy
+    v_max, w_max = p.exact("motion.max_speed"), p.exact("motion.max_turn_rate")
+    cruising = [inputs.v >= V_LIVE, inputs.v <= v_max]
     ahead = [inputs.has_goal, dx > 0, dx * dx + dy * dy >= D0 * D0, dy <= tan0 * dx, -dy <= tan0 * dx,
-             inputs.goal_bearing <= beta0, inputs.goal_bearing >= -beta0,
-             inputs.v >= V_LIVE, inputs.v <= p.exact("motion.max_speed")]
+             inputs.goal_bearing <= beta0, inputs.goal_bearing >= -beta0, *cruising]
     _, arb = arbiter.arbitrate(listed, states, inputs, d, ops)
-    g = arb.governed
+    dist = ops.sqrt(dx * dx + dy * dy)  # move's own root of the squared distance (the same variable)
+    # only move's root is needed: the governor's roots are left free, which makes the statement stronger
+    hyps = [*s.hyps, dist >= 0, dist * dist == dx * dx + dy * dy, *ok, *_open(s, ranges), *idle, *outside, *ahead]
+    queries = [
+        Query.valid(f"open space, subgoal ahead: move wins ({' > '.join(names)}) and proposes between "
+                    f"{float(V_LIVE)} m/s and max_speed, turning within max_turn_rate", hyps,
+                    z3.And(arb.winner == names.index("move"), arb.v >= V_LIVE, arb.v <= v_max,
+                           arb.omega <= w_max, arb.omega >= -w_max)),
+    ]
+    g_s = fresh("lv1g")
+    g_ranges = g_s.ranges()
+    v, w, u = g_s.real("lv1g_v", lo=V_LIVE, hi=v_max), g_s.real("lv1g_w", lo=-w_max, hi=w_max), \
+        g_s.real("lv1g_u", lo=V_LIVE, hi=v_max)
+    g = governor.govern(v, w, g_ranges, g_s.d, g_s.ops, speed=u)
+    free = common.free_distance(g_ranges, g_s.d.ahead_terms, g_s.d, g_s.ops)
+    corridor = governor.max_safe_speed(free, g_s.d, g_s.ops)  # the governor's own root (the same variable)
+    f_s = fresh("lv1f")
+    f0 = f_s.real("lv1f_free", lo=OPEN_FREE, hi=p.exact("sonar.max_range"))
+    f_speed = governor.max_safe_speed(f0, f_s.d, f_s.ops)
+    queries += [
+        Query.valid(f"open space: the free distance ahead is at least {float(OPEN_FREE)} m",
+                    [*g_s.hyps, *_open(g_s, g_ranges)], free >= OPEN_FREE),
+        Query.valid(f"a free distance of {float(OPEN_FREE)} m or more allows max_speed", f_s.all_hyps(),
+                    f_speed >= v_max),
+        Query.valid("open space, cruising, corridor bound >= max_speed: the governor passes such a proposal "
+                    "unchanged (no clamp)", [*g_s.hyps, *_open(g_s, g_ranges), corridor >= v_max],
+                    z3.And(g.v == v, g.omega == w, z3.Not(g.clamped))),
+    ]
     period = p.exact("timing.control_period")
-    after, x = plant.step(plant.DriveState(inputs.v, z3.Real("lv1_w0")), g.v, g.omega, ops.const(period),
-                          plant.constants(p, ops), ops)
-    hyps = [*s.all_hyps(), *ok, *_open(s, ranges), *idle, *outside, *ahead]
-    v_max = p.exact("motion.max_speed")
-    return [
-        Query.valid(f"open space, subgoal ahead: move wins ({' > '.join(names)})", hyps,
-                    arb.winner == names.index("move")),
-        Query.valid(f"the governor does not clamp, and the command is at least {float(V_LIVE)} m/s",
-                    hyps, z3.And(g.v == arb.v, g.omega == arb.omega, g.v >= V_LIVE)),
-        Query.valid("one control period of the shipped plant travels between V_LIVE T and max_speed T",
-                    hyps, z3.And(x >= V_LIVE * period, x <= v_max * period, after.v >= V_LIVE)),
+    k_s = fresh("lv1k")
+    u0, c = k_s.real("lv1k_u", lo=V_LIVE, hi=v_max), k_s.real("lv1k_c", lo=V_LIVE, hi=v_max)
+    after, x = plant.step(plant.DriveState(u0, k_s.real("lv1k_w0")), c, k_s.real("lv1k_cw"),
+                          k_s.ops.const(period), plant.constants(p, k_s.ops), k_s.ops)
+    queries += [
+        Query.valid("one control period of the shipped plant from a cruising speed under such a command travels "
+                    "between V_LIVE T and max_speed T", k_s.all_hyps(),
+                    z3.And(x >= V_LIVE * period, x <= v_max * period, after.v >= V_LIVE)),
         _progress_query(s, period),
     ]
+    return queries
 
 
 def _progress_query(s: Symbolic, period: Fraction) -> Query:

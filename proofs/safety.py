@@ -204,32 +204,48 @@ def _relative(bearing: float, backwards: bool) -> float:
     return abs(math.remainder(bearing - (math.pi if backwards else 0.0), 2.0 * math.pi))
 
 
-def _sensor_bound(s: Symbolic, ranges: tuple[Any, ...], index: int, backwards: bool, limit: Any) -> Any:
-    """The shipped passive bound of one sonar alone (the direction's limit when the governor has no term for it)."""
-    terms = tuple(t for t in (s.d.passive_behind if backwards else s.d.passive_ahead) if t.index == index)
+def _sensor_bound(s: Symbolic, ranges: tuple[Any, ...], index: int, backwards: bool, limit: Any,
+                  moving: bool) -> Any:
+    """The shipped per-sonar bound of one sonar alone (the direction's limit when the governor has no term for it)."""
+    d = s.d
+    pool = (d.passive_behind if backwards else d.passive_ahead) if moving else (
+        d.static_behind if backwards else d.static_ahead)
+    terms = tuple(t for t in pool if t.index == index)
     return governor.passive_speed(ranges, terms, s.d, s.ops) if terms else limit
 
 
-def _omni_query(index: int, backwards: bool, binary: bool) -> Query:
-    """One sonar's echo, an obstacle closing at <= V from it: no contact before the robot has stopped."""
-    tag = f"om{'b' if backwards else 'f'}{'x' if binary else ''}{index}"
+def _spread(p: Any, backwards: bool) -> Fraction:
+    """The heading change before the stop, from robot.toml (exact): max_turn_rate (tau + (u + A tau) / b)."""
+    a, b, tau = p.exact("motion.max_accel"), p.exact("motion.max_brake"), p.exact("timing.reaction_latency")
+    u = p.exact("motion.max_reverse_speed" if backwards else "motion.max_speed")
+    return p.exact("motion.max_turn_rate") * (tau + (u + a * tau) / b)
+
+
+def _omni_query(index: int, backwards: bool, binary: bool, moving: bool = True) -> Query:
+    """One sonar's echo, an obstacle at it (closing at <= V, or still): no contact before the robot has stopped.
+
+    The robot's path may turn at up to max_turn_rate: its displacement towards the echo is at most the path length
+    times ``c``, the largest cosine between a direction within the heading spread and one within the beam.
+    """
+    tag = f"om{'' if moving else 's'}{'b' if backwards else 'f'}{'x' if binary else ''}{index}"
     s = fresh(tag, ops=BinaryOps(tag) if binary else None)
     p = s.p
     a, b, tau, _, big_v = _consts(s)
+    big_v = big_v if moving else Fraction(0)
     limit = p.exact("motion.max_reverse_speed" if backwards else "motion.max_speed")
     half = p.sonar_beam_width / 2.0
     g_lo = enclose(math.cos(half))[0]  # rim-to-obstacle gap >= cos(w/2) r (the transducer sits on the rim)
-    off = max(0.0, _relative(p.sonar_bearings[index], backwards) - half)
-    c_hi = enclose(math.cos(off))[1] if off < math.pi / 2.0 else Fraction(0)  # travel's share towards the echo
+    off = max(0.0, _relative(p.sonar_bearings[index], backwards) - half - float(_spread(p, backwards)))
+    c_hi = enclose(math.cos(off))[1] if off < math.pi / 2.0 else Fraction(0)  # the path's share towards the echo
     ranges = s.ranges(f"{tag}_r")
     r = ranges[index]
     v0 = s.real(f"{tag}_v0", lo=0, hi=limit)
-    bound = _sensor_bound(s, ranges, index, backwards, limit)
+    bound = _sensor_bound(s, ranges, index, backwards, limit, moving)
     gap0 = s.real(f"{tag}_gap0")  # true initial gap between the rim and the obstacle
     t = s.real(f"{tag}_t", lo=0)  # any instant before the robot has stopped
-    x1 = s.real(f"{tag}_x1", lo=0)  # displacement during the latency
+    x1 = s.real(f"{tag}_x1", lo=0)  # path length during the latency
     v1 = s.real(f"{tag}_v1", lo=0)  # speed when braking starts
-    x = s.real(f"{tag}_x", lo=0)  # displacement along the direction of travel at t
+    x = s.real(f"{tag}_x", lo=0)  # path length at t
     q = z3.Real(f"{tag}_q")  # how far the obstacle has closed in by t
     model = [
         r > s.d.blanking, gap0 >= g_lo * r, v0 <= bound,
@@ -240,23 +256,41 @@ def _omni_query(index: int, backwards: bool, binary: bool) -> Query:
         q <= big_v * t,  # the obstacle: straight-line bound in speed
     ]
     side = ("behind" if backwards else "ahead") + (", binary64 constants" if binary else "")
-    return Query.valid(f"sonar {index} ({math.degrees(p.sonar_bearings[index]):.0f} deg), travel {side}: "
-                       "gap > 0 until stopped", [*s.all_hyps(), *model], gap0 - c_hi * x - q > 0)
+    return Query.valid(f"sonar {index} ({math.degrees(p.sonar_bearings[index]):.0f} deg), "
+                       f"{'moving' if moving else 'still'} obstacle, path {side} turning: gap > 0 until stopped",
+                       [*s.all_hyps(), *model], gap0 - c_hi * x - q > 0)
 
 
-def _blanked_query(backwards: bool) -> Query:
-    s = fresh("omz" + ("b" if backwards else "f"))
+def _spread_query(backwards: bool) -> Query:
+    """Until the stop the heading turns at most the spread the proofs (and the governor's terms) allow for."""
+    s = fresh("spr" + ("b" if backwards else "f"))
+    p = s.p
+    a, b, tau, _, _ = _consts(s)
+    u = p.exact("motion.max_reverse_speed" if backwards else "motion.max_speed")
+    v0, v1, t = s.real("spr_v0", lo=0, hi=u), s.real("spr_v1", lo=0), s.real("spr_t", lo=0)
+    hyps = [*s.all_hyps(), v1 <= v0 + a * tau, t <= tau + v1 / b]
+    return Query.valid(f"turning at most max_turn_rate until the stop, the heading changes at most "
+                       f"{float(_spread(p, backwards)):.3f} rad ({'behind' if backwards else 'ahead'})", hyps,
+                       p.exact("motion.max_turn_rate") * t <= _spread(p, backwards))
+
+
+def _blanked_query(backwards: bool, moving: bool = True) -> Query:
+    s = fresh("omz" + ("" if moving else "s") + ("b" if backwards else "f"))
     ranges = s.ranges(s.ops.prefix + "_r")
-    terms = s.d.passive_behind if backwards else s.d.passive_ahead
+    d = s.d
+    terms = (d.passive_behind if backwards else d.passive_ahead) if moving else (
+        d.static_behind if backwards else d.static_ahead)
     speed = governor.passive_speed(ranges, terms, s.d, s.ops)
-    blanked = z3.Or(*[r <= s.d.blanking for r in ranges])
-    return Query.valid(f"a reading within the blanking distance stops travel {'behind' if backwards else 'ahead'}",
+    blanked = z3.Or(*[ranges[t.index] <= s.d.blanking for t in terms])
+    return Query.valid(f"a reading of a sonar with a term within the blanking distance stops travel "
+                       f"{'behind' if backwards else 'ahead'} ({'moving' if moving else 'still'} obstacles)",
                        [*s.all_hyps(), blanked], speed == 0)
 
 
-def _omni_queries(backwards: bool) -> list[Query]:
+def _omni_queries(backwards: bool, moving: bool = True) -> list[Query]:
     sonars = range(robot().sonar_count)
-    return [*(_omni_query(i, backwards, binary) for binary in (False, True) for i in sonars), _blanked_query(backwards)]
+    return [*(_omni_query(i, backwards, binary, moving) for binary in (False, True) for i in sonars),
+            _blanked_query(backwards, moving), _spread_query(backwards)]
 
 
 def _top_speed_queries() -> list[Query]:
@@ -374,14 +408,25 @@ def obligations() -> list[Obligation]:
                      "obstacles move at most V = person_speed towards the robot; sensed obstacles only; straight-line "
                      "travel; one cycle of the shipped plant of length <= tau (TIME-1)",
                      _passive_queries),
-        from_queries("SAFE-2/omni", ["SAFE-2"],
-                     "passive safety from every bearing: at a speed within a sonar's passive_speed, an obstacle it "
-                     "senses closing at <= V cannot reach the robot before it has stopped (each of the 12 sonars, "
-                     "travel ahead and behind, decimal and binary64 constants); a blanked reading gives speed 0",
-                     "speed when sensed within the bound; latency tau with acceleration <= A, then braking b, "
-                     "straight-line travel; a point obstacle moving at <= V = person_speed in any direction; its rim "
-                     "gap >= cos(w/2) r and its direction from the centre within the beam; reading above min range",
+        from_queries("SAFE-2/omni", ["SAFE-2", "SAFE-7"],
+                     "passive safety from every bearing along turning paths: at a speed within a sonar's "
+                     "passive_speed, an obstacle it senses closing at <= V cannot reach the robot before it has "
+                     "stopped (each of the 12 sonars, travel ahead and behind, decimal and binary64 constants); a "
+                     "blanked reading gives speed 0",
+                     "speed when sensed within the bound; latency tau with acceleration <= A, then braking b; the "
+                     "path turns at most max_turn_rate until the stop; a point obstacle moving at <= V = "
+                     "person_speed in any direction; its rim gap >= cos(w/2) r and its direction from the centre "
+                     "within the beam; reading above min range",
                      lambda: [*_omni_queries(False), *_omni_queries(True)]),
+        from_queries("SAFE-7/arc", ["SAFE-7"],
+                     "static safety along turning paths: at a speed within a sonar's still-obstacle bound, the robot "
+                     "turning at up to max_turn_rate while it moves and brakes cannot reach an obstacle that sonar "
+                     "senses before it has stopped (each sonar with a term, ahead and behind, decimal and binary64); "
+                     "the heading spread covers the stop; a blanked reading gives speed 0",
+                     "speed when sensed within the bound; latency tau with acceleration <= A, then braking b; "
+                     "|omega| <= max_turn_rate throughout; still point obstacles; rim gap >= cos(w/2) r, direction "
+                     "within the beam; reading above min range",
+                     lambda: [*_omni_queries(False, False), *_omni_queries(True, False)]),
         from_queries("SAFE-3/top-speed", ["SAFE-3"],
                      "latency sets a top speed: v_max = max_safe_speed(escape - min range) stops before the sonar's "
                      "minimum range, max_speed <= v_max, and every speed above v_max has a counterexample",

@@ -12,9 +12,11 @@ forward speed to the largest ``v >= 0`` with ``stop_distance(v) + margin <= d_ah
 speed likewise with ``d_behind``, where ``d_ahead`` / ``d_behind`` are the free corridor distances of
 :func:`ark.behaviours.common.free_distance`; it also limits ``v`` and ``omega`` to the command limits.
 
-A moving obstacle need not come from the corridor: with ``passive`` the governor also bounds the speed
+The robot need not stay in the straight corridor (it turns at up to ``max_turn_rate`` while it moves and
+while it brakes), and a moving obstacle need not come from the corridor: the governor also bounds the speed
 by every sonar, whatever its bearing (:func:`passive_speed`): the robot must be able to stop before an
-obstacle closing at ``V`` from that echo reaches it, counting its own displacement towards the echo.
+obstacle at that echo (standing still, or with ``passive`` closing at ``V``) reaches it, counting its own
+displacement towards the echo along a path that turns.
 A reading at or below the sonar's minimum range counts as range 0 in both bounds.
 
 Given the base's current ``speed``, a speed the bound no longer allows (the obstacle came nearer than the
@@ -81,7 +83,8 @@ def govern(v: R, omega: R, ranges: tuple[R, ...], d: Derived[R], ops: Ops[R, B],
            passive: bool = False, speed: R | None = None) -> Governed[R, B]:
     """Clamp a proposed ``(v, omega)`` to the command limits and to the stopping-distance bound.
 
-    With ``passive`` the bounds are also limited by :func:`passive_speed` over every sonar. With the base's
+    The bounds are also limited by :func:`passive_speed` over every sonar (still obstacles; with ``passive``
+    obstacles closing at ``V``). With the base's
     current ``speed``, a direction whose bound that speed exceeds gets the bound 0 (brake; see the module
     docstring).
     """
@@ -89,9 +92,9 @@ def govern(v: R, omega: R, ranges: tuple[R, ...], d: Derived[R], ops: Ops[R, B],
                                                   passive=passive))
     v_behind = ops.min(d.max_reverse_speed, max_safe_speed(free_distance(ranges, d.behind_terms, d, ops), d, ops,
                                                            passive=passive))
-    if passive:  # moving obstacles may come from any side, not only along the corridor
-        v_ahead = ops.min(v_ahead, passive_speed(ranges, d.passive_ahead, d, ops))
-        v_behind = ops.min(v_behind, passive_speed(ranges, d.passive_behind, d, ops))
+    # a path that turns leaves the straight corridor: every sonar bounds the speed too (still or moving obstacles)
+    v_ahead = ops.min(v_ahead, passive_speed(ranges, d.passive_ahead if passive else d.static_ahead, d, ops))
+    v_behind = ops.min(v_behind, passive_speed(ranges, d.passive_behind if passive else d.static_behind, d, ops))
     if speed is not None:
         v_ahead = ops.ite(ops.gt(speed, v_ahead), d.zero, v_ahead)
         v_behind = ops.ite(ops.gt(ops.neg(speed), v_behind), d.zero, v_behind)

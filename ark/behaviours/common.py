@@ -40,6 +40,7 @@ __all__ = [
     "clamp",
     "derive",
     "free_distance",
+    "heading_spread",
     "idle_proposal",
     "min_of",
 ]
@@ -126,9 +127,11 @@ class PassiveTerm(Generic[R]):
     An echo at range ``r`` on relative bearing ``b'`` (from the direction of travel) may be an obstacle
     closing at up to ``V``. Within ``tau + (v + A tau) / b`` the robot has stopped; by then the obstacle
     has come ``V v / b + (A/b + 1) tau V`` nearer and the robot has moved at most ``S(v) = v^2 / (2b) +
-    (A/b + 1)(A tau^2 / 2 + tau v)`` along its way, of which at most ``c = max(0, cos(max(0, |b'| -
-    w/2)))`` points towards the echo (the obstacle point's direction from the centre lies within the
-    beam). The gap from the rim to the echo is at least ``g r`` with ``g = cos(w/2)`` (the transducer
+    (A/b + 1)(A tau^2 / 2 + tau v)`` along its path, of which at most ``c = max(0, cos(max(0, |b'| - w/2 -
+    phi)))`` points towards the echo: the obstacle point's direction from the centre lies within the beam, and
+    the path's direction within ``phi`` (:func:`heading_spread`) of the heading, since it turns at most
+    ``max_turn_rate`` until it stops; the displacement along a direction is at most the path length times the
+    largest cosine, so no trigonometry of the path is needed. The gap from the rim to the echo is at least ``g r`` with ``g = cos(w/2)`` (the transducer
     sits on the rim). Below the speed limit ``u`` of that direction ``v^2 <= u v``, so ``S(v) <= (u /
     (2b) + (A/b + 1) tau) v + (A/b + 1) A tau^2 / 2``, and the quadratic need is bounded by a line:
     ``qb v + qc <= g r`` with ``qb = c (u / (2b) + (A/b + 1) tau) + V / b`` and ``qc = c (A/b + 1) A tau^2 / 2
@@ -141,18 +144,40 @@ class PassiveTerm(Generic[R]):
     scale: R
 
 
-def _passive_terms(p: RobotParams, backwards: bool, ops: Ops[R, Any]) -> tuple[PassiveTerm[R], ...]:
+def heading_spread(p: RobotParams, backwards: bool) -> float:
+    """How far the heading can turn before the robot has stopped, at ``max_turn_rate`` throughout (radians).
+
+    From a speed within the direction's limit ``u`` the robot stops within ``tau + (u + A tau) / b`` (the
+    latency at up to ``A``, then braking at ``b``); turning at up to ``max_turn_rate`` meanwhile, every
+    direction of its path lies within this angle of the heading it had when the reading was taken.
+    """
+    a, b, tau = p.max_accel, p.max_brake, p.reaction_latency
+    limit = p.max_reverse_speed if backwards else p.max_speed
+    return p.max_turn_rate * (tau + (limit + a * tau) / b)
+
+
+def _passive_terms(p: RobotParams, backwards: bool, ops: Ops[R, Any], *,
+                   moving: bool = True) -> tuple[PassiveTerm[R], ...]:
+    """Per-sonar speed bounds along a direction of travel, for paths that turn (see :class:`PassiveTerm`).
+
+    ``moving``: obstacles close at up to ``V`` (passive safety); else they stand still (static safety), and a
+    sonar whose beam the path can never turn towards (``c = 0``) bounds nothing and gets no term.
+    """
     a, b, tau = p.exact("motion.max_accel"), p.exact("motion.max_brake"), p.exact("timing.reaction_latency")
-    big_v, margin = p.exact("safety.person_speed"), p.exact("safety.governor_margin")
+    big_v = p.exact("safety.person_speed") if moving else Fraction(0)
+    margin = p.exact("safety.governor_margin")
     limit = p.exact("motion.max_reverse_speed" if backwards else "motion.max_speed")
     ab1 = a / b + 1
     half = p.sonar_beam_width / 2.0
+    spread = heading_spread(p, backwards)
     g = Fraction(math.cos(half))
     terms = []
     for i, bearing in enumerate(p.sonar_bearings):
         rel = abs(math.remainder(bearing - (math.pi if backwards else 0.0), 2.0 * math.pi))
-        off = max(0.0, rel - half)
+        off = max(0.0, rel - half - spread)  # the path's direction can come this near the beam's edge
         c = Fraction(math.cos(off)) if off < math.pi / 2.0 else Fraction(0)
+        if c == 0 and not moving:
+            continue
         qb = c * (limit / (2 * b) + ab1 * tau) + big_v / b
         qc = c * ab1 * a * tau * tau / 2 + ab1 * tau * big_v + margin
         terms.append(PassiveTerm(i, ops.const(qc / g), ops.const(g / qb)))
@@ -218,6 +243,9 @@ class Derived(Generic[R]):
     blanking: R
     passive_ahead: tuple[PassiveTerm[R], ...]  # per sonar, for forward travel (passive safety, every direction)
     passive_behind: tuple[PassiveTerm[R], ...]  # per sonar, for reverse travel
+    # the same bounds with still obstacles (V = 0): they cover a path that turns out of the straight corridor
+    static_ahead: tuple[PassiveTerm[R], ...]
+    static_behind: tuple[PassiveTerm[R], ...]
 
 
 def derive(p: RobotParams, ops: Ops[R, B]) -> Derived[R]:
@@ -289,6 +317,8 @@ def derive(p: RobotParams, ops: Ops[R, B]) -> Derived[R]:
         blanking=ops.const(Fraction(math.nextafter(p.sonar_min_range, math.inf))),
         passive_ahead=_passive_terms(p, False, ops),
         passive_behind=_passive_terms(p, True, ops),
+        static_ahead=_passive_terms(p, False, ops, moving=False),
+        static_behind=_passive_terms(p, True, ops, moving=False),
     )
 
 
