@@ -51,7 +51,8 @@ def _priorities(order: tuple[Any, ...]) -> Iterator[None]:
         yield
 
 
-def _no_governor(v: Any, omega: Any, ranges: Any, d: Any, ops: Any, *, passive: bool = False) -> Any:
+def _no_governor(v: Any, omega: Any, ranges: Any, d: Any, ops: Any, *, passive: bool = False,
+                 speed: Any = None) -> Any:
     return governor.Governed(v, omega, ops.false, d.max_speed, d.max_reverse_speed)
 
 

@@ -125,17 +125,17 @@ class PassiveTerm(Generic[R]):
     """How one sonar bounds the speed along a direction of travel when obstacles move (passive safety).
 
     An echo at range ``r`` on relative bearing ``b'`` (from the direction of travel) may be an obstacle
-    closing at up to ``V``. Within ``tau + (v + A tau) / b`` the robot has stopped; by then the obstacle
-    has come ``V v / b + (A/b + 1) tau V`` nearer and the robot has moved at most ``S(v) = v^2 / (2b) +
-    (A/b + 1)(A tau^2 / 2 + tau v)`` along its path, of which at most ``c = max(0, cos(max(0, |b'| - w/2 -
-    phi)))`` points towards the echo: the obstacle point's direction from the centre lies within the beam, and
-    the path's direction within ``phi`` (:func:`heading_spread`) of the heading, since it turns at most
-    ``max_turn_rate`` until it stops; the displacement along a direction is at most the path length times the
-    largest cosine, so no trigonometry of the path is needed. The gap from the rim to the echo is at least ``g r`` with ``g = cos(w/2)`` (the transducer
-    sits on the rim). Below the speed limit ``u`` of that direction ``v^2 <= u v``, so ``S(v) <= (u /
-    (2b) + (A/b + 1) tau) v + (A/b + 1) A tau^2 / 2``, and the quadratic need is bounded by a line:
-    ``qb v + qc <= g r`` with ``qb = c (u / (2b) + (A/b + 1) tau) + V / b`` and ``qc = c (A/b + 1) A tau^2 / 2
-    + (A/b + 1) tau V + margin``. Stored as ``reach = qc / g`` and ``scale = g / qb``: the speed bound is
+    closing at up to ``V``. Within ``tau + (v + A tau) / b`` the robot has stopped; by then the obstacle has
+    come ``V v / b + (A/b + 1) tau V`` nearer and the robot has moved at most ``S(v) = v^2 / (2b) + (A/b + 1)(A
+    tau^2 / 2 + tau v)`` along its path, of which at most ``c = max(0, cos(max(0, |b'| - w/2 - phi)))`` points
+    towards the echo: the obstacle point's direction from the centre lies within the beam, and the path's
+    direction within ``phi`` (:func:`heading_spread`) of the heading, since it turns at most ``max_turn_rate``
+    until it stops; the displacement along a direction is at most the path length times the largest cosine, so
+    no trigonometry of the path is needed. The gap from the rim to the echo is at least ``g r`` with ``g =
+    cos(w/2)`` (the transducer sits on the rim). Below the speed limit ``u`` of that direction ``v^2 <= u v``,
+    so ``S(v) <= (u / (2b) + (A/b + 1) tau) v + (A/b + 1) A tau^2 / 2``, and the quadratic need is bounded by a
+    line: ``qb v + qc <= g r`` with ``qb = c (u / (2b) + (A/b + 1) tau) + V / b`` and ``qc = c (A/b + 1) A tau^2
+    / 2 + (A/b + 1) tau V + margin``. Stored as ``reach = qc / g`` and ``scale = g / qb``: the speed bound is
     ``max(0, (r - reach) * scale)`` (linear, so no square root for the proofs).
     """
 

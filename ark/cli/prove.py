@@ -4,9 +4,9 @@ Options: ``--json`` (machine-readable), ``--only ID`` (an obligation ID or a spe
 ``--mutants`` (run the seeded-fault catalogue and print the mutation score), ``--write-report`` (write
 ``proofs/REPORT.md`` and the untracked ``proofs/timings.json``), ``--check-report`` (fail if
 ``proofs/REPORT.md`` differs from this run in a result, a statement, a constant of ``spec/robot.toml`` or a
-proved source file's hash; timings are never compared), ``--no-trace`` (skip the traceability check).
-Exit 0 when everything is proved (and, for ``--mutants``, every mutant is killed), 1 otherwise, 2 for an
-unknown ``--only`` ID.
+proved source file's hash; timings are never compared), ``--no-trace`` (skip the traceability check), ``--jobs
+N`` (worker processes for the obligations; default two where there are two cores). Exit 0 when everything is
+proved (and, for ``--mutants``, every mutant is killed), 1 otherwise, 2 for an unknown ``--only`` ID.
 """
 
 from __future__ import annotations
@@ -31,6 +31,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--check-report", action="store_true",
                         help="exit 1 when proofs/REPORT.md differs from this run (results, constants, file hashes)")
     parser.add_argument("--no-trace", action="store_true", help="skip the spec traceability check")
+    parser.add_argument("--jobs", type=int, default=0, metavar="N",
+                        help="worker processes for the obligations (default: 2 where there are two cores)")
 
 
 def _select(obligations: list[Any], only: list[str]) -> list[Any] | None:
@@ -81,7 +83,7 @@ def _run_mutants(as_json: bool) -> int:
 
 def run(args: argparse.Namespace) -> int:
     """Run the obligations (or the mutants); returns the exit code."""
-    from ark.verify import registry, report, symbolic, trace
+    from ark.verify import api, registry, report, symbolic, trace
 
     if not registry.PROOFS_DIR.is_dir():
         print(f"ark prove: error: the proof modules are not here ({registry.PROOFS_DIR}): run from a source checkout",
@@ -94,9 +96,8 @@ def run(args: argparse.Namespace) -> int:
     if chosen is None:
         return 2
     start = time.perf_counter()
-    results = []
-    for ob in chosen:
-        results.append((ob, ob.run()))
+    jobs = args.jobs if args.jobs > 0 else api.default_jobs()
+    results = list(zip(chosen, api.run_obligations(chosen, jobs=jobs), strict=True))
     total = time.perf_counter() - start
     ok = all(out.proved for _, out in results)
 

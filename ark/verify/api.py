@@ -10,14 +10,17 @@ needs nothing else: ``all(o.proved for o in prove_all(p).values())``, or the fai
 
 from __future__ import annotations
 
+import multiprocessing
+import os
 from collections.abc import Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager
 
 from ark.params import RobotParams
 from ark.verify import registry, symbolic
 from ark.verify.obligation import Obligation, Outcome
 
-__all__ = ["failed", "prove_all", "robot_params"]
+__all__ = ["default_jobs", "failed", "prove_all", "robot_params", "run_obligations", "select"]
 
 
 @contextmanager
@@ -41,10 +44,29 @@ def select(obligations: Sequence[Obligation], only: Sequence[str]) -> list[Oblig
     return [ob for ob in obligations if ob.id in only or any(s in only for s in ob.spec_ids)]
 
 
-def prove_all(params: RobotParams | None = None, *, only: Sequence[str] = ()) -> dict[str, Outcome]:
+def default_jobs() -> int:
+    """Worker processes for a run: two where the machine has them (obligations are independent)."""
+    return max(1, min(2, os.cpu_count() or 1))
+
+
+def _run_one(oid: str) -> Outcome:
+    # a forked worker sees the parent's loaded (and, under a mutant or other parameters, patched) modules
+    return next(ob for ob in registry.load_obligations() if ob.id == oid).run()
+
+
+def run_obligations(obligations: Sequence[Obligation], *, jobs: int = 1) -> list[Outcome]:
+    """Each obligation's outcome, in order; with ``jobs > 1`` in that many forked worker processes."""
+    if jobs <= 1 or len(obligations) < 2 or "fork" not in multiprocessing.get_all_start_methods():
+        return [ob.run() for ob in obligations]
+    with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("fork")) as pool:
+        return list(pool.map(_run_one, [ob.id for ob in obligations]))
+
+
+def prove_all(params: RobotParams | None = None, *, only: Sequence[str] = (), jobs: int = 1) -> dict[str, Outcome]:
     """Every obligation's outcome for ``params``, keyed by obligation ID, in registry order."""
     with robot_params(params):
-        return {ob.id: ob.run() for ob in select(registry.load_obligations(), only)}
+        chosen = select(registry.load_obligations(), only)
+        return dict(zip([ob.id for ob in chosen], run_obligations(chosen, jobs=jobs), strict=True))
 
 
 def failed(outcomes: dict[str, Outcome]) -> list[str]:

@@ -1,10 +1,12 @@
 """The mutant catalogue: seeded faults in the shipped transition code that the proofs must catch.
 
-Each :class:`Mutant` is a context manager factory that patches the code (swaps a function, a constant or
-a priority list in the module where the code looks it up) and restores it on exit. Running a mutant
-re-runs the obligations it names (their z3 queries are rebuilt from the patched code); the mutant is
-*killed* when at least one of them fails. The mutation score is killed / total; the catalogue's
-faults are listed in :func:`catalogue`, defined in ``proofs/mutants.py`` next to the obligations.
+Each :class:`Mutant` is a context manager factory that patches the code (swaps a function, a constant or a
+priority list in the module where the code looks it up) and restores it on exit. Running a mutant re-runs the
+obligations it names (their z3 queries are rebuilt from the patched code); the mutant is *killed* when at
+least one of them fails on a counterexample, a missing witness or a solver verdict (a failure to build the
+obligation, e.g. a patched function with the wrong signature, is no kill). The mutation score is killed /
+total; the catalogue's faults are listed in :func:`catalogue`, defined in ``proofs/mutants.py`` next to the
+obligations.
 """
 
 from __future__ import annotations
@@ -68,7 +70,9 @@ def run_mutant(mutant: Mutant, by_id: dict[str, Obligation], *, stop_early: bool
         return MutantResult(mutant, [], time.perf_counter() - start, f"{type(exc).__name__}: {exc}")
     try:
         for oid in mutant.killers:
-            if not by_id[oid].run().proved:
+            outcome = by_id[oid].run()
+            # a mutant that breaks the proof's construction (a TypeError, ...) is not caught by the theorem
+            if not outcome.proved and not any(p.name == "build" for p in outcome.failures()):
                 killed_by.append(oid)
                 if stop_early:
                     break

@@ -52,8 +52,9 @@ with the same ops; exact rationals from ``robot.toml`` on z3):
 * ``ark.behaviours.escape.step / avoid.step / move.step(state, inputs, d, ops) -> (state', Proposal)``;
 * ``ark.arbiter.arbiter.arbitrate(behaviours, states, inputs, d, ops) -> (states', Arbitration)``
   (``Arbitration.winner`` index, ``v``/``omega`` before the governor, ``governed`` after it);
-* ``ark.arbiter.governor.govern(v, omega, ranges, d, ops)``, ``stop_distance(v, d, ops)``,
+* ``ark.arbiter.governor.govern(v, omega, ranges, d, ops, speed=)``, ``stop_distance(v, d, ops)``,
   ``max_safe_speed(free, d, ops)``; ``ark.behaviours.common.free_distance(ranges, d.ahead_terms, d, ops)``;
+* ``ark.plant.step(state, command_v, command_omega, t, k, ops)``: the drive model (``k = plant.constants(p, ops)``);
 * ``ark.arbiter.progress.step(state, dist=, stamp=, has_goal=, goal_changed=, escape_started=, no_room=,
   d=, ops=)``: the BLOCKED rule.
 

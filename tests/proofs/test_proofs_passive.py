@@ -20,10 +20,12 @@ def test_omni_covers_every_sonar_both_ways() -> None:
 
 
 def test_passive_dominance_and_float_parts() -> None:
-    """ARB-3, SAFE-5: the passive dominance has a query per sonar and direction; SAFE-5 covers passive_speed."""
+    """ARB-3, SAFE-5, SAFE-7: the dominance has a query per sonar and direction (passive: all 12; still obstacles:
+    those the path can turn towards); SAFE-5 covers passive_speed."""
     dom = BY_ID["ARB-3/passive"].run()
     assert dom.proved
-    assert sum("passive_speed" in p.name and "vacuity" not in p.name for p in dom.parts) == 24
+    assert sum("passive bound" in p.name and "vacuity" not in p.name for p in dom.parts) == 24
+    assert sum("still-obstacle bound" in p.name and "vacuity" not in p.name for p in dom.parts) == 16  # SAFE-7
     flt = BY_ID["SAFE-5/float"].run()
     assert flt.proved
     assert sum(p.name.startswith("float passive_speed") and "vacuity" not in p.name for p in flt.parts) == 24
