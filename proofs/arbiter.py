@@ -103,10 +103,13 @@ def _dominance_queries() -> list[Query]:
         Query.valid("clamped is true exactly when the governed command differs from the proposal", structural,
                     g.clamped == z3.Or(g.v != arb.v, g.omega != arb.omega)),
         Query.valid("the command is within the command limits", structural, limits),
-        Query.valid("forward: the command's stop distance fits in the free distance ahead",
-                    [*s.all_hyps(), g.v > 0], governor.stop_distance(g.v, d, ops) <= ahead),
-        Query.valid("reverse: the command's stop distance fits in the free distance behind",
-                    [*s.all_hyps(), g.v < 0], governor.stop_distance(-g.v, d, ops) <= behind),
+        # the governor's own corridor roots (the same variables); with SAFE-1/root (a speed within
+        # max_safe_speed(free) has its stop distance within free) the command's stop distance fits
+        Query.valid("forward: the command is within the corridor bound ahead, min(max_speed, max_safe_speed(ahead))",
+                    [*structural, g.v > 0], g.v <= ops.min(d.max_speed, governor.max_safe_speed(ahead, d, ops))),
+        Query.valid("reverse: the command is within the corridor bound behind",
+                    [*structural, g.v < 0],
+                    -g.v <= ops.min(d.max_reverse_speed, governor.max_safe_speed(behind, d, ops))),
     ]
 
 
@@ -154,7 +157,8 @@ def obligations() -> list[Obligation]:
                      "equal inputs give equal commands", anything, _totality_queries),
         from_queries("ARB-3/dominance", ["ARB-3"],
                      "whatever the behaviours output, the command never exceeds the governor's bound (ahead and "
-                     "behind) nor the command limits; clamped says exactly when it changed",
+                     "behind: the corridor bound, whose stop distance fits by SAFE-1/root) nor the command limits; "
+                     "clamped says exactly when it changed",
                      anything, _dominance_queries),
         from_queries("ARB-3/passive", ["ARB-3", "SAFE-2", "SAFE-7"],
                      "whatever the behaviours output, the command's speed never exceeds any sonar's passive_speed "
