@@ -15,10 +15,14 @@ import z3
 
 from ark import params as params_mod
 from ark.behaviours import common
+
+# imported here, not on first use: a module importing names at load time while a mutant is applied would keep
+# the mutant's objects for good (ark.executor.controller binds DEFAULT_BEHAVIOURS when it is loaded)
+from ark.executor import controller as executor_controller
 from ark.params import RobotParams
 from ark.verify.z3_ops import Z3Ops
 
-__all__ = ["Symbolic", "enclose", "fresh", "robot"]
+__all__ = ["Symbolic", "enclose", "executor_behaviours", "executor_world", "fresh", "robot"]
 
 _ROBOT: list[RobotParams] = []
 
@@ -28,6 +32,26 @@ def robot() -> RobotParams:
     if not _ROBOT:
         _ROBOT.append(params_mod.load())
     return _ROBOT[0]
+
+
+def executor_world() -> Any:
+    """A 6 m x 4 m room split at x = 3 by a wall with one open 1 m door (from y = 1.5 to 2.5)."""
+    from ark.world.model import Door, Wall, World
+
+    walls = (Wall("south", (0.0, 0.0), (6.0, 0.0)), Wall("north", (0.0, 4.0), (6.0, 4.0)),
+             Wall("west", (0.0, 0.0), (0.0, 4.0)), Wall("east", (6.0, 0.0), (6.0, 4.0)),
+             Wall("mid_s", (3.0, 0.0), (3.0, 1.5)), Wall("mid_n", (3.0, 2.5), (3.0, 4.0)))
+    return World("one_door", (0.0, 6.0), (0.0, 4.0), None, (), walls, (), (),
+                  (Door("door", (3.0, 1.5), (3.0, 2.5), "open"),))
+
+
+def executor_behaviours() -> tuple[common.Behaviour, ...]:
+    """The priority list the executor runs for :func:`executor_world` (``controller_for``), highest first.
+
+    Whatever the shipped ``controller_for`` builds (looked up at call time, so a mutant of it is what the proofs
+    see): escape > avoid > door_transit > move.
+    """
+    return executor_controller.controller_for(executor_world(), robot()).config.behaviours
 
 
 def enclose(value: float, width: float = 1e-12) -> tuple[Fraction, Fraction]:
