@@ -14,7 +14,7 @@ from dataclasses import replace
 from fractions import Fraction
 from typing import Any
 
-from ark.arbiter import arbiter, controller, governor, progress
+from ark.arbiter import arbiter, controller, governor, guard, progress
 from ark.behaviours import avoid, common, escape, move
 from ark.verify import symbolic
 from ark.verify.mutants import Mutant, swap
@@ -115,6 +115,8 @@ def mutants() -> list[Mutant]:
                _derived(_margin(-1, latency=True)), ("SAFE-1/bound", "SAFE-1/forward")),
         Mutant("governor-disabled", "the arbiter passes the winning proposal through ungoverned",
                lambda: swap(arbiter, "govern", _no_governor), ("ARB-3/dominance",)),
+        Mutant("guard-passes-through", "the guard hands an untrusted controller's proposal on ungoverned",
+               lambda: swap(guard, "govern", _no_governor), ("GUARD-1/dominance",)),
         Mutant("passive-V-dropped", "passive safety without the obstacle-speed terms",
                _derived(lambda d, p, ops: {"qb_passive": d.qb, "qc_passive": d.qc}), ("SAFE-2/passive",)),
         Mutant("passive-ignores-side-sonars", "passive_speed ahead reads only the forward-facing sonars",

@@ -14,9 +14,9 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 
+from ark.cli import gating
 from ark.errors import ArkError
 
 __all__ = ["add_arguments", "run"]
@@ -35,12 +35,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--controller", metavar="MODULE:FACTORY",
                         help="fuzz your own controller: FACTORY(params) -> controller, importable from MODULE")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
+    gating.add_arguments(parser, guard=True)
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the campaign and report."""
-    from ark.sim.fuzz import load_factory, progress_bar, run_campaign
+    from ark.sim.fuzz import controller_option, progress_bar, run_campaign
     from ark.sim.properties import PROPERTIES
 
     props = tuple(p.strip() for p in args.props.split(",") if p.strip())
@@ -48,29 +49,38 @@ def run(args: argparse.Namespace) -> int:
     if unknown or not props:
         print(f"ark fuzz: error: unknown properties {unknown} (known: {', '.join(PROPERTIES)})", file=sys.stderr)
         return 2
-    if args.controller is not None and os.getcwd() not in sys.path:
-        sys.path.insert(0, os.getcwd())  # the console script's path does not hold the user's folder
     try:
-        factory = load_factory(args.controller) if args.controller is not None else None
+        factory = controller_option(args.controller, guard=args.guard)
     except ArkError as exc:
         print(f"ark fuzz: error: --controller: {exc}", file=sys.stderr)
         return 2
+    gated = gating.resolve(args, "fuzz")
+    if isinstance(gated, int):
+        return gated
+    params, verdict = gated
     try:
         result = run_campaign(args.examples, workers=args.workers, seed=args.seed, scheduler=args.scheduler,
                               props=props, corpus=args.corpus, specular=args.specular, controller=factory,
-                              progress=None if args.quiet or args.json else progress_bar)
+                              progress=None if args.quiet or args.json else progress_bar, params=params,
+                              unproved=args.unproved)
     except (ArkError, OSError) as exc:
         print(f"ark fuzz: error: {exc}", file=sys.stderr)
         return 2
     if args.json:
-        print(json.dumps(result.to_json(), indent=1))
+        print(json.dumps({**verdict.as_dict(), "guard": bool(args.guard), **result.to_json()}, indent=1))
     else:
         c = result.contacts
+        if not verdict.proved:
+            print(f"UNPROVED ({verdict.reason})")
+        if args.controller is not None:
+            print(f"controller {args.controller}, {'guarded by the proved governor' if args.guard else 'unguarded'}")
         print(f"{result.scenarios} scenarios, {result.sim_seconds / 3600.0:.3f} simulated hours in "
               f"{result.wall_seconds:.1f} s ({result.throughput:.2f} scenarios/s)")
         print(f"contacts: {c['sensed']} sensed, {c['unsensed']} unsensed, {c['moving']} moving; "
               f"BLOCKED rate {result.blocked_rate:.0%} ({result.outcomes['GOAL']} GOAL, "
               f"{result.outcomes['BLOCKED']} BLOCKED, {result.outcomes['timeout']} timeout)")
+        print(f"scenarios with a sensed contact: {result.with_sensed}/{result.scenarios}; "
+              f"assumption monitor tripped in {result.monitor_trips}")
         for f, path in zip(result.failures, result.written or [""] * len(result.failures), strict=True):
             print(f"FAILED {'; '.join(f['comment'])}" + (f"\n  replay: ark sim {path}" if path else ""))
     return 1 if result.failures else 0

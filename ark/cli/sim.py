@@ -11,6 +11,7 @@ import argparse
 import json
 import sys
 
+from ark.cli import gating
 from ark.errors import ArkError
 
 __all__ = ["add_arguments", "run"]
@@ -23,6 +24,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--trace", metavar="OUT", help="write the per-cycle trace as CSV")
     parser.add_argument("--duration", type=float, help="override the scenario's duration (seconds)")
     parser.add_argument("--json", action="store_true", help="print the outcome as JSON")
+    parser.add_argument("--controller", metavar="MODULE:FACTORY",
+                        help="run your own controller: FACTORY(params) -> controller, importable from MODULE")
+    gating.add_arguments(parser, guard=True)
 
 
 def _format_error(exc: ArkError, scenario: str) -> str:
@@ -40,15 +44,21 @@ def _format_error(exc: ArkError, scenario: str) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Run the scenario and report."""
+    from ark.sim.fuzz import controller_option
     from ark.sim.properties import check
     from ark.sim.runner import simulate
     from ark.sim.scenario import load_scenario
 
+    gated = gating.resolve(args, "sim")
+    if isinstance(gated, int):
+        return gated
+    params, verdict = gated
     try:
+        factory = controller_option(args.controller, guard=args.guard)
         scenario = load_scenario(args.scenario)
         if args.duration is not None and not args.duration > 0:
             raise ArkError(f"--duration must be positive, got {args.duration}")
-        result = simulate(scenario, duration=args.duration)
+        result = simulate(scenario, params, duration=args.duration, controller=factory, unproved=args.unproved)
         if args.trace:
             result.trace.write(args.trace)
         if args.plot:
@@ -61,6 +71,7 @@ def run(args: argparse.Namespace) -> int:
     failures = check(result, ("sensed-contact", "moving-contact", "governor"))
     if args.json:
         print(json.dumps({
+            **verdict.as_dict(), "monitor": [str(v) for v in result.violations],
             "outcome": result.outcome, "time": result.time, "distance": result.distance,
             "contacts": result.counts(), "failures": [str(f) for f in failures],
             "trace_sha256": result.trace.digest(),
@@ -69,6 +80,10 @@ def run(args: argparse.Namespace) -> int:
         }, indent=1))
     else:
         counts = result.counts()
+        if not verdict.proved:
+            print(f"UNPROVED ({verdict.reason})")
+        for v in result.violations:
+            print(f"  {v}")
         print(f"{result.outcome} after {result.time:.2f} s, {result.distance:.2f} m driven; contacts: "
               f"{counts['sensed']} sensed, {counts['unsensed']} unsensed, {counts['moving']} moving")
         for c in result.contacts:

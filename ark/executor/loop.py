@@ -14,9 +14,11 @@ from collections.abc import Callable, Sequence
 from typing import Protocol
 
 from ark.errors import InvalidArgument
+from ark.executor import monitor as monitor_mod
 from ark.executor.robot import Robot, read_percept
 from ark.params import RobotParams
 from ark.types import STOP, Command, Decision, Percept, Pose, Status
+from ark.verify import gate
 
 __all__ = ["Controller", "CycleObserver", "ReactiveLoop"]
 
@@ -50,22 +52,38 @@ CycleObserver = Callable[[Percept, Command, "Decision | None"], None]
 
 
 class ReactiveLoop:
-    """Run ``controller`` over ``robot`` every ``params.control_period`` seconds of robot time."""
+    """Run ``controller`` over ``robot`` every ``params.control_period`` seconds of robot time.
 
-    def __init__(self, robot: Robot, controller: Controller, params: RobotParams) -> None:
+    The parameters pass the proof gate first (:func:`ark.verify.gate.require`: refused with
+    :class:`~ark.verify.gate.UnprovedParams` unless ``unproved``; ``proof`` says which). Every cycle the
+    assumption monitor (:mod:`ark.executor.monitor`) judges the measurements; its first violation is kept
+    in ``violations`` and stops the robot from then on (observers see the winner ``monitor:<kind>``).
+    """
+
+    def __init__(self, robot: Robot, controller: Controller, params: RobotParams, *, unproved: bool = False) -> None:
+        self.proof = gate.require(params, unproved=unproved)
         self.robot = robot
         self.controller = controller
         self.period = params.control_period
         self.cycles = 0
         self.observers: list[CycleObserver] = []
+        self.violations: list[monitor_mod.Violation] = []
+        self._monitor = monitor_mod.config_for(params)
+        self._watch = monitor_mod.initial()
         self._now = robot.read_odometry().stamp
 
     def cycle(self) -> Command:
         """One control cycle; returns the command sent."""
         percept = read_percept(self.robot)
         command = self.controller.step(percept)
-        self.robot.send(command)
         decision: Decision | None = getattr(self.controller, "last_decision", None)
+        self._watch, found = monitor_mod.step(self._watch, percept, self._now, command, self._monitor)
+        self.violations += found
+        if self._watch.tripped is not None:  # the model no longer describes this robot: stop
+            decision = Decision(STOP, f"monitor:{self._watch.tripped.kind}", False, command)
+            command = STOP
+            self._watch = monitor_mod.MonitorState(self._watch.now, percept, STOP, self._watch.tripped)
+        self.robot.send(command)
         for observer in self.observers:
             observer(percept, command, decision)
         self.robot.wait(self.period)

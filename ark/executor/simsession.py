@@ -41,10 +41,12 @@ class SimSession:
     winners: dict[str, int] = field(default_factory=dict)
 
     @classmethod
-    def create(cls, world: World, params: RobotParams, start: Pose, scenario: Scenario | None = None) -> SimSession:
+    def create(cls, world: World, params: RobotParams, start: Pose, scenario: Scenario | None = None, *,
+               unproved: bool = False) -> SimSession:
         """A session with the robot at ``start``; the controller is told ``start`` with SETPOS.
 
         With people in the scenario the governor allows for them (passive safety), as the simulator does.
+        The parameters pass the proof gate (``unproved``: see :class:`~ark.executor.loop.ReactiveLoop`).
         """
         scen = scenario if scenario is not None else Scenario(start=(start.x, start.y, math.degrees(start.theta)))
         sim = SimWorld(world, scen)
@@ -52,7 +54,7 @@ class SimSession:
                          odometry_drift=scen.odometry_drift, substeps=scen.substeps)
         controller = controller_for(world, params, passive=bool(scen.people))
         controller.setpos(start)
-        loop = ReactiveLoop(robot, controller, params)
+        loop = ReactiveLoop(robot, controller, params, unproved=unproved)
         session = cls(world, scen, params, sim, robot, controller, loop)
         loop.observers.append(session._record)
         return session

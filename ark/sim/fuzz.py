@@ -21,6 +21,7 @@ from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import seed as hypothesis_seed
 
 from ark.errors import InvalidArgument
+from ark.params import RobotParams
 from ark.sim.properties import Failure, check
 from ark.sim.runner import ControllerFactory, simulate
 from ark.sim.scenario import Scenario, scenario_to_json
@@ -47,13 +48,16 @@ class ChunkResult:
     contacts: dict[str, int] = field(default_factory=lambda: {"sensed": 0, "unsensed": 0, "moving": 0})
     outcomes: dict[str, int] = field(default_factory=lambda: {"GOAL": 0, "BLOCKED": 0, "timeout": 0})
     failure: dict[str, Any] | None = None  # scenario JSON with the failures in "comment"
+    with_sensed: int = 0  # scenarios with at least one sensed contact
+    monitor_trips: int = 0  # scenarios in which the assumption monitor stopped the robot
 
 
 def run_chunk(seed: int, examples: int, props: tuple[str, ...] = DEFAULT_PROPS,
-              controller: ControllerFactory | None = None, specular: bool = False) -> ChunkResult:
+              controller: ControllerFactory | None = None, specular: bool = False,
+              params: RobotParams | None = None, unproved: bool = False) -> ChunkResult:
     """One Hypothesis run of ``examples`` scenarios from ``seed``; stops and shrinks at the first failure.
 
-    ``specular`` turns specular loss on in every scenario.
+    ``specular`` turns specular loss on in every scenario; ``params``/``unproved`` go to the simulator.
     """
     out = ChunkResult(seed)
     last: list[tuple[Scenario, list[Failure]]] = []
@@ -63,10 +67,12 @@ def run_chunk(seed: int, examples: int, props: tuple[str, ...] = DEFAULT_PROPS,
               suppress_health_check=list(HealthCheck), phases=(Phase.generate, Phase.shrink))
     @given(scenarios(specular=specular))
     def prop(s: Scenario) -> None:
-        r = simulate(s, controller=controller)
+        r = simulate(s, params, controller=controller, unproved=unproved)
         failures = check(r, props)
         if not last:  # count only what generation saw, not the shrinker's replays
             out.scenarios += 1
+            out.with_sensed += 1 if r.counts()["sensed"] else 0
+            out.monitor_trips += 1 if r.violations else 0
             out.sim_seconds += r.time
             for k, v in r.counts().items():
                 out.contacts[k] += v
@@ -85,7 +91,8 @@ def run_chunk(seed: int, examples: int, props: tuple[str, ...] = DEFAULT_PROPS,
     return out
 
 
-def _run_chunk_args(args: tuple[int, int, tuple[str, ...], ControllerFactory | None, bool]) -> ChunkResult:
+def _run_chunk_args(args: tuple[int, int, tuple[str, ...], ControllerFactory | None, bool, RobotParams | None,
+                                bool]) -> ChunkResult:
     return run_chunk(*args)
 
 
@@ -100,6 +107,8 @@ class CampaignResult:
     outcomes: dict[str, int]
     failures: list[dict[str, Any]]
     written: list[str]
+    with_sensed: int = 0  # scenarios with at least one sensed contact (before shrinking)
+    monitor_trips: int = 0  # scenarios in which the assumption monitor stopped the robot
 
     @property
     def throughput(self) -> float:
@@ -116,7 +125,8 @@ class CampaignResult:
         return {"scenarios": self.scenarios, "simulated_hours": self.sim_seconds / 3600.0,
                 "wall_seconds": self.wall_seconds, "throughput": self.throughput, "contacts": self.contacts,
                 "outcomes": self.outcomes, "blocked_rate": self.blocked_rate,
-                "failures": [f["comment"] for f in self.failures], "corpus": self.written}
+                "failures": [f["comment"] for f in self.failures], "corpus": self.written,
+                "scenarios_with_sensed_contact": self.with_sensed, "monitor_trips": self.monitor_trips}
 
 
 def _chunks(examples: int, seed: int) -> list[tuple[int, int]]:
@@ -125,8 +135,9 @@ def _chunks(examples: int, seed: int) -> list[tuple[int, int]]:
 
 
 def _results(jobs: list[tuple[int, int]], props: tuple[str, ...], workers: int, scheduler: str | None,
-             controller: ControllerFactory | None, specular: bool) -> Iterator[ChunkResult]:
-    args = [(s, n, props, controller, specular) for s, n in jobs]
+             controller: ControllerFactory | None, specular: bool, params: RobotParams | None,
+             unproved: bool) -> Iterator[ChunkResult]:
+    args = [(s, n, props, controller, specular, params, unproved) for s, n in jobs]
     if scheduler is not None:
         try:
             from distributed import Client, as_completed
@@ -176,6 +187,27 @@ def load_factory(spec: str) -> ControllerFactory:
     return cast(ControllerFactory, target)
 
 
+def controller_option(spec: str | None, *, guard: bool = False) -> ControllerFactory | None:
+    """What ``--controller M:F [--guard]`` asks for: the factory, guarded with ``guard`` (None: the shipped one).
+
+    The module is looked up from the working folder too, as ``python -m`` would.
+    """
+    if spec is None:
+        if guard:
+            raise InvalidArgument("--guard needs --controller MODULE:FACTORY (the shipped controller is governed)")
+        return None
+    import os
+
+    if os.getcwd() not in sys.path:
+        sys.path.insert(0, os.getcwd())  # the console script's path does not hold the user's folder
+    factory = load_factory(spec)
+    if not guard:
+        return factory
+    from ark.arbiter.guard import GuardedFactory
+
+    return GuardedFactory(factory)
+
+
 def write_failure(data: dict[str, Any], corpus: str | Path) -> Path:
     """Write a failing scenario to ``corpus`` under a name from its first property and content hash."""
     folder = Path(corpus)
@@ -190,7 +222,8 @@ def write_failure(data: dict[str, Any], corpus: str | Path) -> Path:
 def run_campaign(examples: int, *, workers: int = 1, seed: int = 0, scheduler: str | None = None,
                  props: tuple[str, ...] = DEFAULT_PROPS, corpus: str | Path | None = "corpus",
                  progress: Callable[[int, int], None] | None = None,
-                 controller: ControllerFactory | None = None, specular: bool = False) -> CampaignResult:
+                 controller: ControllerFactory | None = None, specular: bool = False,
+                 params: RobotParams | None = None, unproved: bool = False) -> CampaignResult:
     """Run ``examples`` scenarios; write shrunk failures to ``corpus`` (None: do not write).
 
     ``controller`` builds the controller under test (default: the shipped one); with ``workers`` or a
@@ -204,8 +237,11 @@ def run_campaign(examples: int, *, workers: int = 1, seed: int = 0, scheduler: s
     started = time.perf_counter()
     total = ChunkResult(seed)
     failures: list[dict[str, Any]] = []
-    for done, chunk in enumerate(_results(jobs, props, workers, scheduler, controller, specular), start=1):
+    for done, chunk in enumerate(_results(jobs, props, workers, scheduler, controller, specular, params, unproved),
+                                 start=1):
         total.scenarios += chunk.scenarios
+        total.with_sensed += chunk.with_sensed
+        total.monitor_trips += chunk.monitor_trips
         total.sim_seconds += chunk.sim_seconds
         for k, v in chunk.contacts.items():
             total.contacts[k] += v
@@ -217,7 +253,8 @@ def run_campaign(examples: int, *, workers: int = 1, seed: int = 0, scheduler: s
             progress(done, len(jobs))
     wall = time.perf_counter() - started
     written = [str(write_failure(f, corpus)) for f in failures] if corpus is not None else []
-    return CampaignResult(total.scenarios, total.sim_seconds, wall, total.contacts, total.outcomes, failures, written)
+    return CampaignResult(total.scenarios, total.sim_seconds, wall, total.contacts, total.outcomes, failures, written,
+                          total.with_sensed, total.monitor_trips)
 
 
 def progress_bar(done: int, total: int) -> None:

@@ -33,8 +33,10 @@ def hit_points(row: Row, bearings: tuple[float, ...], radius: float, threshold: 
 def plot_result(result: SimResult, out_path: str | Path, *, title: str | None = None) -> Path:
     """Draw ``result`` to a ``.png`` or ``.svg`` file; returns the path written."""
     p = result.params
-    fig, ax = make_figure(result.world, title=title or f"{result.world.landscape}: {result.outcome} "
-                                                      f"after {result.time:.1f} s")
+    heading = title or f"{result.world.landscape}: {result.outcome} after {result.time:.1f} s"
+    if result.proof != "proved":  # every output of an unproved run says so
+        heading = f"UNPROVED PARAMETERS - {heading}"
+    fig, ax = make_figure(result.world, title=heading)
     s = result.scenario
     for box in s.boxes:
         ax.add_patch(Polygon(box.corners(), closed=True, facecolor="#8e6c3a", edgecolor="black", alpha=0.7))

@@ -21,6 +21,7 @@ from typing import Any
 
 from ark.errors import ArkError, ScenarioError
 from ark.executor.loop import Controller, ReactiveLoop
+from ark.executor.monitor import Violation
 from ark.params import RobotParams
 from ark.params import load as load_params
 from ark.sim.geometry import ObstacleInfo
@@ -29,6 +30,7 @@ from ark.sim.scenario import Scenario, Target
 from ark.sim.trace import Row, Trace
 from ark.sim.world import SimWorld, person_position
 from ark.types import Command, Decision, Percept, Pose, Status
+from ark.verify.gate import UNPROVED
 from ark.world.model import World
 
 __all__ = ["Contact", "ControllerFactory", "SimResult", "default_controller", "resolve_goals", "simulate",
@@ -85,6 +87,8 @@ class SimResult:
     params: RobotParams
     passive: bool = False
     extra: dict[str, Any] = field(default_factory=dict)
+    proof: str = "proved"  # the gate's label: "proved" or "UNPROVED: <the obligation that fails>"
+    violations: tuple[Violation, ...] = ()  # what the assumption monitor saw (the first one stopped the robot)
 
     def counts(self) -> dict[str, int]:
         """Contacts by class."""
@@ -143,12 +147,15 @@ def simulate(
     duration: float | None = None,
     observe: Callable[[SimRobot, Percept, Command, Decision | None], None] | None = None,
     stop_on_status: bool = True,
+    unproved: bool = False,
 ) -> SimResult:
     """Run ``scenario`` until GETSTAT says GOAL or BLOCKED (``stop_on_status``), or its duration runs out.
 
     ``controller`` builds the controller from the parameters (default: the shipped one, passive when the
     scenario has people); ``observe`` is called after every cycle. Without ``stop_on_status`` the run
     lasts the whole duration and the outcome is the last status seen (a robot holding its goal, say).
+    Parameters the proofs do not hold for raise :class:`~ark.verify.gate.UnprovedParams` unless
+    ``unproved``; such a run's result, trace and plot say UNPROVED.
     """
     p = params if params is not None else load_params()
     world = scenario.resolve_world()
@@ -166,8 +173,8 @@ def simulate(
     ctl = controller(p) if controller is not None else default_controller(world, p, passive=moving)
     ctl.setpos(start)
     ctl.setgoal(goals)
-    loop = ReactiveLoop(robot, ctl, p)
-    trace = Trace()
+    loop = ReactiveLoop(robot, ctl, p, unproved=unproved)
+    trace = Trace(mark="" if loop.proof.proved else f"{UNPROVED}: {loop.proof.reason}")
 
     def record(percept: Percept, command: Command, decision: Decision | None) -> None:
         pose = robot.pose
@@ -193,7 +200,8 @@ def simulate(
     # which governor bound the controller ran under (the shipped controller keeps it in its config)
     passive = getattr(getattr(ctl, "config", None), "passive", getattr(ctl, "passive", False))
     return SimResult(scenario, outcome, sim.time, robot.distance, contacts, trace, start, goals, planned,
-                     sim.obstacles, world, p, passive=bool(passive))
+                     sim.obstacles, world, p, passive=bool(passive),
+                     proof=trace.mark or "proved", violations=tuple(loop.violations))
 
 
 def _classify(sim: SimWorld, robot: SimRobot, p: RobotParams, t: float, ident: int, v: float, cmd_v: float,

@@ -38,6 +38,8 @@ class Trace:
     """The rows of a run, in time order."""
 
     rows: list[Row] = field(default_factory=list)
+    mark: str = ""  # "UNPROVED: <why>" for a run whose parameters the proofs do not hold for; written first
+
 
     def header(self) -> list[str]:
         """The CSV column names."""
@@ -50,6 +52,8 @@ class Trace:
         """The trace as CSV text (floats in ``repr`` form, so the file round-trips exactly)."""
         out = io.StringIO()
         writer = csv.writer(out, lineterminator="\n")
+        if self.mark:
+            out.write(f"# {self.mark}\n")
         writer.writerow(self.header())
         for r in self.rows:
             writer.writerow([repr(r.t), repr(r.x), repr(r.y), repr(r.theta), repr(r.v), repr(r.cmd_v),

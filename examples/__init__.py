@@ -1,0 +1,1 @@
+"""Example controllers of your own, for ``ark fuzz --controller examples.MODULE:factory``."""
