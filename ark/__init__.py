@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     from ark.arbiter.controller import ReactiveController
+    from ark.arbiter.guard import guard
     from ark.behaviours.common import Behaviour, Inputs, Proposal
     from ark.errors import ArkError, InvalidArgument, MapError, ParamError
     from ark.executor.loop import ReactiveLoop
@@ -49,6 +50,7 @@ _LAZY: dict[str, str] = {
     "load_scenario": "ark.sim.scenario",
     "simulate": "ark.sim.runner",
     "ReactiveController": "ark.arbiter.controller",
+    "guard": "ark.arbiter.guard",
     "Behaviour": "ark.behaviours.common",
     "Inputs": "ark.behaviours.common",
     "Proposal": "ark.behaviours.common",
