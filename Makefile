@@ -5,7 +5,7 @@ VENV    := .venv
 BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
 
-.PHONY: demo test lint bench prove clean
+.PHONY: demo test lint bench prove mutate clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -29,5 +29,10 @@ bench: $(STAMP)
 prove: $(STAMP)
 	$(BIN)/ark prove
 
+# mutmut over the proved code (see [tool.mutmut] in pyproject.toml and proofs/MUTATION.md); slow, not in CI
+mutate: $(STAMP)
+	$(BIN)/python -m pip install --quiet -e '.[mutate]'
+	nice $(BIN)/mutmut run --max-children 2; $(BIN)/mutmut results
+
 clean:
-	rm -rf $(VENV) demo-out .pytest_cache .mypy_cache .hypothesis
+	rm -rf $(VENV) demo-out .pytest_cache .mypy_cache .hypothesis mutants .ark-cache
