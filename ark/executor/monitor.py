@@ -6,7 +6,8 @@ readings younger than the latency allows, and meets obstacles no faster than ``s
 monitor checks each of these against what the robot measures, cycle by cycle:
 
 * ``braking``: after a command slower than the measured speed, the speed a cycle later is at most
-  ``max(|command|, |v| - b dt)``: the base brakes at least at ``b``;
+  ``max(|command|, |v| - b dt)``: the base brakes at least at ``b`` (a cycle that brakes through zero
+  may end at most ``b dt - |v|`` the other way, as the drive brakes at ``b`` on both sides of zero);
 * ``accel``: the speed grows by at most ``A dt``;
 * ``cycle``: the time between cycles is at most the control period, and the sensing age plus that time at
   most the reaction latency (TIME-1's budget);
@@ -93,6 +94,8 @@ def _speed_violations(c: MonitorConfig, v0: float, cmd: float, v1: float, dt: fl
     if slowing:
         target = abs(cmd) if cmd * v0 > 0 else 0.0
         bound = max(target, abs(v0) - c.max_brake * dt) + c.speed_tol
+        if v1 * v0 < 0:  # braked through zero: the drive's braking budget b dt covers both sides of it
+            bound = max(0.0, c.max_brake * dt - abs(v0)) + c.speed_tol
         if abs(v1) > bound:
             out.append(Violation("braking", t, abs(v1), bound,
                                  f"speed {v0:.3f} -> {v1:.3f} m/s in {dt:.4f} s under command {cmd:.3f} m/s: "
