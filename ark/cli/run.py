@@ -14,6 +14,7 @@ import argparse
 import json
 import sys
 
+from ark.cli import gating
 from ark.errors import ArkError
 
 __all__ = ["add_arguments", "run"]
@@ -35,6 +36,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--log", metavar="FILE", help="write the event log (JSON lines)")
     parser.add_argument("--plot", metavar="OUT", help="in process: draw the run (.png or .svg), as Figure 8")
     parser.add_argument("--json", action="store_true", help="print the full report as JSON")
+    gating.add_arguments(parser)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -42,11 +44,13 @@ def run(args: argparse.Namespace) -> int:
     from ark.executor.client import LinkError, RemoteReactive, parse_address
     from ark.executor.supervisor import Outcome, SupervisorConfig
     from ark.executor.task import TaskRun, parse_pose, run_in_process, run_over, summary
-    from ark.params import load
     from ark.world.parser import load_world
 
+    gated = gating.resolve(args, "run")
+    if isinstance(gated, int):
+        return gated
+    params, verdict = gated
     try:
-        params = load()
         world = load_world(args.map)
         goal = parse_pose(world, args.goal, "--to")
         start = parse_pose(world, args.start, "--from") if args.start else None
@@ -67,7 +71,8 @@ def run(args: argparse.Namespace) -> int:
 
                 scenario = load_scenario(args.scenario).with_(world=world)
             task = run_in_process(world, start, goal, params, scenario=scenario, metric=args.metric,
-                                  resolution=args.resolution, config=config, log_path=args.log)
+                                  resolution=args.resolution, config=config, log_path=args.log,
+                                  unproved=args.unproved)
             if args.plot:
                 from ark.executor.demo import draw_task
 
@@ -78,11 +83,13 @@ def run(args: argparse.Namespace) -> int:
     except (ArkError, OSError) as exc:
         print(f"ark run: error: {exc}", file=sys.stderr)
         return 2
-    report = summary(task)
+    report = {**verdict.as_dict(), **summary(task)}
     if args.json:
         print(json.dumps(report, indent=1))
     else:
         r = task.result
+        if not verdict.proved:
+            print(f"UNPROVED ({verdict.reason})")
         print(f"{r.outcome.value}: {r.reason}")
         first = report["first_plan"]
         if first is not None and first["ok"]:

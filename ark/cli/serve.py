@@ -13,6 +13,7 @@ import argparse
 import asyncio
 import sys
 
+from ark.cli import gating
 from ark.errors import ArkError
 
 __all__ = ["add_arguments", "run"]
@@ -29,6 +30,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         "start, or the map's first place)")
     parser.add_argument("--speed", type=float, default=1.0, help="simulated seconds per wall second (default 1)")
     parser.add_argument("--idle-timeout", type=float, default=60.0, help="drop clients silent this long (s)")
+    parser.add_argument("--controller", metavar="MODULE:FACTORY",
+                        help="serve your own controller: FACTORY(params) -> controller, importable from MODULE")
+    gating.add_arguments(parser, guard=True)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -36,16 +40,20 @@ def run(args: argparse.Namespace) -> int:
     from ark.executor.server import ReactiveServer, paced
     from ark.executor.simsession import SimSession
     from ark.executor.task import parse_pose, target_pose
-    from ark.params import load
+    from ark.sim.fuzz import controller_option
     from ark.sim.scenario import load_scenario
     from ark.world.parser import load_world
 
+    gated = gating.resolve(args, "serve")
+    if isinstance(gated, int):
+        return gated
+    params, verdict = gated
     try:
         if not 0 <= args.port < 65536:
             raise ArkError(f"--port must be 0..65535, got {args.port}")
         if not args.speed > 0 or not args.idle_timeout > 0:
             raise ArkError("--speed and --idle-timeout must be positive")
-        params = load()
+        factory = controller_option(args.controller, guard=args.guard)
         scenario = None
         if args.scenario:
             scenario = load_scenario(args.scenario)
@@ -60,7 +68,8 @@ def run(args: argparse.Namespace) -> int:
             start = parse_pose(world, world.places[0].name)
         else:
             raise ArkError("the map has no places: give --start x,y[,theta_deg]")
-        session = SimSession.create(world, params, start, scenario)
+        session = SimSession.create(world, params, start, scenario, unproved=args.unproved,
+                                    controller=factory(params) if factory is not None else None)
         server = ReactiveServer(session.loop, host=args.host, port=args.port, idle_timeout=args.idle_timeout,
                                 background=paced(session.loop, args.speed))
     except (ArkError, OSError) as exc:
@@ -69,7 +78,8 @@ def run(args: argparse.Namespace) -> int:
 
     async def main() -> None:
         host, port = await server.start()
-        print(f"serving on {host}:{port}", flush=True)
+        mark = "" if verdict.proved else f" ({verdict.label}: {verdict.reason})"
+        print(f"serving on {host}:{port}{mark}", flush=True)
         await server.serve_forever()
 
     try:

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 from ark.arbiter.controller import ReactiveController
 from ark.executor.controller import controller_for
-from ark.executor.loop import ReactiveLoop
+from ark.executor.loop import Controller, ReactiveLoop
 from ark.params import RobotParams
 from ark.sim.robot import SimRobot
 from ark.sim.scenario import Scenario
@@ -33,7 +33,7 @@ class SimSession:
     params: RobotParams
     sim: SimWorld
     robot: SimRobot
-    controller: ReactiveController
+    controller: ReactiveController | Controller
     loop: ReactiveLoop
     path: list[tuple[float, float, float]] = field(default_factory=list)  # (t, x, y) true positions
     avoid_hits: list[tuple[float, float]] = field(default_factory=list)
@@ -42,20 +42,21 @@ class SimSession:
 
     @classmethod
     def create(cls, world: World, params: RobotParams, start: Pose, scenario: Scenario | None = None, *,
-               unproved: bool = False) -> SimSession:
+               unproved: bool = False, controller: Controller | None = None) -> SimSession:
         """A session with the robot at ``start``; the controller is told ``start`` with SETPOS.
 
         With people in the scenario the governor allows for them (passive safety), as the simulator does.
         The parameters pass the proof gate (``unproved``: see :class:`~ark.executor.loop.ReactiveLoop`).
+        ``controller`` replaces the shipped one (a user's controller, guarded or not: ``ark.guard``).
         """
         scen = scenario if scenario is not None else Scenario(start=(start.x, start.y, math.degrees(start.theta)))
         sim = SimWorld(world, scen)
         robot = SimRobot(sim, params, start, seed=scen.seed, noise=scen.noise, specular_deg=scen.specular_deg,
                          odometry_drift=scen.odometry_drift, substeps=scen.substeps)
-        controller = controller_for(world, params, passive=bool(scen.people))
-        controller.setpos(start)
-        loop = ReactiveLoop(robot, controller, params, unproved=unproved)
-        session = cls(world, scen, params, sim, robot, controller, loop)
+        ctl = controller if controller is not None else controller_for(world, params, passive=bool(scen.people))
+        ctl.setpos(start)
+        loop = ReactiveLoop(robot, ctl, params, unproved=unproved)
+        session = cls(world, scen, params, sim, robot, ctl, loop)
         loop.observers.append(session._record)
         return session
 

@@ -79,15 +79,30 @@ def run_in_process(
     resolution: float = 0.05,
     config: SupervisorConfig | None = None,
     log_path: str | Path | None = None,
+    unproved: bool = False,
 ) -> TaskRun:
-    """Plan and execute from ``start`` to ``goal`` over the simulator (with ``scenario``'s extras, if any)."""
+    """Plan and execute from ``start`` to ``goal`` over the simulator (with ``scenario``'s extras, if any).
+
+    The parameters pass the proof gate (``unproved``: run anyway); the event log opens with a ``proof``
+    event (``proof``: proved or UNPROVED, ``reason``) and gets a ``monitor`` event per assumption violation.
+    """
     from ark.executor.simsession import SimSession
 
-    session = SimSession.create(world, params, start, scenario)
+    session = SimSession.create(world, params, start, scenario, unproved=unproved)
     planner = _planner(world, goal, params, metric, resolution)
     with EventLog(log_path) as log:
+        loop = session.loop
+        log.emit("proof", loop.now(), **loop.proof.as_dict())
+        logged = [0]
+
+        def log_violations(*_: Any) -> None:  # as they happen, so the log stays in time order
+            for v in loop.violations[logged[0]:]:
+                log.emit("monitor", v.stamp, violation=v.kind, measured=v.measured, bound=v.bound, detail=v.detail)
+            logged[0] = len(loop.violations)
+
+        loop.observers.append(log_violations)
         supervisor = Supervisor(params, config or SupervisorConfig(), log=log)
-        result = supervisor.run(planner, session.loop)
+        result = supervisor.run(planner, loop)
     return TaskRun(result, planner, log, session)
 
 

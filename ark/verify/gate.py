@@ -8,7 +8,8 @@ obligations. The answer is a *proof certificate*, cached on disk and keyed by tw
 * the proved code: the source files the obligations are about, ``proofs/*.py`` included (:func:`code_hash`).
 
 A certificate is found again only when both match, so editing a proved file or changing a parameter
-proves again. Proving (:func:`prove_params`) runs the robot-dependent obligations (every obligation
+proves again. A refusal because z3 gave up (unknown, a timeout) refuses the run but is not cached.
+Proving (:func:`prove_params`) runs the robot-dependent obligations (every obligation
 but the planner's, whose theorems do not mention the robot) for the given parameters, parameter-limit
 obligations first, and stops at the first failure: refusing needs one failed theorem, and the failure
 is what the certificate records ("SAFE-3/top-speed fails at motion.max_speed = 1.5 m/s").
@@ -258,7 +259,14 @@ def check(p: RobotParams | None = None) -> Verdict:
     if cert is not None:
         return Verdict(cert.proved, cert, True, path)
     cert = prove_params(params)
+    if cert.failure is not None and _undecided(cert.failure):
+        return Verdict(False, cert, False, None)  # refused now, but not remembered: a loaded machine may decide it
     return Verdict(cert.proved, cert, False, _write(path, cert))
+
+
+def _undecided(fail: Failure) -> bool:
+    """A failure that is z3 giving up (unknown, timeout), not a counterexample or a vacuous hypothesis."""
+    return "unknown" in fail.detail or "timeout" in fail.detail
 
 
 def require(p: RobotParams | None = None, *, unproved: bool = False) -> Verdict:

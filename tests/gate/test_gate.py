@@ -111,3 +111,29 @@ def test_bad_robot_file_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture[st
     bad.write_text("[motion\n")
     assert main(["fuzz", "--examples", "1", "--robot", str(bad)]) == 2
     assert "not valid TOML" in capsys.readouterr().err
+
+
+def test_run_and_serve_are_gated(fast_robot: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """GATE-2, GATE-3: ``ark run`` and ``ark serve`` refuse the fast robot; ``ark run --unproved`` logs UNPROVED."""
+    import importlib.util
+
+    from ark.world.printer import print_world
+
+    spec = importlib.util.spec_from_file_location("executor_worlds",
+                                                  Path(__file__).parents[1] / "executor" / "executor_worlds.py")
+    assert spec is not None and spec.loader is not None
+    worlds = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(worlds)
+    map_file = tmp_path / "two-doors.ark"
+    map_file.write_text(print_world(worlds.two_door_world()), encoding="utf-8")
+    assert main(["run", str(map_file), "--from", "Start", "--to", "Goal", "--robot", str(fast_robot)]) == 2
+    assert "SAFE-3" in capsys.readouterr().err
+    assert main(["serve", "--world", str(map_file), "--port", "0", "--robot", str(fast_robot)]) == 2
+    assert "SAFE-3" in capsys.readouterr().err
+    log = tmp_path / "events.jsonl"
+    main(["run", str(map_file), "--from", "Start", "--to", "Goal", "--robot", str(fast_robot), "--unproved",
+          "--json", "--log", str(log)])
+    report = json.loads(capsys.readouterr().out)
+    assert report["proof"] == "UNPROVED"
+    first = json.loads(log.read_text().splitlines()[0])
+    assert first["kind"] == "proof" and first["proof"] == "UNPROVED" and "SAFE-3" in first["reason"]
