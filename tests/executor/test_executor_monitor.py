@@ -90,3 +90,11 @@ def test_a_tripped_monitor_stops_the_loop_and_the_trace_says_why() -> None:
     stopped = [row for row in r.trace.rows if row.winner.startswith("monitor:")]
     assert stopped and all(row.cmd_v == 0.0 for row in stopped)
     assert r.trace.rows[-1].winner == "monitor:braking"
+
+
+def test_the_shipped_controller_never_trips_it_over_a_fuzz_campaign() -> None:
+    """MON-1: generated scenarios (people, doors, boxes) run with the monitor silent (a campaign of 3; `ark fuzz` runs larger ones)."""
+    from ark.sim.fuzz import run_campaign
+
+    result = run_campaign(3, seed=11, corpus=None)
+    assert result.scenarios >= 3 and result.monitor_trips == 0
