@@ -120,7 +120,8 @@ class Verdict:
         if self.proved or fail is None:
             return ""
         where = ", ".join(self.certificate.changed) or "the bundled parameters"
-        return f"{fail.obligation} fails at {where}: {fail.part}: {fail.detail}"
+        verb = "is undecided (z3 gave up; not cached, so the next run tries again)" if _undecided(fail) else "fails"
+        return f"{fail.obligation} {verb} at {where}: {fail.part}: {fail.detail}"
 
     def as_dict(self) -> dict[str, Any]:
         """For ``--json`` outputs and event logs."""
