@@ -89,12 +89,17 @@ def run(args: argparse.Namespace) -> int:
     chosen = _select(obligations, args.only)
     if chosen is None:
         return 2
+    from ark.verify import gate
+
+    code = gate.code_hash()
     start = time.perf_counter()
     results = []
     for ob in chosen:
         results.append((ob, ob.run()))
     total = time.perf_counter() - start
     ok = all(out.proved for _, out in results)
+    if not args.only:  # the run-time gate then finds the bundled robot proved (ark.verify.gate)
+        gate.record_bundled(results, code, total)
 
     trace_result = None
     if not args.only and not args.no_trace:

@@ -26,7 +26,7 @@ import json
 import os
 import tempfile
 import time
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import asdict, dataclass
 from fractions import Fraction
 from pathlib import Path
@@ -37,7 +37,7 @@ from ark.params import RobotParams
 from ark.params import load as load_params
 
 __all__ = ["UNPROVED", "Certificate", "Failure", "UnprovedParams", "Verdict", "cache_dir", "check", "code_hash",
-           "params_hash", "prove_params", "require"]
+           "params_hash", "prove_params", "record_bundled", "require"]
 
 UNPROVED = "UNPROVED"
 """The mark every output of a run with unproved parameters carries."""
@@ -210,7 +210,8 @@ def prove_params(p: RobotParams) -> Certificate:
     from ark.verify import registry
 
     start = time.perf_counter()
-    obligations = [ob for ob in registry.load_obligations() if not all(s.startswith("PLAN") for s in ob.spec_ids)]
+    ch = code_hash()  # before proving: the certificate is about the code that was proved
+    obligations = [ob for ob in registry.load_obligations() if _gated(ob.spec_ids)]
     obligations.sort(key=lambda ob: _order(ob.id))  # stable: definition order within a group
     run: list[str] = []
     failure: Failure | None = None
@@ -222,8 +223,27 @@ def prove_params(p: RobotParams) -> Certificate:
                 first = out.failures()[0]
                 failure = Failure(ob.id, tuple(ob.spec_ids), first.name, first.detail[:300])
                 break
-    return Certificate(params_hash(p), code_hash(), failure is None, tuple(run), failure, _changed(p),
+    return Certificate(params_hash(p), ch, failure is None, tuple(run), failure, _changed(p),
                        round(time.perf_counter() - start, 3))
+
+
+def _gated(spec_ids: Sequence[str]) -> bool:
+    """Whether an obligation depends on the robot (the planner's theorems do not)."""
+    return not all(s.startswith("PLAN") for s in spec_ids)
+
+
+def record_bundled(results: Sequence[tuple[Any, Any]], ch: str, seconds: float) -> Path | None:
+    """After a whole ``ark prove`` of the bundled robot, cache its certificate when every gated obligation proved.
+
+    ``results`` are ``(obligation, outcome)`` pairs and ``ch`` the :func:`code_hash` taken before they ran;
+    ``ark sim`` and the rest then find the certificate instead of proving again. Returns the file written.
+    """
+    gated = [(ob, out) for ob, out in results if _gated(ob.spec_ids)]
+    if not gated or not all(out.proved for _, out in gated) or ch != code_hash():
+        return None
+    p = load_params()
+    cert = Certificate(params_hash(p), ch, True, tuple(ob.id for ob, _ in gated), None, (), round(seconds, 3))
+    return _write(_cache_path(cert.params_hash, ch), cert)
 
 
 def _cache_path(ph: str, ch: str) -> Path:

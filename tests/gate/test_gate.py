@@ -137,3 +137,19 @@ def test_run_and_serve_are_gated(fast_robot: Path, tmp_path: Path, capsys: pytes
     assert report["proof"] == "UNPROVED"
     first = json.loads(log.read_text().splitlines()[0])
     assert first["kind"] == "proof" and first["proof"] == "UNPROVED" and "SAFE-3" in first["reason"]
+
+
+def test_a_whole_ark_prove_seeds_the_gate(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """GATE-1: after ``ark prove`` proved every gated obligation, the bundled robot is a cache hit."""
+    from ark.verify import registry
+    from ark.verify.obligation import Outcome, Part
+
+    monkeypatch.setenv("ARK_CACHE_DIR", str(tmp_path))
+    obligations = registry.load_obligations()
+    proved, failed = Outcome((Part("q", True, "valid"),), 0.0), Outcome((Part("q", False, "counterexample"),), 0.0)
+    assert gate.record_bundled([(ob, failed) for ob in obligations], gate.code_hash(), 1.0) is None
+    assert gate.record_bundled([(ob, proved) for ob in obligations], "stale", 1.0) is None
+    assert gate.record_bundled([(ob, proved) for ob in obligations], gate.code_hash(), 1.0) is not None
+    v = gate.check()
+    assert v.cached and v.proved and "GUARD-1/dominance" in v.certificate.obligations
+    assert not any(o.startswith("PLAN") for o in v.certificate.obligations)
