@@ -210,8 +210,10 @@ def test_reactive_user_behaviour_between_avoid_and_move() -> None:
     assert c.last_decision is not None and c.last_decision.winner == "door_transit"
     c.step(percept(Pose(0, 0), DT, ranges_with(s0=0.2)))
     assert c.last_decision is not None and c.last_decision.winner == "escape"
-    with pytest.raises(InvalidArgument):
+    with pytest.raises(InvalidArgument, match="'door_transit' is already in the priority list"):
         with_behaviour(order, door, after="avoid")
+    with pytest.raises(InvalidArgument, match="no behaviour named 'dance' in the priority list"):
+        with_behaviour(DEFAULT_BEHAVIOURS, door, after="dance")
     with pytest.raises(InvalidArgument):
         ReactiveController(behaviours=())
 
