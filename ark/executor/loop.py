@@ -9,6 +9,7 @@ a remote server.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Sequence
 from typing import Protocol
@@ -56,8 +57,8 @@ class ReactiveLoop:
 
     The parameters pass the proof gate first (:func:`ark.verify.gate.require`: refused with
     :class:`~ark.verify.gate.UnprovedParams` unless ``unproved``; ``proof`` says which). Every cycle the
-    assumption monitor (:mod:`ark.executor.monitor`) judges the measurements; its first violation is kept
-    in ``violations`` and stops the robot from then on (observers see the winner ``monitor:<kind>``).
+    assumption monitor (:mod:`ark.executor.monitor`) judges the measurements; violations are kept in
+    ``violations``, and the first stops the robot from then on (observers see the winner ``monitor:<kind>``).
     """
 
     def __init__(self, robot: Robot, controller: Controller, params: RobotParams, *, unproved: bool = False) -> None:
@@ -82,7 +83,7 @@ class ReactiveLoop:
         if self._watch.tripped is not None:  # the model no longer describes this robot: stop
             decision = Decision(STOP, f"monitor:{self._watch.tripped.kind}", False, command)
             command = STOP
-            self._watch = monitor_mod.MonitorState(self._watch.now, percept, STOP, self._watch.tripped)
+            self._watch = dataclasses.replace(self._watch, command=STOP)  # what the plant is judged against
         self.robot.send(command)
         for observer in self.observers:
             observer(percept, command, decision)

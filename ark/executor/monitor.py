@@ -11,11 +11,13 @@ monitor checks each of these against what the robot measures, cycle by cycle:
 * ``accel``: the speed grows by at most ``A dt``;
 * ``cycle``: the time between cycles is at most the control period, and the sensing age plus that time at
   most the reaction latency (TIME-1's budget);
-* ``closing``: while the robot stands still (its beams do not move), no sonar range shrinks faster than
-  ``person_speed`` (plus the sonar's accuracy). While it moves, an edge entering a translating or turning
-  beam shortens a range by any amount, so ranges are judged only at rest. A drop larger than
-  ``new_object_drop`` is a different object entering the beam, not one object closing, and is not judged:
-  closing speeds above ``new_object_drop / dt`` are beyond what one sonar ring can tell from a new echo.
+* ``closing``: while the robot stands still (its beams do not move), the ring's nearest echo shrinks no
+  faster than ``person_speed`` (over ``cos(beam/2)``, the beam's geometry, plus the sonar's accuracy). One
+  beam's range is not judged alone: a person sliding into the edge of a beam shortens it faster than they
+  walk. While the robot moves, an edge entering a moving beam shortens a range by any amount, so ranges
+  are judged only at rest. A drop larger than ``new_object_drop`` is a different object coming into view,
+  not one object closing, and is not judged: closing speeds above ``new_object_drop / dt`` are beyond what
+  one sonar ring can tell from a new echo.
 
 :func:`step` is pure (state and percept in, state and violations out), so it is tested on synthetic
 percept sequences; :class:`ark.executor.loop.ReactiveLoop` runs it each cycle, logs each violation and
@@ -46,6 +48,7 @@ class MonitorConfig:
     max_range: float
     min_range: float
     accuracy: float
+    beam_width: float
     speed_tol: float = 2e-3  # m/s: odometry rounding
     time_tol: float = 1e-6  # s
     range_tol: float = 2e-3  # m, on top of the sonar's relative accuracy
@@ -56,7 +59,7 @@ class MonitorConfig:
 def config_for(p: RobotParams) -> MonitorConfig:
     """The monitor for the robot ``p``."""
     return MonitorConfig(p.max_brake, p.max_accel, p.control_period, p.reaction_latency, p.person_speed,
-                         p.sonar_max_range, p.sonar_min_range, p.sonar_accuracy)
+                         p.sonar_max_range, p.sonar_min_range, p.sonar_accuracy, p.sonar_beam_width)
 
 
 @dataclass(frozen=True)
@@ -125,19 +128,21 @@ def _closing_violations(c: MonitorConfig, p0: Percept, p1: Percept, t: float) ->
     turned = abs(math.remainder(p1.pose.theta - p0.pose.theta, 2.0 * math.pi)) > c.rest_speed * dt
     if dt <= 0 or moving or turned:
         return []
-    out = []
-    for i, (r0, r1) in enumerate(zip(p0.ranges, p1.ranges, strict=True)):
-        if not (c.min_range <= r1 and r0 < c.max_range and r1 < c.max_range):
-            continue  # no echo, or blanked: nothing to measure
-        drop = r0 - r1
-        if drop > c.new_object_drop:
-            continue  # a different object entered the beam
-        allowed = c.person_speed * dt + c.accuracy * (r0 + r1) + c.range_tol
-        if drop > allowed:
-            out.append(Violation("closing", t, drop / dt, allowed / dt,
-                                 f"sonar {i}: {r0:.3f} -> {r1:.3f} m in {dt:.4f} s at rest, closing faster than "
-                                 f"person_speed {c.person_speed:g} m/s"))
-    return out
+    # the ring's nearest echo: the beams cover the circle, so it tracks the nearest obstacle, whose distance
+    # shrinks at most at its speed (one beam's range does not: a body sliding into a beam's edge)
+    r0, r1 = min(p0.ranges), min(p1.ranges)
+    if not (c.min_range <= r1 and r0 < c.max_range):
+        return []  # blanked, or no echo at all: nothing to measure
+    drop = r0 - r1
+    if drop > c.new_object_drop:
+        return []  # a different object entered the ring's view
+    allowed = c.person_speed * dt / math.cos(c.beam_width / 2.0) + c.accuracy * (r0 + r1) + c.range_tol
+    if drop <= allowed:
+        return []
+    i = p1.ranges.index(r1)
+    return [Violation("closing", t, drop / dt, allowed / dt,
+                      f"nearest echo (sonar {i}): {r0:.3f} -> {r1:.3f} m in {dt:.4f} s at rest, closing faster than "
+                      f"person_speed {c.person_speed:g} m/s")]
 
 
 def step(state: MonitorState, percept: Percept, now: float, command: Command,
