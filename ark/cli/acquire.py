@@ -9,6 +9,11 @@ report as JSON, ``--plot`` draws the run with the camera's frustum. Exit 0 SUCCE
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from ark.params import RobotParams
+
 import argparse
 import json
 import math
@@ -19,7 +24,7 @@ from ark.errors import ArkError
 __all__ = ["run_acquire_verb"]
 
 
-def run_acquire_verb(args: argparse.Namespace) -> int:
+def run_acquire_verb(args: argparse.Namespace, params: RobotParams | None = None) -> int:
     """The acquisition form of ``ark run``."""
     from ark.executor.acquire import run_acquire
     from ark.executor.supervisor import Outcome, SupervisorConfig
@@ -37,7 +42,7 @@ def run_acquire_verb(args: argparse.Namespace) -> int:
             raise ArkError("--acquire runs in process (the camera is simulated); it cannot be used with --connect")
         if not args.start:
             raise ArkError("--from is needed to run in process")
-        params = load()
+        params = load() if params is None else params
         world = load_world(args.map)
         find_landmark(world, args.acquire)
         start = parse_pose(world, args.start, "--from")

@@ -95,11 +95,16 @@ def run(args: argparse.Namespace) -> int:
     chosen = _select(obligations, args.only)
     if chosen is None:
         return 2
+    from ark.verify import gate
+
+    code = gate.code_hash()
     start = time.perf_counter()
     jobs = args.jobs if args.jobs > 0 else api.default_jobs()
     results = list(zip(chosen, api.run_obligations(chosen, jobs=jobs), strict=True))
     total = time.perf_counter() - start
     ok = all(out.proved for _, out in results)
+    if not args.only:  # the run-time gate then finds the bundled robot proved (ark.verify.gate)
+        gate.record_bundled(results, code, total)
 
     trace_result = None
     if not args.only and not args.no_trace:
