@@ -9,17 +9,16 @@ report as JSON, ``--plot`` draws the run with the camera's frustum. Exit 0 SUCCE
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
-if TYPE_CHECKING:
-    from ark.params import RobotParams
-
 import argparse
 import json
 import math
 import sys
+from typing import TYPE_CHECKING
 
 from ark.errors import ArkError
+
+if TYPE_CHECKING:
+    from ark.params import RobotParams
 
 __all__ = ["run_acquire_verb"]
 
