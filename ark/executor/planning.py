@@ -31,7 +31,8 @@ from typing import Any, Protocol
 import numpy as np
 import numpy.typing as npt
 
-from ark.executor.doorways import through_doors
+from ark.doors.approach import structure_clearance, through_doors
+from ark.doors.geometry import door_ahead
 from ark.params import RobotParams
 from ark.planner.api import Endpoint, PlanResult, plan
 from ark.planner.grid import Grid
@@ -150,7 +151,7 @@ class GridRoutePlanner:
         if not route.ok:
             return route
         doors = [d for d in self.doors if d.name not in self.blocked]
-        subgoals = through_doors(route.subgoals, route.poses, doors, self.params, self.is_free)
+        subgoals = through_doors(route.subgoals, route.poses, doors, self.params, self.clearance)
         return replace(route, subgoals=subgoals)
 
     def is_free(self, x: float, y: float) -> bool:
@@ -178,23 +179,16 @@ class GridRoutePlanner:
         """Cells free for at least one heading."""
         return int(self.grid.free.any(axis=0).sum())
 
+    def clearance(self, x: float, y: float) -> float:
+        """Distance from ``(x, y)`` to the nearest structure the planner knows (its world, blockages included)."""
+        if self.grid.world is not None:
+            return structure_clearance(self.grid.world)(x, y)
+        cell = self.grid.cell_of(x, y)  # a raster map: the distance field, less half a cell for the cell's extent
+        return 0.0 if cell is None else float(self.grid.dist[cell]) - self.grid.resolution / 2
+
     def _door_ahead(self, pose: Pose) -> Door | None:
         reach = self.params.avoid_distance + 2 * self.params.radius + self.grid.resolution
-        half_angle = self.params.forward_half_angle
-        best: tuple[float, Door] | None = None
-        for door in self.doors:
-            if door.name in self.blocked:
-                continue
-            (ax, ay), (bx, by) = door.start, door.end
-            dist, (px, py) = _point_segment(pose.x, pose.y, ax, ay, bx, by)
-            if dist > reach:
-                continue
-            bearing = abs(math.remainder(math.atan2(py - pose.y, px - pose.x) - pose.theta, 2 * math.pi))
-            if dist > 1e-9 and bearing > half_angle:
-                continue
-            if best is None or dist < best[0]:
-                best = (dist, door)
-        return None if best is None else best[1]
+        return door_ahead(pose, [d for d in self.doors if d.name not in self.blocked], self.params, reach)
 
     def _candidates(self, pose: Pose, route: Route) -> list[tuple[str, Wall | Cylinder, str | None]]:
         """The blockages to try at ``pose``, in order (see the module docstring)."""

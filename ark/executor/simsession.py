@@ -12,7 +12,7 @@ import math
 from dataclasses import dataclass, field
 
 from ark.arbiter.controller import ReactiveController
-from ark.executor.controller import controller_for
+from ark.doors.controller import controller_for
 from ark.executor.loop import ReactiveLoop
 from ark.params import RobotParams
 from ark.sim.robot import SimRobot
@@ -21,7 +21,7 @@ from ark.sim.world import SimWorld
 from ark.types import Command, Decision, Percept, Pose
 from ark.world.model import World
 
-__all__ = ["SimSession", "controller_for"]  # controller_for: re-exported from ark.executor.controller
+__all__ = ["SimSession", "controller_for"]  # controller_for: re-exported from ark.doors.controller
 
 
 @dataclass

@@ -12,9 +12,11 @@ from executor_worlds import two_door_world
 
 from ark.arbiter.governor import stop_distance
 from ark.behaviours.common import Inputs, derive
-from ark.behaviours.door_transit import DoorMode, DoorState, door_geometry, door_transit
+from ark.doors.geometry import door_geometry
+from ark.doors.transit import DoorMode, DoorState, door_transit
 from ark.errors import InvalidArgument
-from ark.executor.doorways import crossings, standoffs, through_doors
+from ark.doors.approach import through_doors
+from ark.doors.geometry import crossings, standoffs
 from ark.executor.simsession import SimSession
 from ark.params import RobotParams, load
 from ark.sim.scenario import DoorSchedule, Scenario
@@ -130,12 +132,12 @@ def test_waypoints_cross_doors_on_the_centre_line() -> None:
     poses = [Pose(3.0 + 0.1 * i, 1.2 + 0.03 * i, 0.0) for i in range(21)]  # an oblique crossing at y ~ 1.5
     found = crossings(poses, [DOOR])
     assert [c.door.name for c in found] == ["d"] and found[0].index == 10
-    subgoals = through_doors([Pose(3.9, 1.47, 0.0), poses[-1]], poses, [DOOR], P, lambda x, y: True)
+    subgoals = through_doors([Pose(3.9, 1.47, 0.0), poses[-1]], poses, [DOOR], P, lambda x, y: math.inf)
     far, depth = standoffs(DOOR, P)  # before: beyond a panel's reach; after: the near standoff
     assert subgoals[0] == Pose(4.0 - far, 1.5, 0.0)
     assert subgoals[1] == Pose(4.0 + depth, 1.5, 0.0)
     assert subgoals[-1] == poses[-1]
-    unchanged = through_doors([poses[-1]], poses, [DOOR], P, lambda x, y: False)  # waypoints not free: keep
+    unchanged = through_doors([poses[-1]], poses, [DOOR], P, lambda x, y: 0.0)  # waypoints in structure: keep
     assert unchanged == (poses[-1],)
 
 
@@ -183,8 +185,8 @@ def test_sim_door_closing_in_the_robots_face(params: RobotParams) -> None:
 def test_controller_sends_goal_lists_through_door_centres(params: RobotParams) -> None:
     """EXEC-11: the executor's controller rewrites an off-centre, oblique goal list crossing a door into the two
     centre-line waypoints (a list already centred is left as it is); a waypoint in a wall is not inserted."""
-    from ark.executor.controller import controller_for
-    from ark.executor.doorways import clear_of_structure
+    from ark.doors.controller import controller_for
+    from ark.doors.approach import structure_clearance
 
     world = two_door_world()
     ctl = controller_for(world, params)
@@ -198,8 +200,9 @@ def test_controller_sends_goal_lists_through_door_centres(params: RobotParams) -
     assert last == hugging[-1]
     ctl.setgoal(ctl.goals)
     assert ctl.goals == (before, after, last)
-    free = clear_of_structure(world, params)
-    assert free(2.0, 2.5) and not free(4.0, 2.5) and not free(0.05, 1.0)
+    clearance = structure_clearance(world)
+    fits = params.radius + params.governor_margin
+    assert clearance(2.0, 2.5) >= fits and clearance(4.0, 2.5) < fits and clearance(0.05, 1.0) == pytest.approx(0.05)
 
 
 def test_planned_route_through_lab_door_crosses_centred(params: RobotParams) -> None:
@@ -226,7 +229,7 @@ def test_planned_route_through_lab_door_crosses_centred(params: RobotParams) -> 
 def test_subgoals_are_moved_off_structure(params: RobotParams) -> None:
     """EXEC-11: a subgoal hugging a wall is moved straight away from it to diameter + escape_distance; one
     already that far, and the final goal, stay where they are."""
-    from ark.executor.doorways import off_structure
+    from ark.doors.approach import off_structure
 
     world = two_door_world()
     want = 2 * params.radius + params.escape_distance

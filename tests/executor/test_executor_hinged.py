@@ -7,7 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from ark.executor.doorways import standoffs, through_doors
+from ark.doors.approach import through_doors
+from ark.doors.geometry import standoffs
 from ark.params import RobotParams
 from ark.sim.runner import simulate
 from ark.sim.scenario import load_scenario
@@ -36,17 +37,22 @@ def test_open_towards_door_is_passed(params: RobotParams) -> None:
 def test_standoff_lies_beyond_the_panels_reach(params: RobotParams) -> None:
     """EXEC-11: the centre-line waypoint before the door lies radius + governor_margin beyond a panel's reach
     (one door width) from the door line, the one after it at the near standoff (radius + avoid_distance); the
-    near standoff is used before the door too where the far one has no room to turn."""
+    near standoff is used before the door too where the far one has no room to turn (structure within
+    radius + avoid_distance of it)."""
     door = Door("d", (1.5, 3.0), (2.4, 3.0), "open")
     far, near = standoffs(door, params)
     assert near == params.radius + params.avoid_distance
     assert far == pytest.approx(math.dist(door.start, door.end) + params.radius + params.governor_margin)
     poses = [Pose(1.95, 1.0, math.pi / 2), Pose(1.95, 5.0, math.pi / 2)]
-    wide = through_doors([poses[-1]], poses, [door], params, lambda x, y: True)
+    wide = through_doors([poses[-1]], poses, [door], params, lambda x, y: math.inf)
     assert [(g.x, round(g.y, 9)) for g in wide[:2]] == [(1.95, round(3.0 - far, 9)), (1.95, round(3.0 + near, 9))]
     # only the near standoff is free (walls close by, say): it is used instead
-    tight = through_doors([poses[-1]], poses, [door], params, lambda x, y: abs(y - 3.0) <= near + 1e-9)
-    # the far waypoint itself free but not the point avoid_distance farther out: no room, near standoff again
-    cramped = through_doors([poses[-1]], poses, [door], params, lambda x, y: abs(y - 3.0) <= far + 1e-9)
+    tight = through_doors([poses[-1]], poses, [door], params,
+                          lambda x, y: math.inf if abs(y - 3.0) <= near + 1e-9 else 0.0)
+    # the far waypoint clear of structure by the robot's radius but not by radius + avoid_distance (a wall across
+    # a hallway, say): no room to turn square there, the near standoff again
+    room = params.radius + params.avoid_distance
+    cramped = through_doors([poses[-1]], poses, [door], params,
+                            lambda x, y: math.inf if abs(y - 3.0) <= near + 1e-9 else room - 0.01)
     assert [round(g.y, 9) for g in cramped[:2]] == [round(3.0 - near, 9), round(3.0 + near, 9)]
     assert [round(g.y, 9) for g in tight[:2]] == [round(3.0 - near, 9), round(3.0 + near, 9)]

@@ -95,7 +95,7 @@ def test_reactive_fast_path_covers_a_fourth_behaviour() -> None:
     import random
 
     from ark.arbiter.arbiter import with_behaviour
-    from ark.behaviours.door_transit import door_transit
+    from ark.doors.transit import door_transit
     from ark.types import Percept
     from ark.world.model import Door
 

@@ -5,7 +5,7 @@ Build one for a world's doors with :func:`door_transit` and slot it between avoi
     behaviours = with_behaviour(DEFAULT_BEHAVIOURS, door_transit(world.doors, params), after="avoid")
     controller = ReactiveController(params, behaviours)
 
-Geometry, per door that is not modelled closed (a closed door is a wall to the planner): ``m`` its midpoint,
+Geometry (:mod:`ark.doors.geometry`), per door that is not modelled closed (a closed door is a wall to the planner): ``m`` its midpoint,
 ``u`` the unit vector along it, ``n`` its normal, ``h`` half its width. The robot (pose estimate ``x, y``) is
 in the door's *zone* when ``|(p - m).u| <= h`` (it is in front of the opening) and ``|(p - m).n| <= Z`` with
 ``Z = avoid_distance + stop(max_speed) + diameter``, ``stop`` the governor's stopping distance: a robot that
@@ -42,14 +42,14 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, Generic, TypeVar
 
-from ark.arbiter.governor import stop_distance
-from ark.behaviours.common import DRIVE_CONE, Behaviour, Derived, Inputs, Proposal, clamp, derive, min_of
+from ark.behaviours.common import DRIVE_CONE, Behaviour, Derived, Inputs, Proposal, clamp, min_of
+from ark.doors.geometry import door_frame, door_geometry
 from ark.errors import InvalidArgument
 from ark.params import RobotParams
-from ark.verify.ops import FLOAT, Ops
+from ark.verify.ops import Ops
 from ark.world.model import Door
 
-__all__ = ["DoorGeometry", "DoorMode", "DoorState", "door_frame", "door_geometry", "door_transit", "in_zone"]
+__all__ = ["DoorMode", "DoorState", "door_transit"]
 
 R = TypeVar("R")
 B = TypeVar("B")
@@ -69,62 +69,6 @@ class DoorState(Generic[R]):
 
     mode: R
     since: R
-
-
-@dataclass(frozen=True, slots=True)
-class DoorGeometry:
-    """One doorway: midpoint, unit vector along it, half width, zone depth, door speed and wait distance."""
-
-    name: str
-    mx: float
-    my: float
-    ux: float
-    uy: float
-    half_width: float
-    zone_depth: float
-    speed: float
-    wait_distance: float
-
-    @property
-    def width(self) -> float:
-        """The doorway's width (m)."""
-        return 2.0 * self.half_width
-
-
-def door_geometry(doors: Sequence[Door], params: RobotParams) -> tuple[DoorGeometry, ...]:
-    """The transit geometry of every door not modelled closed (see the module docstring for the formulas)."""
-    d = derive(params, FLOAT)
-    zone = params.avoid_distance + stop_distance(params.max_speed, d, FLOAT) + 2.0 * params.radius
-    result = []
-    for door in doors:
-        if door.state == "closed":
-            continue
-        (ax, ay), (bx, by) = door.start, door.end
-        length = math.hypot(bx - ax, by - ay)
-        if length <= 2.0 * params.radius:
-            continue  # too narrow for the robot: the planner never routes through it
-        clearance = (length - 2.0 * params.radius) / 2.0
-        speed = params.max_speed * min(1.0, clearance / params.avoid_distance)
-        wait = params.avoid_distance + stop_distance(speed, d, FLOAT) + params.governor_margin
-        result.append(
-            DoorGeometry(door.name, (ax + bx) / 2, (ay + by) / 2, (bx - ax) / length, (by - ay) / length,
-                         length / 2, zone, speed, wait)
-        )
-    return tuple(result)
-
-
-def door_frame(g: DoorGeometry, x: R, y: R, ops: Ops[R, B]) -> tuple[R, R]:
-    """Position ``(x, y)`` in door ``g``'s frame: (offset along the door from its midpoint, distance from its line)."""
-    rx, ry = ops.sub(x, ops.const(g.mx)), ops.sub(y, ops.const(g.my))
-    along = ops.add(ops.mul(ops.const(g.ux), rx), ops.mul(ops.const(g.uy), ry))
-    normal = ops.sub(ops.mul(ops.const(g.ux), ry), ops.mul(ops.const(g.uy), rx))
-    return along, ops.abs(normal)
-
-
-def in_zone(g: DoorGeometry, x: R, y: R, ops: Ops[R, B]) -> B:
-    """Whether position ``(x, y)`` is in door ``g``'s zone."""
-    along, normal = door_frame(g, x, y, ops)
-    return ops.and_(ops.le(ops.abs(along), ops.const(g.half_width)), ops.le(normal, ops.const(g.zone_depth)))
 
 
 def _side_index(bearings: tuple[float, ...], target: float) -> int:

@@ -1,10 +1,10 @@
 """The executor's reactive controller: the shipped behaviours with door transit slotted in for a world's doors.
 
 For a world with doors the controller also routes every goal list it is given through the doors' centre
-lines (:func:`ark.executor.doorways.doorway_goals`): a route that reaches a doorway obliquely or hugging a
+lines (:func:`ark.doors.approach.doorway_goals`): a route that reaches a doorway obliquely or hugging a
 jamb is replaced, inside the door's approach box, by a waypoint on the door's normal at a standoff before
 it and one after it, so the robot turns square at the first and door transit carries it through the middle.
-Before that, every subgoal but the last is moved off the walls it hugs (:func:`ark.executor.doorways.off_structure`),
+Before that, every subgoal but the last is moved off the walls it hugs (:func:`ark.doors.approach.off_structure`),
 where avoid and escape would never let the robot reach it.
 """
 
@@ -16,9 +16,10 @@ from collections.abc import Callable, Sequence
 from ark.arbiter.arbiter import DEFAULT_BEHAVIOURS, with_behaviour
 from ark.arbiter.controller import ReactiveController
 from ark.behaviours.common import Behaviour
-from ark.behaviours.door_transit import door_geometry, door_transit
+from ark.doors.approach import doorway_goals, off_structure, structure_clearance
+from ark.doors.geometry import door_geometry
+from ark.doors.transit import door_transit
 from ark.errors import InvalidArgument
-from ark.executor.doorways import clear_of_structure, doorway_goals, off_structure
 from ark.params import RobotParams
 from ark.types import Pose
 from ark.world.model import Door, World
@@ -30,11 +31,11 @@ class DoorwayController(ReactiveController):
     """A reactive controller whose SETGOAL sends every goal list through ``doors`` centred and square."""
 
     def __init__(self, params: RobotParams, behaviours: Sequence[Behaviour], doors: Sequence[Door],
-                 is_free: Callable[[float, float], bool], *, passive: bool = False,
+                 clearance: Callable[[float, float], float], *, passive: bool = False,
                  world: World | None = None) -> None:
         super().__init__(params, behaviours, passive=passive)
         self.doors = tuple(doors)
-        self.is_free = is_free
+        self.clearance = clearance
         self.world = world
 
     def setgoal(self, goal: Pose | Sequence[Pose]) -> None:
@@ -51,7 +52,7 @@ class DoorwayController(ReactiveController):
         if all(isinstance(g, Pose) and math.isfinite(g.x) and math.isfinite(g.y) for g in goals):
             if self.world is not None:
                 goals = off_structure(goals, self.world, self.params)
-            goals = doorway_goals(goals, self.getpos(), self.doors, self.params, self.is_free)
+            goals = doorway_goals(goals, self.getpos(), self.doors, self.params, self.clearance)
         super().setgoal(goals)  # validates every pose
 
 
@@ -66,5 +67,5 @@ def controller_for(world: World, params: RobotParams, *, passive: bool = False) 
         return ReactiveController(params, DEFAULT_BEHAVIOURS, passive=passive)
     behaviours = with_behaviour(DEFAULT_BEHAVIOURS, door_transit(world.doors, params), after="avoid")
     doors = [d for d in world.doors if d.state != "closed"]
-    return DoorwayController(params, behaviours, doors, clear_of_structure(world, params), passive=passive,
+    return DoorwayController(params, behaviours, doors, structure_clearance(world), passive=passive,
                             world=world)
