@@ -6,8 +6,8 @@ the subgoals inside the door's approach box by two waypoints on the door's centr
 ``D`` after it, so the robot arrives aligned with the door's normal and drives through centred, where door
 transit and the side sonars keep it. After the door ``D = radius + avoid_distance`` (the near standoff); before
 it ``D`` is the door's width plus ``radius + governor_margin`` where that waypoint clears all known structure by
-``radius + avoid_distance`` (room to turn square there without avoid taking over), else the near standoff. A hinged panel
-swung open towards the robot lies along a jamb's normal, up to one door width from the door line: a robot
+``radius + avoid_distance`` (room to turn square there without avoid taking over), else the near standoff. A
+hinged panel swung open towards the robot lies along a jamb's normal, up to one door width from the door line: a robot
 turning in from the side towards a standoff inside that reach sees the panel ahead as a closed door (door
 transit waits); from beyond it, it turns square first and the panel lies beside its corridor. A near waypoint
 closer than ``radius + governor_margin`` to structure is not inserted (the door keeps the planner's own
@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
+
 from ark.doors.geometry import crossings, in_box, point_segment, standoffs
 from ark.params import RobotParams
 from ark.types import Pose

@@ -147,7 +147,8 @@ def standoffs(door: Door, params: RobotParams) -> tuple[float, float]:
     return max(near, math.dist(door.start, door.end) + params.radius + params.governor_margin), near
 
 
-def point_segment(x: float, y: float, a: tuple[float, float], b: tuple[float, float]) -> tuple[float, tuple[float, float]]:
+def point_segment(x: float, y: float, a: tuple[float, float],
+                  b: tuple[float, float]) -> tuple[float, tuple[float, float]]:
     """Distance from ``(x, y)`` to segment ``[a, b]`` and the nearest point of it."""
     dx, dy = b[0] - a[0], b[1] - a[1]
     span = dx * dx + dy * dy

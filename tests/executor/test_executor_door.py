@@ -12,11 +12,10 @@ from executor_worlds import two_door_world
 
 from ark.arbiter.governor import stop_distance
 from ark.behaviours.common import Inputs, derive
-from ark.doors.geometry import door_geometry
+from ark.doors.approach import through_doors
+from ark.doors.geometry import crossings, door_geometry, standoffs
 from ark.doors.transit import DoorMode, DoorState, door_transit
 from ark.errors import InvalidArgument
-from ark.doors.approach import through_doors
-from ark.doors.geometry import crossings, standoffs
 from ark.executor.simsession import SimSession
 from ark.params import RobotParams, load
 from ark.sim.scenario import DoorSchedule, Scenario
@@ -185,8 +184,8 @@ def test_sim_door_closing_in_the_robots_face(params: RobotParams) -> None:
 def test_controller_sends_goal_lists_through_door_centres(params: RobotParams) -> None:
     """EXEC-11: the executor's controller rewrites an off-centre, oblique goal list crossing a door into the two
     centre-line waypoints (a list already centred is left as it is); a waypoint in a wall is not inserted."""
-    from ark.doors.controller import controller_for
     from ark.doors.approach import structure_clearance
+    from ark.doors.controller import controller_for
 
     world = two_door_world()
     ctl = controller_for(world, params)
