@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from typing import Any
 
 from ark.errors import ArkError
 
@@ -29,6 +30,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--metric", default="clearance", help="planner metric (default clearance)")
     parser.add_argument("--resolution", type=float, default=0.05, help="planning grid resolution in m")
     parser.add_argument("--sequential", action="store_true", help="no background (concurrent) replanning")
+    parser.add_argument("--permanent-blockages", action="store_true",
+                        help="blockages never expire (the paper's semantics; default: they expire, docs/LIVENESS.md)")
     parser.add_argument("--time-scale", type=float, default=1.0,
                         help="with --connect: the server's --speed (robot seconds per wall second)")
     parser.add_argument("--timeout", type=float, default=5.0, help="with --connect: seconds to wait for a reply")
@@ -50,7 +53,8 @@ def run(args: argparse.Namespace) -> int:
         world = load_world(args.map)
         goal = parse_pose(world, args.goal, "--to")
         start = parse_pose(world, args.start, "--from") if args.start else None
-        config = SupervisorConfig(concurrent=not args.sequential)
+        config = SupervisorConfig(concurrent=not args.sequential,
+                                  blockages="permanent" if args.permanent_blockages else "transient")
         if args.connect and args.plot:
             raise ArkError("--plot draws an in-process run; it cannot be used with --connect")
         if args.connect:
@@ -90,8 +94,21 @@ def run(args: argparse.Namespace) -> int:
             print(f"  plan: {first['length_m']:.2f} m, cost {first['cost']:.3f}, certificate {cert['kind']} "
                   f"({'checked' if cert['checked'] else 'NOT checked'}, {cert['labelled_states']} states)")
         for b in report["blockages"]:
+            lasts = "for good" if b["expires_at"] is None else f"until t={b['expires_at']:.1f} s"
             print(f"  replan at t={b['t']:.1f} s ({b['cause']}): blocked {b['door'] or b['kind']}, "
-                  f"{b['cells_removed']} cells removed")
-        print(f"  {len(r.replans)} replans (bound {r.replan_bound}), robot time {r.robot_time:.1f} s, "
-              f"wall time {r.wall_time:.2f} s")
+                  f"{b['cells_removed']} cells removed, {lasts}; evidence: {_evidence(b)}")
+        for rec in report["recoveries"]:
+            print(f"  recovery at t={rec['t']:.1f} s ({rec['cause']}): {rec['kind']}, stall {rec['count']} here")
+        print(f"  {len(r.replans)} replans, {len(r.recoveries)} recoveries (bound {r.replan_bound}), "
+              f"robot time {r.robot_time:.1f} s, wall time {r.wall_time:.2f} s")
+        if report["time_ratio"] is not None:
+            print(f"  time to goal {r.robot_time:.1f} s = {report['time_ratio']:.2f} x the lower bound "
+                  f"{report['time_lower_bound_s']:.1f} s (planned length / max speed)")
     return 0 if task.result.outcome is Outcome.SUCCESS else 1
+
+
+def _evidence(blockage: dict[str, Any]) -> str:
+    if blockage["kind"] == "stalls":
+        return f"{blockage['stalls']} stalls here"
+    return ", ".join(f"{e['range']:.2f} m at {e['bearing_deg']:.0f} deg (map {e['map_range']:.2f} m)"
+                     for e in blockage["evidence"][:3]) + (" ..." if len(blockage["evidence"]) > 3 else "")

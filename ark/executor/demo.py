@@ -82,12 +82,12 @@ def draw_task(run: TaskRun, out: str | Path, *, title: str | None = None) -> Pat
         ax.plot([p.x for p in route.poses], [p.y for p in route.poses], ls="--", lw=1.2, color=color,
                 label=label if i < 2 else None)
     for replan in result.replans:
-        item = replan.blockage.item
-        if isinstance(item, Wall):
-            ax.plot([item.start[0], item.end[0]], [item.start[1], item.end[1]], color="red", lw=3,
-                    label="blockage added")
-        else:
-            ax.add_patch(Circle(item.center, item.radius, color="red", label="blockage added"))
+        for item in replan.blockage.items:
+            if isinstance(item, Wall):
+                ax.plot([item.start[0], item.end[0]], [item.start[1], item.end[1]], color="red", lw=3,
+                        label="blockage added")
+            else:
+                ax.add_patch(Circle(item.center, max(item.radius, 0.08), color="red", label="blockage added"))
     if session.path:
         ax.plot([p[1] for p in session.path], [p[2] for p in session.path], color="black", lw=1.4,
                 label="actual path")

@@ -58,11 +58,13 @@ class ReactiveLoop:
         self.period = params.control_period
         self.cycles = 0
         self.observers: list[CycleObserver] = []
+        self.last_percept: Percept | None = None
         self._now = robot.read_odometry().stamp
 
     def cycle(self) -> Command:
         """One control cycle; returns the command sent."""
         percept = read_percept(self.robot)
+        self.last_percept = percept
         command = self.controller.step(percept)
         self.robot.send(command)
         decision: Decision | None = getattr(self.controller, "last_decision", None)
@@ -105,6 +107,11 @@ class ReactiveLoop:
     def now(self) -> float:
         """The robot's clock: the stamp of the latest odometry reading."""
         return self._now
+
+    def sonar(self) -> tuple[tuple[float, ...], tuple[float, ...]] | None:
+        """The last cycle's sonar ranges and bearings (``None`` before the first cycle): the supervisor's evidence."""
+        p = self.last_percept
+        return None if p is None else (tuple(p.ranges), tuple(p.bearings))
 
     def wait(self, seconds: float) -> None:
         """Let ``seconds`` of robot time pass by running the loop."""

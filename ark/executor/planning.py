@@ -1,24 +1,20 @@
 """The supervisor's view of the planner: plan from a pose to a fixed goal, and add blockages.
 
-:class:`GridRoutePlanner` wraps an ``ark.planner.Grid`` and a goal. It is immutable: :meth:`blocked_ahead`
-returns a new planner whose grid carries one more permanent obstacle (``grid.with_obstacle``), so a
-background thread can plan on it while the foreground keeps the old one.
+:class:`GridRoutePlanner` wraps an ``ark.planner.Grid`` and a goal. It is immutable: :meth:`~GridRoutePlanner.sensed`
+and :meth:`~GridRoutePlanner.stalled` return a new planner whose grid carries the blockage
+(``grid.with_obstacle``), so a background thread can plan on it while the foreground keeps the old one.
 
-The blockage put "directly in front of the robot" (:meth:`GridRoutePlanner.blockage_for`), first match wins:
+Blockages come only with evidence (:mod:`ark.executor.evidence`), first match wins:
 
-1. ``door``: a door the grid plans as passable whose segment lies ahead of the robot (within the forward
-   half-angle of the sonar's forward sector) and within ``avoid_distance + diameter + resolution`` of its
-   centre, the distance at which door transit waits: the whole door becomes a wall (the supervisor
-   replans without it);
-2. ``ahead``: a wall across the robot's heading, centred ``radius + escape_distance`` ahead of its centre,
-   as long as the robot is wide on each side (``diameter``);
-3. ``route``: if that removes no free cell (it lies on structure already known), a disc of one cell's radius
-   on the first pose of the current route more than ``radius + escape_distance`` ahead of the robot: that
-   pose's cell is free, so the disc removes at least it.
+1. ``door``: an unexplained echo lies on the segment (within the evidence tolerance) of a door the grid plans as
+   passable: the whole door becomes a wall (the supervisor replans without it);
+2. ``sensed``: a disc of one cell's radius at each unexplained echo, where it was sensed;
+3. ``stalls``: after ``k`` stalls at one place (the supervisor's count, no echo to show), a disc of one cell's
+   radius on the first pose of the current route more than ``radius + escape_distance`` ahead of the robot (that
+   pose's cell is free, so the disc removes at least it): the untraversed cells, with "k stalls here" as evidence.
 
-Each replan therefore removes at least one free cell (a cell free for some heading), which bounds the
-number of replans by :meth:`free_cells`; a blockage that still removes none is reported with
-``cells_removed == 0`` and the supervisor ends the task rather than replan in a circle.
+A blockage may *expire* (``expires_at``, robot time): :meth:`GridRoutePlanner.expire` drops it again, rebuilding the
+grid from the permanent one. :meth:`free_cells` counts the cells free for some heading in the permanent grid.
 """
 
 from __future__ import annotations
@@ -26,20 +22,22 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field, replace
+from collections.abc import Sequence
 from typing import Any, Protocol
 
 import numpy as np
 import numpy.typing as npt
 
 from ark.doors.approach import structure_clearance, through_doors
-from ark.doors.geometry import door_ahead
+from ark.doors.geometry import point_segment
+from ark.executor.evidence import EVIDENCE_SLACK, Echo, echoes, unexplained
 from ark.params import RobotParams
 from ark.planner.api import Endpoint, PlanResult, plan
 from ark.planner.grid import Grid
 from ark.types import Pose
 from ark.world.model import Cylinder, Door, Wall
 
-__all__ = ["Blockage", "GridRoutePlanner", "Route", "RoutePlanner", "route_from_result"]
+__all__ = ["Blockage", "GridRoutePlanner", "Route", "RoutePlanner", "evidence_reach", "route_from_result"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -82,20 +80,44 @@ def route_from_result(result: PlanResult, plan_ms: float) -> Route:
 
 @dataclass(frozen=True, slots=True)
 class Blockage:
-    """A permanent obstacle added on a replan: its kind (``door``, ``ahead``, ``route``), the item, cells removed."""
+    """An obstacle added on a replan, with its evidence.
+
+    ``kind`` is ``door``, ``sensed`` or ``stalls``; ``items`` the walls/discs added; ``cells_removed`` the cells that
+    stopped being free for every heading; ``blocked_xy`` the centres (m) of the grid cells it newly made occupied;
+    ``evidence`` the unexplained echoes (readings and the map's ranges along their beams); ``stalls`` the stalls
+    counted at the place (``stalls`` kind); ``expires_at`` the robot time at which it is dropped (``None``: never).
+    """
 
     kind: str
-    item: Wall | Cylinder
+    items: tuple[Wall | Cylinder, ...]
     cells_removed: int
     door: str | None = None
+    evidence: tuple[Echo, ...] = ()
+    stalls: int = 0
+    blocked_xy: tuple[tuple[float, float], ...] = ()
+    expires_at: float | None = None
 
     def describe(self) -> dict[str, Any]:
         """A JSON-ready description for the event log."""
-        if isinstance(self.item, Wall):
-            shape: dict[str, Any] = {"wall": [list(self.item.start), list(self.item.end)]}
-        else:
-            shape = {"disc": [*self.item.center, self.item.radius]}
-        return {"kind": self.kind, "door": self.door, "cells_removed": self.cells_removed, **shape}
+        shapes: list[dict[str, Any]] = []
+        for item in self.items:
+            if isinstance(item, Wall):
+                shapes.append({"wall": [list(item.start), list(item.end)]})
+            else:
+                shapes.append({"disc": [*item.center, item.radius]})
+        return {"kind": self.kind, "door": self.door, "cells_removed": self.cells_removed, "shapes": shapes,
+                "evidence": [e.describe() for e in self.evidence], "stalls": self.stalls,
+                "blocked_cells": len(self.blocked_xy),
+                "expires_at": None if self.expires_at is None else round(self.expires_at, 3)}
+
+
+@dataclass(frozen=True, slots=True)
+class _Held:
+    """A blockage the planner holds until ``expires_at``."""
+
+    items: tuple[Wall | Cylinder, ...]
+    door: str | None
+    expires_at: float
 
 
 class RoutePlanner(Protocol):
@@ -106,15 +128,31 @@ class RoutePlanner(Protocol):
         ...
 
     def free_cells(self) -> int:
-        """Cells free for at least one heading: the bound on the number of replans."""
+        """Cells free for at least one heading in the permanent grid (no blockage that expires)."""
         ...
 
-    def blockage_key(self, pose: Pose, route: Route) -> Any:
-        """A hashable description of the blockage :meth:`blocked_ahead` would add at ``pose`` (cheap)."""
+    def places(self, size: float) -> int:
+        """How many squares of side ``size`` cover the map: the number of places stalls are counted at."""
         ...
 
-    def blocked_ahead(self, pose: Pose, route: Route) -> tuple[RoutePlanner, Blockage]:
-        """A planner with the blockage ahead of ``pose`` added, and that blockage."""
+    def echoes(self, pose: Pose, ranges: Sequence[float], bearings: Sequence[float]) -> tuple[Echo, ...]:
+        """The unexplained echoes of one sonar ring read at ``pose`` (:mod:`ark.executor.evidence`)."""
+        ...
+
+    def evidence_key(self, pose: Pose, echoes: Sequence[Echo], route: Route) -> Any:
+        """A hashable description of the replan :meth:`sensed` would make (cheap)."""
+        ...
+
+    def sensed(self, pose: Pose, echoes: Sequence[Echo], expires_at: float | None) -> tuple[RoutePlanner, Blockage]:
+        """A planner holding the blockage that ``echoes`` show (a door, or discs where they were sensed)."""
+        ...
+
+    def stalled(self, pose: Pose, route: Route, stalls: int) -> tuple[RoutePlanner, Blockage]:
+        """A planner with the untraversed cells ahead on ``route`` closed after ``stalls`` stalls at ``pose``."""
+        ...
+
+    def expire(self, t: float) -> RoutePlanner:
+        """The planner without the blockages that have expired by robot time ``t``."""
         ...
 
 
@@ -127,7 +165,9 @@ class GridRoutePlanner:
     params: RobotParams
     metric: str = "shortest"
     doors: tuple[Door, ...] = ()
-    blocked: tuple[str, ...] = ()
+    blocked: tuple[str, ...] = ()  # doors walled off for good
+    base: Grid | None = None  # the grid without the expiring blockages (None: ``grid`` itself)
+    held: tuple[_Held, ...] = ()  # expiring blockages in ``grid``
 
     @classmethod
     def for_grid(cls, grid: Grid, goal: Endpoint, params: RobotParams, *, metric: str = "shortest") -> GridRoutePlanner:
@@ -154,6 +194,13 @@ class GridRoutePlanner:
         subgoals = through_doors(route.subgoals, route.poses, doors, self.params, self.clearance)
         return replace(route, subgoals=subgoals)
 
+    def clearance(self, x: float, y: float) -> float:
+        """Distance from ``(x, y)`` to the nearest structure the planner knows (its world, blockages included)."""
+        if self.grid.world is not None:
+            return structure_clearance(self.grid.world)(x, y)
+        cell = self.grid.cell_of(x, y)  # a raster map: the distance field, less half a cell for the cell's extent
+        return 0.0 if cell is None else float(self.grid.dist[cell]) - self.grid.resolution / 2
+
     def is_free(self, x: float, y: float) -> bool:
         """Whether the cell at ``(x, y)`` is free for some heading."""
         cell = self.grid.cell_of(x, y)
@@ -176,71 +223,110 @@ class GridRoutePlanner:
         return None if best is None else self.grid.centre_of(best[1], best[2])
 
     def free_cells(self) -> int:
-        """Cells free for at least one heading."""
-        return int(self.grid.free.any(axis=0).sum())
+        """Cells free for at least one heading in the permanent grid."""
+        return int((self.base if self.base is not None else self.grid).free.any(axis=0).sum())
 
-    def clearance(self, x: float, y: float) -> float:
-        """Distance from ``(x, y)`` to the nearest structure the planner knows (its world, blockages included)."""
-        if self.grid.world is not None:
-            return structure_clearance(self.grid.world)(x, y)
-        cell = self.grid.cell_of(x, y)  # a raster map: the distance field, less half a cell for the cell's extent
-        return 0.0 if cell is None else float(self.grid.dist[cell]) - self.grid.resolution / 2
+    def places(self, size: float) -> int:
+        """How many squares of side ``size`` cover the grid."""
+        rows, cols = self.grid.shape
+        return math.ceil(cols * self.grid.resolution / size) * math.ceil(rows * self.grid.resolution / size)
 
-    def _door_ahead(self, pose: Pose) -> Door | None:
-        reach = self.params.avoid_distance + 2 * self.params.radius + self.grid.resolution
-        return door_ahead(pose, [d for d in self.doors if d.name not in self.blocked], self.params, reach)
+    def _closed_doors(self) -> set[str]:
+        return {*self.blocked, *(h.door for h in self.held if h.door is not None)}
 
-    def _candidates(self, pose: Pose, route: Route) -> list[tuple[str, Wall | Cylinder, str | None]]:
-        """The blockages to try at ``pose``, in order (see the module docstring)."""
-        door = self._door_ahead(pose)
+    def echoes(self, pose: Pose, ranges: Sequence[float], bearings: Sequence[float]) -> tuple[Echo, ...]:
+        """The echoes of one ring within ``evidence_reach`` of the rim that the grid (blockages included) does not
+        explain."""
+        found = echoes(self.grid, pose, ranges, bearings, self.params)
+        return unexplained(found, self.grid, self.params, reach=evidence_reach(self.params))
+
+    def _door_of(self, found: Sequence[Echo]) -> Door | None:
+        """A passable door on whose segment an unexplained echo lies (the nearest such echo's), if any."""
+        closed = self._closed_doors()
+        tol = EVIDENCE_SLACK + 2 * self.grid.resolution
+        best: tuple[float, Door] | None = None
+        for e in found:
+            for door in self.doors:
+                if door.name in closed:
+                    continue
+                dist, _ = point_segment(e.x, e.y, door.start, door.end)
+                if dist <= tol and (best is None or dist < best[0]):
+                    best = (dist, door)
+        return None if best is None else best[1]
+
+    def _sensed_items(self, found: Sequence[Echo]) -> tuple[tuple[Wall | Cylinder, ...], Door | None]:
+        door = self._door_of(found)
         if door is not None:
-            return [("door", Wall(f"closed:{door.name}", door.start, door.end), door.name)]
-        p = self.params
-        ahead = p.radius + p.escape_distance
-        c, s = math.cos(pose.theta), math.sin(pose.theta)
-        cx, cy = pose.x + ahead * c, pose.y + ahead * s
-        half = 2 * p.radius
-        found: list[tuple[str, Wall | Cylinder, str | None]] = [
-            ("ahead", Wall("blockage", (cx - half * s, cy + half * c), (cx + half * s, cy - half * c)), None)
-        ]
-        beyond = [q for q in route.poses if math.hypot(q.x - pose.x, q.y - pose.y) > ahead]
-        if beyond or route.poses:
-            q = beyond[0] if beyond else route.poses[-1]  # near the goal: block the goal itself
-            found.append(("route", Cylinder("blockage", (q.x, q.y), self.grid.resolution), None))
-        return found
+            return (Wall(f"closed:{door.name}", door.start, door.end),), door
+        return tuple(Cylinder("sensed", (e.x, e.y), self.grid.resolution) for e in found), None
 
-    def blockage_key(self, pose: Pose, route: Route) -> Any:
-        """What fixes the replan at ``pose``: the door ahead (if any), the start cell, the heading, the route.
-
-        Two poses with equal keys start the search from the same lattice state and block the same door or the
-        same spot ahead to within a cell, so a replan computed for one serves the other.
-        """
-        door = self._door_ahead(pose)
-        return (door.name if door else None, self.grid.cell_of(pose.x, pose.y), _heading_bin(pose, self.grid),
+    def evidence_key(self, pose: Pose, found: Sequence[Echo], route: Route) -> Any:
+        """What fixes the replan at ``pose``: the cells the echoes fall in (or the door), the start cell, the heading,
+        the route; two keys equal means one replan serves both."""
+        door = self._door_of(found)
+        cells = frozenset(self.grid.cell_of(e.x, e.y) for e in found) if door is None else None
+        return (door.name if door else None, cells, self.grid.cell_of(pose.x, pose.y), _heading_bin(pose, self.grid),
                 id(route))
 
-    def blocked_ahead(self, pose: Pose, route: Route) -> tuple[GridRoutePlanner, Blockage]:
-        """A planner whose grid has the blockage ahead of ``pose``, and the blockage."""
-        before = self.free_cells()
-        candidates = self._candidates(pose, route)
-        for kind, item, door in candidates:
-            grid = self.grid.with_obstacle(item)
-            removed = before - int(grid.free.any(axis=0).sum())
-            if removed > 0 or (kind, item, door) == candidates[-1]:
-                break
-        blocked = (*self.blocked, door) if door is not None else self.blocked
-        new = GridRoutePlanner(grid, self.goal, self.params, self.metric, self.doors, blocked)
-        return new, Blockage(kind, item, removed, door)
+    def _with(self, items: Sequence[Wall | Cylinder], door: str | None,
+              expires_at: float | None) -> tuple[GridRoutePlanner, int, tuple[tuple[float, float], ...]]:
+        """This planner with ``items`` added (for good, or until ``expires_at``), the cells removed and the centres
+        of the cells newly occupied."""
+        grid = self.grid
+        for item in items:
+            grid = grid.with_obstacle(item)
+        before = int(self.grid.free.any(axis=0).sum())
+        removed = before - int(grid.free.any(axis=0).sum())
+        rows, cols = np.nonzero(grid.occupied & ~self.grid.occupied)
+        xy = tuple((round(float(x), 6), round(float(y), 6))
+                   for x, y in (grid.centre_of(int(r), int(c)) for r, c in zip(rows, cols, strict=True)))
+        if expires_at is None:
+            base = self.base
+            if base is not None:
+                for item in items:
+                    base = base.with_obstacle(item)
+            blocked = (*self.blocked, door) if door is not None else self.blocked
+            return replace(self, grid=grid, blocked=blocked, base=base), removed, xy
+        base = self.base if self.base is not None else self.grid
+        return replace(self, grid=grid, base=base, held=(*self.held, _Held(tuple(items), door, expires_at))), removed, xy
+
+    def sensed(self, pose: Pose, found: Sequence[Echo], expires_at: float | None) -> tuple[GridRoutePlanner, Blockage]:
+        """A planner holding the obstacle the unexplained echoes ``found`` show, and that blockage."""
+        items, door = self._sensed_items(found)
+        new, removed, xy = self._with(items, door.name if door else None, expires_at)
+        kind = "door" if door is not None else "sensed"
+        return new, Blockage(kind, items, removed, door.name if door else None, tuple(found), 0, xy, expires_at)
+
+    def stalled(self, pose: Pose, route: Route, stalls: int) -> tuple[GridRoutePlanner, Blockage]:
+        """A planner with the first route pose beyond ``radius + escape_distance`` of ``pose`` closed for good."""
+        ahead = self.params.radius + self.params.escape_distance
+        beyond = [q for q in route.poses if math.hypot(q.x - pose.x, q.y - pose.y) > ahead]
+        if not beyond and not route.poses:
+            return self, Blockage("stalls", (), 0, stalls=stalls)
+        q = beyond[0] if beyond else route.poses[-1]  # near the goal: the goal itself
+        items = (Cylinder("stalls", (q.x, q.y), self.grid.resolution),)
+        new, removed, xy = self._with(items, None, None)
+        return new, Blockage("stalls", items, removed, None, (), stalls, xy, None)
+
+    def expire(self, t: float) -> GridRoutePlanner:
+        """The planner without the blockages whose time has come (the grid rebuilt from the permanent one)."""
+        keep = tuple(h for h in self.held if h.expires_at > t)
+        if len(keep) == len(self.held):
+            return self
+        base = self.base if self.base is not None else self.grid
+        grid = base
+        for h in keep:
+            for item in h.items:
+                grid = grid.with_obstacle(item)
+        return replace(self, grid=grid, base=base if keep else None, held=keep)
+
+
+def evidence_reach(params: RobotParams) -> float:
+    """How far from the rim an unexplained echo counts as evidence: what is in the robot's way, within the
+    distance at which door transit waits or avoid turns plus two diameters (m)."""
+    return params.avoid_distance + 4 * params.radius + params.governor_margin + EVIDENCE_SLACK
 
 
 def _heading_bin(pose: Pose, grid: Grid) -> int:
     k = grid.headings
     return round(pose.theta / (2 * math.pi / k)) % k
-
-
-def _point_segment(x: float, y: float, ax: float, ay: float, bx: float, by: float) -> tuple[float, tuple[float, float]]:
-    dx, dy = bx - ax, by - ay
-    n = dx * dx + dy * dy
-    t = 0.0 if n == 0 else max(0.0, min(1.0, ((x - ax) * dx + (y - ay) * dy) / n))
-    px, py = ax + t * dx, ay + t * dy
-    return math.hypot(x - px, y - py), (px, py)

@@ -9,18 +9,25 @@ and polls GETSTAT, GETPOS and the robot clock every ``poll_period`` seconds of r
   ``max_turn_rate``; it is allowed ``time_factor`` times that plus ``time_slack`` seconds (default: the
   controller's ``blocked_window``, so a robot waiting at a closed door is given up on in the same time the
   controller takes to call BLOCKED).
-* On BLOCKED, or when a segment takes too long, a permanent obstacle is put directly in front of the robot
-  (:meth:`RoutePlanner.blocked_ahead`: the door it faces if it waits at one, else a short wall across its
-  heading where the sonars see the blockage) and the planner runs again from where the robot is.
-* Termination: every replan removes at least one cell from the free cells of the grid (a blockage that
-  would remove none is moved onto the next cell of the current route, which is free), so there are at most
-  as many replans as free cells at the start; every segment has a deadline; so the task ends, with SUCCESS
-  at the goal or CANNOT_COMPLETE carrying the planner's certificate that no path remains.
-* Concurrent replanning: while a segment executes, a background thread plans the alternative that assumes
-  the segment fails just ahead of the robot, for each pose where the robot comes to a stop (standing for
-  a thirtieth of ``blocked_window``): BLOCKED needs that whole window without progress, so it finds the
-  robot there (a driving robot's key changes every cell, and plans for it would go unused). When failure
-  comes at that pose the supervisor switches to the precomputed plan at once; otherwise it plans then.
+* On BLOCKED, or when a segment takes too long, the supervisor reads the sonar ring (a link with ``sonar()``; the
+  in-process loop has it) and keeps the echoes the map does not explain (:mod:`ark.executor.evidence`).
+  With such evidence, in ``transient`` mode it first holds the robot still for ``patience`` seconds and reads
+  again (a person who steps aside leaves nothing behind: a ``wait`` recovery); evidence that persists becomes a
+  blockage placed where it was sensed (:meth:`RoutePlanner.sensed`: the door the echo lies on, else discs at the
+  echoes), which expires ``blockage_lifetime`` seconds later in ``transient`` mode and stays for good in
+  ``permanent`` mode (the paper's semantics), and the planner runs again from the robot's pose.
+* Without evidence the failure is a *stall* (the controller's, not the map's): it is recovered without touching
+  the map, by replanning from the pose (the first stall at a place) or by backing off to a pose of the driven
+  path ``backoff_distance`` behind and replanning from there (later ones). Stalls are counted per *place* (a square
+  of side ``place_size``); the ``stalls_per_place``-th stall at a place closes the untraversed cells ahead on the
+  route instead (:meth:`RoutePlanner.stalled`, evidence "k stalls here").
+* Termination (EXEC-4): every failure is one of (a) a recovery without a map change, at most
+  ``stalls_per_place - 1`` per place before that place's failures close cells; (b) a permanent blockage, which
+  removes at least one free cell of the permanent grid; (c) an expiring blockage, at most
+  ``transient_per_place`` per place (later ones at the place are permanent). With ``F`` free cells and ``P``
+  places, a task sees at most ``F + P * (stalls_per_place - 1 + transient_per_place)`` failures (``transient_per_place``
+  counts 0 in ``permanent`` mode), each after a finite allowance or wait, so it ends: SUCCESS at the goal,
+  CANNOT_COMPLETE with the planner's certificate that no path remains, or FAILED when a closure removes no cell.
 """
 
 from __future__ import annotations
@@ -30,17 +37,19 @@ import enum
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from ark.errors import InvalidArgument, ProtocolError
 from ark.executor.events import EventLog
+from ark.executor.evidence import Echo
 from ark.executor.interface import ReactiveLink
 from ark.executor.planning import Blockage, Route, RoutePlanner
 from ark.params import RobotParams
 from ark.types import Pose, Status
 
-__all__ = ["Outcome", "Supervisor", "SupervisorConfig", "TaskResult", "segment_time"]
+__all__ = ["BLOCKAGE_MODES", "Outcome", "Recovery", "Replan", "Supervisor", "SupervisorConfig", "TaskResult",
+           "segment_time", "termination_bound"]
 
 
 class Outcome(enum.Enum):
@@ -51,6 +60,9 @@ class Outcome(enum.Enum):
     FAILED = "FAILED"  # the reactive layer was lost (dead server, dropped link) or refused the plan
 
 
+BLOCKAGE_MODES = ("transient", "permanent")
+
+
 @dataclass(frozen=True, slots=True)
 class SupervisorConfig:
     """Tuning of the supervisor (none of these is a physical constant: those come from ``robot.toml``).
@@ -58,8 +70,15 @@ class SupervisorConfig:
     ``time_factor`` and ``time_slack`` give each segment its allowance (``time_slack=None``: the
     controller's ``blocked_window``); ``poll_period`` (``None``: three control periods) is how often the
     reactive layer is polled; ``concurrent`` switches the background replanner on; ``max_replans``
-    (``None``: the free-cell bound of the grid) caps replans; ``stall_timeout`` is how many wall seconds the
-    robot clock may stand still before the task is abandoned (a frozen reactive layer that still answers).
+    (``None``: the termination bound) caps replans and recoveries together; ``stall_timeout`` is how many wall
+    seconds the robot clock may stand still before the task is abandoned (a frozen reactive layer that still
+    answers).
+
+    Blockages and stalls (module docstring): ``blockages`` is ``transient`` (evidence blockages expire after
+    ``blockage_lifetime`` seconds, at most ``transient_per_place`` per place, then permanent) or ``permanent``;
+    ``patience`` (``None``: half the ``blocked_window`` in ``transient`` mode, 0 in ``permanent`` mode) is how long
+    the robot is held still before evidence becomes a blockage; ``stalls_per_place`` stalls at a ``place_size``
+    square close cells there; a back-off goes ``backoff_distance`` back along the driven path.
     """
 
     time_factor: float = 2.0
@@ -68,21 +87,47 @@ class SupervisorConfig:
     concurrent: bool = True
     max_replans: int | None = None
     stall_timeout: float = 10.0
+    blockages: str = "transient"
+    patience: float | None = None
+    blockage_lifetime: float = 60.0
+    transient_per_place: int = 3
+    stalls_per_place: int = 3
+    place_size: float = 1.0
+    backoff_distance: float = 0.5
 
     def __post_init__(self) -> None:
         if not self.time_factor >= 1.0:
             raise InvalidArgument(f"time_factor must be >= 1, got {self.time_factor!r}")
-        for name in ("time_slack", "poll_period", "stall_timeout"):
+        for name in ("time_slack", "poll_period", "stall_timeout", "blockage_lifetime", "place_size",
+                     "backoff_distance"):
             value = getattr(self, name)
             if value is not None and not (math.isfinite(value) and value > 0):
                 raise InvalidArgument(f"{name} must be > 0, got {value!r}")
+        if self.patience is not None and not (math.isfinite(self.patience) and self.patience >= 0):
+            raise InvalidArgument(f"patience must be >= 0, got {self.patience!r}")
         if self.max_replans is not None and self.max_replans < 0:
             raise InvalidArgument("max_replans must be >= 0")
+        if self.blockages not in BLOCKAGE_MODES:
+            raise InvalidArgument(f"blockages must be one of {', '.join(BLOCKAGE_MODES)}, got {self.blockages!r}")
+        if self.stalls_per_place < 1 or self.transient_per_place < 0:
+            raise InvalidArgument("stalls_per_place must be >= 1 and transient_per_place >= 0")
+
+    @property
+    def transient(self) -> bool:
+        """Whether evidence blockages expire."""
+        return self.blockages == "transient"
+
+    def patience_s(self, params: RobotParams) -> float:
+        """The wait before evidence becomes a blockage (s)."""
+        if self.patience is not None:
+            return self.patience
+        return params.blocked_window / 2 if self.transient else 0.0
 
 
 @dataclass(frozen=True, slots=True)
 class Replan:
-    """One replan: why, where, the blockage added, how long switching took, whether it was precomputed."""
+    """One replan: why, where, the blockage added (with its evidence), how long switching took, whether it was
+    precomputed; ``blocked_xy`` and ``expires_at`` repeat the blockage's."""
 
     t: float
     cause: str
@@ -92,10 +137,34 @@ class Replan:
     speculative: bool
     route: Route
 
+    @property
+    def blocked_xy(self) -> tuple[tuple[float, float], ...]:
+        """Centres (m) of the grid cells the blockage newly made occupied."""
+        return self.blockage.blocked_xy
+
+    @property
+    def expires_at(self) -> float | None:
+        """When the blockage is dropped (robot time), ``None`` for a permanent one."""
+        return self.blockage.expires_at
+
+
+@dataclass(frozen=True, slots=True)
+class Recovery:
+    """A failure handled without changing the map: ``kind`` is ``wait`` (the unexplained echo went away while the
+    robot was held), ``replan`` (replanned from the pose) or ``backoff`` (back along the driven path, then
+    replanned); ``count`` is the stalls counted at ``place`` so far."""
+
+    t: float
+    pose: Pose
+    kind: str
+    cause: str
+    place: tuple[int, int]
+    count: int
+
 
 @dataclass(frozen=True, slots=True)
 class TaskResult:
-    """The end of a task: outcome, reason, the plans and replans, the path driven, and robot/wall times."""
+    """The end of a task: outcome, reason, the plans, replans and recoveries, the path driven, robot/wall times."""
 
     outcome: Outcome
     reason: str
@@ -105,6 +174,7 @@ class TaskResult:
     robot_time: float
     wall_time: float
     replan_bound: int
+    recoveries: tuple[Recovery, ...] = ()
 
     @property
     def ok(self) -> bool:
@@ -137,9 +207,15 @@ def _wrap(angle: float) -> float:
     return (angle + math.pi) % (2 * math.pi) - math.pi
 
 
+def termination_bound(free_cells: int, places: int, config: SupervisorConfig) -> int:
+    """The most failures (replans and recoveries) a task can see (EXEC-4): ``F + P (k - 1 + m)``."""
+    m = config.transient_per_place if config.transient else 0
+    return free_cells + places * (config.stalls_per_place - 1 + m)
+
+
 @dataclass
 class _Speculation:
-    """A background replan for the blockage ahead of one pose."""
+    """A background replan for the evidence read at one stop."""
 
     key: Any
     future: concurrent.futures.Future[tuple[RoutePlanner, Blockage, Route]]
@@ -153,6 +229,9 @@ class _Progress:
     index: int = 0  # the subgoal being driven to
     deadline: float = 0.0
     started: float = 0.0
+
+
+Sonar = Callable[[], "tuple[tuple[float, ...], tuple[float, ...]] | None"]
 
 
 @dataclass
@@ -174,13 +253,18 @@ class Supervisor:
         wall0 = time.monotonic()
         self._routes: list[Route] = []
         self._replans: list[Replan] = []
+        self._recoveries: list[Recovery] = []
+        self._stalls: dict[tuple[int, int], int] = {}
+        self._transients: dict[tuple[int, int], int] = {}
         self._path: list[tuple[float, Pose]] = []
         self._t = 0.0
-        bound = planner.free_cells()
+        bound = termination_bound(planner.free_cells(), planner.places(self.config.place_size), self.config)
         limit = bound if self.config.max_replans is None else min(bound, self.config.max_replans)
         pool = concurrent.futures.ThreadPoolExecutor(1, "ark-replan") if self.config.concurrent else None
         try:
             outcome, reason = self._execute(planner, link, start, limit, pool)
+        except _FrozenClock as exc:
+            outcome, reason = Outcome.FAILED, str(exc)
         except OSError as exc:  # includes the client's LinkError: a dead, closed or silent server
             outcome, reason = Outcome.FAILED, f"reactive layer lost: {exc}"
             self.log.emit("link_lost", self._t, reason=str(exc))
@@ -199,6 +283,7 @@ class Supervisor:
             robot_time=self._t - (self._path[0][0] if self._path else self._t),
             wall_time=time.monotonic() - wall0,
             replan_bound=bound,
+            recoveries=tuple(self._recoveries),
         )
         self.log.emit(
             "done",
@@ -206,6 +291,7 @@ class Supervisor:
             outcome=outcome.value,
             reason=reason,
             replans=len(self._replans),
+            recoveries=len(self._recoveries),
             replan_bound=bound,
             robot_time=result.robot_time,
             wall_time=result.wall_time,
@@ -224,6 +310,7 @@ class Supervisor:
     ) -> tuple[Outcome, str]:
         if start is not None:
             link.setpos(start)
+        sonar: Sonar | None = getattr(link, "sonar", None)
         self._t = link.now()
         pose = link.getpos()
         self._path.append((self._t, pose))
@@ -231,28 +318,17 @@ class Supervisor:
         self._log_route("plan", route)
         if not route.ok:
             return Outcome.CANNOT_COMPLETE, f"no path: {route.reason}"
-        poll = self.config.poll_period or 3 * self.params.control_period
         spec: _Speculation | None = None
         progress = self._send(link, route, pose)
-        clock_seen = (self._t, time.monotonic())
+        self._clock_seen = (self._t, time.monotonic())
         last_status: Status | None = None
         still_since = self._t
         while True:
-            link.wait(poll)
-            status = link.getstat()
-            pose = link.getpos()
-            self._t = link.now()
-            if self._t != clock_seen[0]:
-                clock_seen = (self._t, time.monotonic())
-            elif time.monotonic() - clock_seen[1] > self.config.stall_timeout:
-                return Outcome.FAILED, f"the robot clock stopped at t = {self._t:.3f} s"
-            self._path.append((self._t, pose))
-            if self.on_poll is not None:
-                self.on_poll(self._t, pose, status)
+            status, pose = self._poll(link)
             if status is not last_status:
                 self.log.emit("status", self._t, status=status.value, pose=pose, segment=progress.index)
                 last_status = status
-            if status is Status.GOAL and self._at_goal(pose, route):
+            if status is Status.GOAL and self._at_goal(pose, progress.route):
                 return Outcome.SUCCESS, "at the goal"
             if self._advance(progress, pose):
                 # hand the reactive layer the remaining list afresh: its no-progress window then measures
@@ -260,43 +336,136 @@ class Supervisor:
                 link.setgoal(list(progress.route.subgoals[progress.index :]))
             timed_out = self._t > progress.deadline
             if status is not Status.BLOCKED and not timed_out:
-                if pool is not None:
+                if pool is not None and sonar is not None:
                     if len(self._path) < 2 or not _same_place(self._path[-2][1], pose):
                         still_since = self._t
-                    # standing for a tenth of the no-progress window: a stop, not a pause between two motions
-                    still = self._t - still_since >= self.params.blocked_window / 30
-                    spec = self._speculate(pool, planner, pose, progress.route, spec, still)
+                    # standing for a thirtieth of the no-progress window: a stop, not a pause between two motions
+                    if self._t - still_since >= self.params.blocked_window / 30:
+                        spec = self._speculate(pool, planner, pose, progress.route, spec, sonar)
                 continue
             cause = "BLOCKED" if status is Status.BLOCKED else "segment timeout"
             self.log.emit("failure", self._t, cause=cause, status=status.value, pose=pose, segment=progress.index)
-            if len(self._replans) >= limit:
+            if len(self._replans) + len(self._recoveries) >= limit:
                 return Outcome.FAILED, f"replan limit {limit} reached"
+            planner = planner.expire(self._t)
+            found = self._evidence(planner, pose, sonar)
+            place = self._place(pose)
+            patience = self.config.patience_s(self.params)
+            if found and patience > 0:
+                link.setgoal([pose])  # hold still: a person in the way may step aside
+                waited_from = self._t
+                while self._t - waited_from < patience:
+                    status, pose = self._poll(link)
+                found = self._evidence(planner, pose, sonar)
+                if not found:
+                    route = self._recover(link, planner, pose, cause, place, "wait")
+                    if not route.ok:
+                        return self._no_path(link, pose, route)
+                    progress = self._send(link, route, pose)
+                    still_since = self._t
+                    continue
             detected = time.monotonic()
-            planner, blockage, route, hit = self._replan(planner, pose, progress.route, spec)
-            spec = None
+            blockage: Blockage | None = None
+            hit = False
+            if found:
+                expires = None
+                if self.config.transient and self._transients.get(place, 0) < self.config.transient_per_place:
+                    expires = self._t + self.config.blockage_lifetime
+                key = (planner.evidence_key(pose, found, progress.route), expires is None)
+                if spec is not None and spec.key == key:
+                    new_planner, blockage, route = spec.future.result()  # planned in the background for this
+                    hit = True
+                else:
+                    new_planner, blockage = planner.sensed(pose, found, expires)
+                    route = new_planner.plan(pose) if blockage.cells_removed > 0 else route
+                if blockage.cells_removed == 0:
+                    blockage = None  # the echoes fall on cells already closed: nothing to add, a stall after all
+                elif blockage.expires_at is not None:
+                    self._transients[place] = self._transients.get(place, 0) + 1
+            if spec is not None:
+                spec.future.cancel()
+                spec = None
+            if blockage is None:
+                count = self._stalls.get(place, 0) + 1
+                self._stalls[place] = count
+                if count < self.config.stalls_per_place:
+                    kind = "replan" if count == 1 else "backoff"
+                    route = self._recover(link, planner, pose, cause, place, kind)
+                    if not route.ok:
+                        return self._no_path(link, pose, route)
+                    progress = self._send(link, route, pose)
+                    still_since = self._t
+                    continue
+                new_planner, blockage = planner.stalled(pose, progress.route, count)
+                route = new_planner.plan(pose) if blockage.cells_removed > 0 else route
+            planner = new_planner
             latency = time.monotonic() - detected
-            replan = Replan(self._t, cause, pose, blockage, latency, hit, route)
-            self._replans.append(replan)
-            self.log.emit(
-                "replan",
-                self._t,
-                cause=cause,
-                pose=pose,
-                blockage=blockage.describe(),
-                cells_removed=blockage.cells_removed,
-                latency_ms=round(latency * 1000, 3),
-                speculative=hit,
-                number=len(self._replans),
-            )
-            self._log_route("plan", route)
+            self._replans.append(Replan(self._t, cause, pose, blockage, latency, hit, route))
+            self.log.emit("replan", self._t, cause=cause, pose=pose, blockage=blockage.describe(),
+                          cells_removed=blockage.cells_removed, latency_ms=round(latency * 1000, 3),
+                          speculative=hit, number=len(self._replans))
             if blockage.cells_removed == 0:
                 link.setgoal([pose])
-                return Outcome.FAILED, "the blockage ahead removed no free cell: no way to make progress"
+                return Outcome.FAILED, "closing the cells ahead after the stalls here removed no free cell"
+            self._log_route("plan", route)
             if not route.ok:
-                link.setgoal([pose])  # hold position: nothing left to try
-                return Outcome.CANNOT_COMPLETE, f"no path after {len(self._replans)} replans: {route.reason}"
+                return self._no_path(link, pose, route)
             progress = self._send(link, route, pose)
             still_since = self._t  # the robot sets off on the new route: not a stop to plan for
+
+    def _poll(self, link: ReactiveLink) -> tuple[Status, Pose]:
+        """Let a poll period pass; read status, pose and clock; record the pose (FAILED on a frozen clock)."""
+        link.wait(self.config.poll_period or 3 * self.params.control_period)
+        status = link.getstat()
+        pose = link.getpos()
+        self._t = link.now()
+        if self._t != self._clock_seen[0]:
+            self._clock_seen = (self._t, time.monotonic())
+        elif time.monotonic() - self._clock_seen[1] > self.config.stall_timeout:
+            raise _FrozenClock(f"the robot clock stopped at t = {self._t:.3f} s")
+        self._path.append((self._t, pose))
+        if self.on_poll is not None:
+            self.on_poll(self._t, pose, status)
+        return status, pose
+
+    def _evidence(self, planner: RoutePlanner, pose: Pose, sonar: Sonar | None) -> tuple[Echo, ...]:
+        """The unexplained echoes of the latest ring (none from a link that has no sonar to show)."""
+        reading = sonar() if sonar is not None else None
+        if reading is None:
+            return ()
+        return planner.echoes(pose, *reading)
+
+    def _place(self, pose: Pose) -> tuple[int, int]:
+        size = self.config.place_size
+        return math.floor(pose.x / size), math.floor(pose.y / size)
+
+    def _recover(self, link: ReactiveLink, planner: RoutePlanner, pose: Pose, cause: str, place: tuple[int, int],
+                 kind: str) -> Route:
+        """A recovery that leaves the map alone: replan from the pose, or from a pose ``backoff_distance`` back
+        along the driven path (driven to first); logged and counted."""
+        retreat = self._retreat(pose) if kind == "backoff" else None
+        if kind == "backoff" and retreat is None:
+            kind = "replan"  # nowhere known to back off to (the path so far is shorter)
+        route = planner.plan(retreat if retreat is not None else pose)
+        if retreat is not None and route.ok:
+            route = replace(route, subgoals=(retreat, *route.subgoals))
+        count = self._stalls.get(place, 0)
+        self._recoveries.append(Recovery(self._t, pose, kind, cause, place, count))
+        self.log.emit("recovery", self._t, recovery=kind, cause=cause, pose=pose, place=list(place), stalls=count,
+                      retreat=retreat, number=len(self._recoveries))
+        self._log_route("plan", route)
+        return route
+
+    def _retreat(self, pose: Pose) -> Pose | None:
+        """The latest driven pose at least ``backoff_distance`` from ``pose``, facing the way the robot came."""
+        for _, q in reversed(self._path):
+            if math.hypot(q.x - pose.x, q.y - pose.y) >= self.config.backoff_distance:
+                return Pose(q.x, q.y, math.atan2(q.y - pose.y, q.x - pose.x))
+        return None
+
+    def _no_path(self, link: ReactiveLink, pose: Pose, route: Route) -> tuple[Outcome, str]:
+        link.setgoal([pose])  # hold position: nothing left to try
+        return Outcome.CANNOT_COMPLETE, f"no path after {len(self._replans)} replans: {route.reason}"
 
     def _send(self, link: ReactiveLink, route: Route, pose: Pose) -> _Progress:
         goals = list(route.subgoals)
@@ -353,37 +522,29 @@ class Supervisor:
         pose: Pose,
         route: Route,
         spec: _Speculation | None,
-        still: bool,
+        sonar: Sonar,
     ) -> _Speculation | None:
-        """Keep the background replan where failure is likely to find the robot, planning as little as that needs.
+        """Keep the background replan for the evidence at this stop up to date, planning as little as that needs.
 
-        A robot standing still is where BLOCKED (no progress for ``blocked_window``) or a timeout will find
-        it: a stop at a new pose gets its replan at once (an earlier one not yet started is dropped). While
-        the robot drives, its key changes every cell, so a plan per polled pose would keep the worker (and,
-        for the planner's Python parts, the interpreter) busy with plans that are never used: the last one
-        is kept until the robot stops again.
+        A robot standing still is where BLOCKED (no progress for ``blocked_window``) or a timeout will find it;
+        with unexplained echoes there, the replan they would cause is planned at once (an earlier one not yet
+        started is dropped). Without echoes there is nothing to plan: a failure there is a stall.
         """
-        if not still:
+        planner = planner.expire(self._t)
+        found = self._evidence(planner, pose, sonar)
+        if not found:
             return spec
-        key = planner.blockage_key(pose, route)
+        place = self._place(pose)
+        expires = None
+        if self.config.transient and self._transients.get(place, 0) < self.config.transient_per_place:
+            expires = self._t + self.config.blockage_lifetime
+        key = (planner.evidence_key(pose, found, route), expires is None)
         if spec is not None and spec.key == key:
             return spec  # up to date
         if spec is not None:
             spec.future.cancel()  # drops it if it has not started
-        future = pool.submit(_plan_blocked, planner, pose, route)
+        future = pool.submit(_plan_sensed, planner, pose, found, expires)
         return _Speculation(key, future)
-
-    def _replan(
-        self, planner: RoutePlanner, pose: Pose, route: Route, spec: _Speculation | None
-    ) -> tuple[RoutePlanner, Blockage, Route, bool]:
-        if spec is not None and spec.key == planner.blockage_key(pose, route):
-            # the background worker planned for exactly this blockage: switch to its plan (waiting if busy)
-            new_planner, blockage, new_route = spec.future.result()
-            return new_planner, blockage, new_route, True
-        if spec is not None:
-            spec.future.cancel()
-        new_planner, blockage, new_route = _plan_blocked(planner, pose, route)
-        return new_planner, blockage, new_route, False
 
     def _log_route(self, kind: str, route: Route) -> None:
         self._routes.append(route)
@@ -400,9 +561,14 @@ class Supervisor:
         )
 
 
-def _plan_blocked(planner: RoutePlanner, pose: Pose, route: Route) -> tuple[RoutePlanner, Blockage, Route]:
-    """Add the blockage ahead of ``pose`` and plan from ``pose``: the replan, whether foreground or background."""
-    new_planner, blockage = planner.blocked_ahead(pose, route)
+class _FrozenClock(Exception):
+    """The robot clock stood still too long while the layer kept answering."""
+
+
+def _plan_sensed(planner: RoutePlanner, pose: Pose, found: tuple[Echo, ...],
+                 expires: float | None) -> tuple[RoutePlanner, Blockage, Route]:
+    """Add the sensed blockage and plan from ``pose``: the replan, whether foreground or background."""
+    new_planner, blockage = planner.sensed(pose, found, expires)
     return new_planner, blockage, new_planner.plan(pose)
 
 

@@ -115,15 +115,21 @@ def summary(run: TaskRun) -> dict[str, Any]:
     r = run.result
     first = r.routes[0] if r.routes else None
     latencies = [round(p.latency_s * 1000, 3) for p in r.replans]
+    # the lower bound on the time to goal: the first plan's length at top speed
+    bound_s = first.length_m / run.planner.params.max_speed if first is not None and first.ok else None
     return {
         "outcome": r.outcome.value,
         "reason": r.reason,
         "replans": len(r.replans),
         "replan_bound": r.replan_bound,
         "blockages": [p.blockage.describe() | {"cause": p.cause, "t": round(p.t, 3)} for p in r.replans],
+        "recoveries": [{"t": round(c.t, 3), "kind": c.kind, "cause": c.cause, "place": list(c.place),
+                        "count": c.count, "pose": [round(c.pose.x, 4), round(c.pose.y, 4)]} for c in r.recoveries],
         "replan_latency_ms": latencies,
         "speculative_hits": sum(1 for p in r.replans if p.speculative),
         "robot_time_s": round(r.robot_time, 3),
+        "time_lower_bound_s": None if bound_s is None else round(bound_s, 3),
+        "time_ratio": None if not bound_s or not r.ok else round(r.robot_time / bound_s, 3),
         "wall_time_s": round(r.wall_time, 3),
         "first_plan": None if first is None else {
             "ok": first.ok, "cost": first.cost, "length_m": first.length_m, "certificate": first.certificate,

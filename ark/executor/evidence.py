@@ -1,0 +1,94 @@
+"""Evidence for a blockage: the sonar echoes that the map does not explain.
+
+Each reading of the ring is compared with the range the map predicts along its beam: rays fanned across the
+beam's width (``sonar.beam_width``) are cast from the robot's centre over the planner's occupancy grid (its
+world as rasterised, with every blockage it holds), and the nearest occupied cell any of them meets, less the
+robot's radius (ranges are measured from the rim), is the predicted range. A reading is *unexplained* when it
+is shorter than the prediction by more than the tolerance ``evidence_slack + accuracy * r + 2 * resolution``
+(the sonar's accuracy and the grid's quantisation; a longer reading, a specular miss, is never evidence) and lies
+within ``reach`` of the rim (only what is in the robot's way matters). The echo is placed where it was sensed:
+on the beam's axis at the measured range from the rim (a blanked reading at the sonar's minimum range).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ark.params import RobotParams
+from ark.planner.grid import Grid
+from ark.types import Pose
+
+__all__ = ["EVIDENCE_SLACK", "Echo", "echoes", "predicted_ranges", "unexplained"]
+
+EVIDENCE_SLACK = 0.1  # m: beyond the sonar's accuracy and the grid's cells, what a reading must fall short by
+_RAYS = 7  # rays fanned across one beam
+
+
+@dataclass(frozen=True, slots=True)
+class Echo:
+    """One reading compared with the map: beam bearing (robot frame), measured and predicted range from the rim,
+    and where the echo was sensed (world frame)."""
+
+    bearing: float
+    range: float
+    expected: float
+    x: float
+    y: float
+
+    def describe(self) -> dict[str, Any]:
+        """JSON-ready: bearing in degrees, ranges and position in metres."""
+        return {"bearing_deg": round(math.degrees(self.bearing), 3), "range": round(self.range, 4),
+                "map_range": round(self.expected, 4), "at": [round(self.x, 4), round(self.y, 4)]}
+
+
+def predicted_ranges(grid: Grid, pose: Pose, bearings: Sequence[float], params: RobotParams) -> tuple[float, ...]:
+    """The range from the rim the map predicts along each beam (``max_range`` when the map shows nothing there)."""
+    res = grid.resolution
+    steps = np.arange(0.0, params.radius + params.sonar_max_range, res / 2)
+    half = params.sonar_beam_width / 2
+    fan = np.linspace(-half, half, _RAYS)
+    angles = pose.theta + np.asarray(bearings, dtype=float)[:, None] + fan[None, :]  # (beams, rays)
+    xs = pose.x + np.cos(angles)[..., None] * steps  # (beams, rays, steps)
+    ys = pose.y + np.sin(angles)[..., None] * steps
+    cols = np.floor((xs - grid.origin[0]) / res + 0.5).astype(int)
+    rows = np.floor((ys - grid.origin[1]) / res + 0.5).astype(int)
+    nrows, ncols = grid.shape
+    outside = (rows < 0) | (rows >= nrows) | (cols < 0) | (cols >= ncols)
+    hit = outside.copy()
+    inside = ~outside
+    hit[inside] = grid.occupied[rows[inside], cols[inside]]
+    first = np.where(hit.any(axis=-1), hit.argmax(axis=-1), len(steps))  # (beams, rays): first hit step
+    dist = np.where(first < len(steps), steps[np.minimum(first, len(steps) - 1)] - res / 2, np.inf)
+    nearest = dist.min(axis=1) - params.radius
+    return tuple(float(min(params.sonar_max_range, max(0.0, d))) for d in nearest)
+
+
+def echoes(grid: Grid, pose: Pose, ranges: Sequence[float], bearings: Sequence[float],
+           params: RobotParams) -> tuple[Echo, ...]:
+    """Every reading of the ring with the map's prediction and the place it was sensed."""
+    expected = predicted_ranges(grid, pose, bearings, params)
+    found = []
+    for r, b, e in zip(ranges, bearings, expected, strict=True):
+        r = max(float(r), params.sonar_min_range)  # a blanked reading: something within the minimum range
+        a = pose.theta + b
+        found.append(Echo(b, r, e, pose.x + (params.radius + r) * math.cos(a),
+                          pose.y + (params.radius + r) * math.sin(a)))
+    return tuple(found)
+
+
+def unexplained(found: Sequence[Echo], grid: Grid, params: RobotParams, *, reach: float,
+                slack: float = EVIDENCE_SLACK) -> tuple[Echo, ...]:
+    """The echoes within ``reach`` of the rim that fall short of the map's prediction by more than the tolerance."""
+    out = []
+    for e in found:
+        if e.range >= params.sonar_max_range or e.range > reach:
+            continue
+        tolerance = slack + params.sonar_accuracy * e.range + 2 * grid.resolution
+        if e.range + tolerance < e.expected:
+            out.append(e)
+    return tuple(out)
