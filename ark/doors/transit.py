@@ -6,10 +6,11 @@ Build one for a world's doors with :func:`door_transit` and slot it between avoi
     controller = ReactiveController(params, behaviours)
 
 Geometry (:mod:`ark.doors.geometry`), per door that is not modelled closed (a closed door is a wall to the
-planner): ``m`` its midpoint, ``u`` the unit vector along it, ``n`` its normal, ``h`` half its width. The robot (pose estimate ``x, y``) is
-in the door's *zone* when ``|(p - m).u| <= h`` (it is in front of the opening) and ``|(p - m).n| <= Z`` with
-``Z = avoid_distance + stop(max_speed) + diameter``, ``stop`` the governor's stopping distance: a robot that
-enters the zone at top speed can still stop before its front sonar reads ``avoid_distance`` of the door.
+planner): ``m`` its midpoint, ``u`` the unit vector along it, ``n`` its normal, ``h`` half its width. The robot
+(pose estimate ``x, y``) is in the door's *zone* when ``|(p - m).u| <= h`` (it is in front of the opening) and
+``|(p - m).n| <= Z`` with ``Z = avoid_distance + stop(max_speed) + diameter``, ``stop`` the governor's stopping
+distance: a robot that enters the zone at top speed can still stop before its front sonar reads
+``avoid_distance`` of the door.
 
 Modes (an explicit state machine), active only in a zone and with a goal not yet reached:
 

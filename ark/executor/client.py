@@ -16,6 +16,7 @@ from ark.executor.protocol import (
     MAX_LINE,
     Err,
     GetPos,
+    GetSonar,
     GetStat,
     GetTime,
     Ok,
@@ -145,6 +146,22 @@ class RemoteReactive:
         if len(values) != 1:
             raise LinkError(f"unexpected reply to GETTIME: {values!r}")
         return values[0]
+
+    def sonar(self) -> tuple[tuple[float, ...], tuple[float, ...]] | None:
+        """The server's last sonar ranges (GETSONAR) with the ring's bearings from ``spec/robot.toml``; ``None`` when
+        the server has none to give (an ERR reply)."""
+        reply = self.request(GetSonar())
+        if not isinstance(reply, Ok):
+            return None
+        bearings = self._bearings()
+        if len(reply.values) != len(bearings):
+            raise LinkError(f"GETSONAR gave {len(reply.values)} ranges, the robot has {len(bearings)} sonars")
+        return reply.values, bearings
+
+    def _bearings(self) -> tuple[float, ...]:
+        from ark.params import load
+
+        return load().sonar_bearings
 
     def wait(self, seconds: float) -> None:
         """Sleep while ``seconds`` of robot time pass on the server."""

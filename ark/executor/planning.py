@@ -21,8 +21,8 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field, replace
 from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
 from typing import Any, Protocol
 
 import numpy as np
@@ -288,7 +288,8 @@ class GridRoutePlanner:
             blocked = (*self.blocked, door) if door is not None else self.blocked
             return replace(self, grid=grid, blocked=blocked, base=base), removed, xy
         base = self.base if self.base is not None else self.grid
-        return replace(self, grid=grid, base=base, held=(*self.held, _Held(tuple(items), door, expires_at))), removed, xy
+        held = (*self.held, _Held(tuple(items), door, expires_at))
+        return replace(self, grid=grid, base=base, held=held), removed, xy
 
     def sensed(self, pose: Pose, found: Sequence[Echo], expires_at: float | None) -> tuple[GridRoutePlanner, Blockage]:
         """A planner holding the obstacle the unexplained echoes ``found`` show, and that blockage."""

@@ -91,7 +91,13 @@ class GetTime:
     """``GETTIME``: ask for the robot's clock (seconds), the time base of its sensor stamps."""
 
 
-Request = SetPos | GetPos | SetGoal | GetStat | GetTime
+@dataclass(frozen=True, slots=True)
+class GetSonar:
+    """``GETSONAR``: ask for the last sonar ring's ranges (m from the rim, in the order of ``spec/robot.toml``'s
+    bearings): the supervisor's evidence for a blockage."""
+
+
+Request = SetPos | GetPos | SetGoal | GetStat | GetTime | GetSonar
 
 
 @dataclass(frozen=True, slots=True)
@@ -174,6 +180,9 @@ def parse_request(line: str) -> Request:
     if verb == "GETTIME":
         _no_args(verb, rest)
         return GetTime()
+    if verb == "GETSONAR":
+        _no_args(verb, rest)
+        return GetSonar()
     if verb == "SETPOS":
         return SetPos(_pose(rest.split(), "SETPOS"))
     if verb == "SETGOAL":
@@ -209,6 +218,8 @@ def format_request(request: Request) -> str:
         return "GETPOS"
     if isinstance(request, GetStat):
         return "GETSTAT"
+    if isinstance(request, GetSonar):
+        return "GETSONAR"
     return "GETTIME"
 
 

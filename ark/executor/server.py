@@ -24,6 +24,7 @@ from ark.executor.protocol import (
     MAX_LINE,
     Err,
     GetPos,
+    GetSonar,
     GetStat,
     GetTime,
     Ok,
@@ -60,6 +61,11 @@ def handle_request_line(iface: ReactiveInterface, line: str, clock: Callable[[],
             return StatusReply(iface.getstat())
         if isinstance(request, GetTime):
             return Ok((clock(),))
+        if isinstance(request, GetSonar):
+            reading = getattr(iface, "sonar", lambda: None)()
+            if reading is None:
+                return Err("no sonar ring read yet")
+            return Ok(tuple(float(r) for r in reading[0]))
     except (ArkError, ValueError) as exc:  # bad input, or the controller refusing a value
         return Err(str(exc))
     raise AssertionError(f"unhandled request {request!r}")  # pragma: no cover - Request is a closed union

@@ -89,8 +89,10 @@ def test_no_route_left_is_certified(world: World, params: RobotParams) -> None:
 class StuckLink:
     """A reactive layer whose robot never moves: it reports ``status`` forever (BLOCKED or MOVING)."""
 
-    def __init__(self, pose: Pose, status: Status, wall_per_robot_second: float = 0.0) -> None:
+    def __init__(self, pose: Pose, status: Status, wall_per_robot_second: float = 0.0,
+                 ranges: tuple[float, ...] | None = None) -> None:
         self.pose = pose
+        self.ranges = ranges
         self.status = status
         self.t = 0.0
         self.goals: list[Pose] = []
@@ -113,43 +115,65 @@ class StuckLink:
     def now(self) -> float:
         return self.t
 
+    def sonar(self) -> tuple[tuple[float, ...], tuple[float, ...]] | None:
+        from ark.params import load
+
+        return None if self.ranges is None else (self.ranges, load().sonar_bearings)
+
     def wait(self, seconds: float) -> None:
         self.t += seconds
         if self.scale:
             time.sleep(seconds * self.scale)
 
 
-@settings(max_examples=6, deadline=None)
+def _wall_ahead(distance: float) -> tuple[float, ...]:
+    """A ring that reads ``distance`` on the front sonar and nothing elsewhere (something just ahead)."""
+    from ark.params import load
+
+    p = load()
+    return tuple(distance if i == 0 else p.sonar_max_range for i in range(p.sonar_count))
+
+
+@settings(max_examples=4, deadline=None)
 @given(st.floats(min_value=0.6, max_value=3.4), st.floats(min_value=0.6, max_value=4.4),
        st.floats(min_value=-math.pi, max_value=math.pi))
-def test_replans_are_bounded_by_free_cells(x: float, y: float, theta: float) -> None:
-    """EXEC-4: a robot that is BLOCKED wherever it is makes every replan remove >= 1 free cell, so the task ends
-    (CANNOT_COMPLETE, certified) after at most as many replans as the grid had free cells."""
+def test_failures_are_bounded_without_evidence(x: float, y: float, theta: float) -> None:
+    """EXEC-4, EXEC-19: a robot that is BLOCKED wherever it is, with no echo to show, gets recoveries (at most
+    stalls_per_place - 1 per place) and closures of the cells ahead ("k stalls here", each removing >= 1 free
+    cell), never a sensed blockage; the task ends within the bound F + P (k - 1 + m)."""
     from ark.params import load
 
     params = load()
     world = two_door_world()
     planner = _planner(world, params, resolution=0.2)
-    bound = planner.free_cells()
+    config = SupervisorConfig(concurrent=False)
     link = StuckLink(Pose(x, y, theta), Status.BLOCKED)
-    result = Supervisor(params, SupervisorConfig(concurrent=False)).run(planner, link)
-    assert result.replan_bound == bound
-    assert len(result.replans) <= bound
-    assert all(r.blockage.cells_removed >= 1 for r in result.replans)
-    assert sum(r.blockage.cells_removed for r in result.replans) <= bound
+    result = Supervisor(params, config).run(planner, link)
+    places = planner.places(config.place_size)
+    assert result.replan_bound == planner.free_cells() + places * (config.stalls_per_place - 1
+                                                                    + config.transient_per_place)
+    assert len(result.replans) + len(result.recoveries) <= result.replan_bound
+    assert all(r.blockage.kind == "stalls" and r.blockage.cells_removed >= 1 for r in result.replans)
+    assert all(r.blockage.stalls >= config.stalls_per_place and r.expires_at is None for r in result.replans)
+    per_place: dict[tuple[int, int], int] = {}
+    for rec in result.recoveries:
+        per_place[rec.place] = per_place.get(rec.place, 0) + 1
+    assert all(n <= config.stalls_per_place - 1 for n in per_place.values())
     assert result.outcome is Outcome.CANNOT_COMPLETE, result.reason
     assert result.final_route.certificate["checked"] is True
 
 
-def test_segment_timeout_triggers_replan(world: World, params: RobotParams) -> None:
-    """EXEC-5: a robot that never gets anywhere but says MOVING is given up on when its segment's allowance
-    (time_factor x expected time + time_slack) runs out."""
+def test_segment_timeout_without_evidence_is_a_stall(world: World, params: RobotParams) -> None:
+    """EXEC-5, EXEC-19: a robot that never gets anywhere but says MOVING is given up on when its segment's
+    allowance (time_factor x expected time + time_slack) runs out; with no echo that is a stall, recovered by a
+    replan from the pose and no change to the map."""
     planner = _planner(world, params, resolution=0.1)
     link = StuckLink(START, Status.MOVING)
     config = SupervisorConfig(time_factor=2.0, time_slack=3.0, concurrent=False, max_replans=1)
     result = Supervisor(params, config).run(planner, link)
-    first = result.replans[0]
-    assert first.cause == "segment timeout"
+    assert result.replans == ()
+    first = result.recoveries[0]
+    assert first.cause == "segment timeout" and first.kind == "replan" and first.count == 1
     goal = result.routes[0].subgoals[0]
     allowance = 2.0 * segment_time(START, goal, params) + 3.0
     poll = 3 * params.control_period
@@ -157,12 +181,64 @@ def test_segment_timeout_triggers_replan(world: World, params: RobotParams) -> N
     assert result.outcome is Outcome.FAILED and "replan limit" in result.reason
 
 
+def test_sensed_blockage_is_where_the_echo_was(world: World, params: RobotParams) -> None:
+    """EXEC-2, EXEC-20: BLOCKED with an echo 0.4 m ahead that the map does not explain: after the patience wait
+    the blockage is a disc where the echo was sensed, carrying the reading and the map's range; in transient mode
+    it expires blockage_lifetime later, in permanent mode never."""
+    for mode in ("transient", "permanent"):
+        link = StuckLink(START, Status.BLOCKED, ranges=_wall_ahead(0.4))
+        config = SupervisorConfig(concurrent=False, max_replans=1, blockages=mode)
+        result = Supervisor(params, config).run(_planner(world, params, resolution=0.1), link)
+        replan = result.replans[0]
+        b = replan.blockage
+        assert b.kind == "sensed" and len(b.items) == 1 and b.cells_removed >= 1
+        echo = b.evidence[0]
+        assert echo.range == pytest.approx(0.4) and echo.expected > 1.0
+        sensed_x = START.x + params.radius + 0.4
+        assert b.items[0].center == pytest.approx((sensed_x, START.y))  # type: ignore[union-attr]
+        assert replan.blocked_xy and all(math.dist(c, (sensed_x, START.y)) <= 0.2 for c in replan.blocked_xy)
+        if mode == "transient":
+            patience = params.blocked_window / 2
+            assert replan.t >= patience and replan.expires_at == pytest.approx(replan.t + config.blockage_lifetime)
+        else:
+            assert replan.expires_at is None and replan.t < 1.0  # no wait: the paper's semantics
+
+
+def test_transient_blockage_expires(world: World, params: RobotParams) -> None:
+    """EXEC-21: an expiring blockage is dropped from the planner's grid once its time has come."""
+    planner = _planner(world, params, resolution=0.1)
+    echo_ranges = _wall_ahead(0.4)
+    found = planner.echoes(START, echo_ranges, params.sonar_bearings)
+    held, blockage = planner.sensed(START, found, 30.0)
+    assert held.free_cells() == planner.free_cells()  # the permanent grid is untouched
+    assert not held.grid.occupied.sum() == planner.grid.occupied.sum()
+    assert held.expire(29.0).grid is held.grid
+    assert held.expire(30.0).grid.occupied.sum() == planner.grid.occupied.sum()
+    assert held.echoes(START, echo_ranges, params.sonar_bearings) == ()  # the map now explains the echo
+
+
+def test_person_who_steps_aside_leaves_no_blockage(world: World, params: RobotParams) -> None:
+    """EXEC-21: an echo that is gone after the patience wait is a "wait" recovery: no blockage, the same route."""
+
+    class Leaving(StuckLink):
+        def wait(self, seconds: float) -> None:
+            super().wait(seconds)
+            if self.t > params.blocked_window / 4:  # within the patience wait (half the window)
+                self.ranges = _wall_ahead(params.sonar_max_range)
+
+    link = Leaving(START, Status.BLOCKED, ranges=_wall_ahead(0.4))
+    config = SupervisorConfig(concurrent=False, max_replans=1, time_slack=float(params.blocked_window))
+    result = Supervisor(params, config).run(_planner(world, params, resolution=0.1), link)
+    assert result.replans == ()
+    assert result.recoveries[0].kind == "wait"
+
+
 def test_speculative_replan_matches_foreground(world: World, params: RobotParams) -> None:
     """EXEC-6: the background worker's plan, taken on failure, is the plan the foreground would have made."""
     results = {}
     for concurrent in (False, True):
-        link = StuckLink(START, Status.MOVING, wall_per_robot_second=0.02)
-        config = SupervisorConfig(time_slack=2.0, concurrent=concurrent, max_replans=2)
+        link = StuckLink(START, Status.MOVING, wall_per_robot_second=0.02, ranges=_wall_ahead(0.4))
+        config = SupervisorConfig(time_slack=2.0, concurrent=concurrent, max_replans=1, blockages="permanent")
         results[concurrent] = Supervisor(params, config).run(_planner(world, params, resolution=0.1), link)
     plain, spec = results[False], results[True]
     assert [r.blockage.describe() for r in plain.replans] == [r.blockage.describe() for r in spec.replans]
@@ -285,7 +361,7 @@ class DriveThenStopLink(StuckLink):
     ``blocked_after`` seconds of standing."""
 
     def __init__(self, pose: Pose, drive_s: float, blocked_after: float) -> None:
-        super().__init__(pose, Status.MOVING)
+        super().__init__(pose, Status.MOVING, ranges=_wall_ahead(0.4))
         self.drive_s, self.blocked_after = drive_s, blocked_after
 
     def wait(self, seconds: float) -> None:
@@ -308,12 +384,15 @@ class CountingPlanner:
     def free_cells(self) -> int:
         return self.inner.free_cells()
 
-    def blockage_key(self, pose: Pose, route: object) -> object:
-        return self.inner.blockage_key(pose, route)  # type: ignore[arg-type]
+    def __getattr__(self, name: str) -> object:
+        return getattr(self.inner, name)
 
-    def blocked_ahead(self, pose: Pose, route: object) -> tuple[object, object]:
+    def expire(self, t: float) -> CountingPlanner:
+        return self
+
+    def sensed(self, pose: Pose, found: object, expires: object) -> tuple[object, object]:
         self.counts.append(1)
-        new, blockage = self.inner.blocked_ahead(pose, route)  # type: ignore[arg-type]
+        new, blockage = self.inner.sensed(pose, found, expires)  # type: ignore[arg-type]
         return CountingPlanner(new, self.counts), blockage
 
 
@@ -322,7 +401,7 @@ def test_background_replans_only_where_the_robot_stops(world: World, params: Rob
     planned for that spot and used when BLOCKED comes: one replan computed in all, not one per polled pose."""
     counts: list[int] = []
     link = DriveThenStopLink(START, drive_s=2.0, blocked_after=params.blocked_window)
-    config = SupervisorConfig(time_slack=30.0, max_replans=1)
+    config = SupervisorConfig(time_slack=30.0, max_replans=1, blockages="permanent")
     planner = CountingPlanner(_planner(world, params, resolution=0.1), counts)
     result = Supervisor(params, config).run(planner, link)  # type: ignore[arg-type]
     assert result.replans and result.replans[0].cause == "BLOCKED"
