@@ -210,8 +210,9 @@ def test_transient_blockage_expires(world: World, params: RobotParams) -> None:
     echo_ranges = _wall_ahead(0.4)
     found = planner.echoes(START, echo_ranges, params.sonar_bearings)
     held, blockage = planner.sensed(START, found, 30.0)
+    assert blockage.expires_at == 30.0 and blockage.cells_removed >= 1
     assert held.free_cells() == planner.free_cells()  # the permanent grid is untouched
-    assert not held.grid.occupied.sum() == planner.grid.occupied.sum()
+    assert held.grid.occupied.sum() > planner.grid.occupied.sum()
     assert held.expire(29.0).grid is held.grid
     assert held.expire(30.0).grid.occupied.sum() == planner.grid.occupied.sum()
     assert held.echoes(START, echo_ranges, params.sonar_bearings) == ()  # the map now explains the echo
