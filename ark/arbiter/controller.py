@@ -13,7 +13,8 @@ Targets: ``goals`` are the remaining goals; move steers to ``goals[0]``. Reachin
 last) pops it; the last goal reached becomes the *hold* pose, which move then keeps the robot at.
 SETPOS(P) clears the goals and makes P the hold pose. Status: ``BLOCKED`` when the rule of
 :mod:`ark.arbiter.progress` holds; else ``GOAL`` when no goals remain and the hold pose is reached;
-else ``MOVING``. The rule sees a goal (``has_goal``) while goals remain or the hold pose is not
+else ``MOVING``. At rest (no goals, the hold pose reached) the command is a stop unless escape acts: a robot at
+GOAL stays still until it is given a goal. The rule sees a goal (``has_goal``) while goals remain or the hold pose is not
 reached, so a robot resting at its last goal is never BLOCKED; when a goal is popped, the new window
 opens at the distance to the next goal.
 """
@@ -35,7 +36,7 @@ from ark.behaviours.escape import EscapeMode
 from ark.behaviours.move import MoveMode, reached
 from ark.errors import InvalidArgument
 from ark.params import RobotParams, load
-from ark.types import Command, Decision, Percept, Pose, Status
+from ark.types import STOP, Command, Decision, Percept, Pose, Status
 from ark.verify.ops import FLOAT
 
 __all__ = ["ControllerConfig", "ControllerState", "FastArbitrate", "ReactiveController", "compile_arbitrate", "cycle",
@@ -210,6 +211,12 @@ def cycle(config: ControllerConfig, state: ControllerState,
     winner = config.behaviours[index].name if index < len(config.behaviours) else "none"
     clamped = bool(g.clamped)
     decision = Decision(command, winner, clamped, Command(arb.v, arb.omega) if clamped else command)
+    if not state.goals and at_target and index != k:
+        # at rest (no goals, the hold pose reached): the robot stays still until it is given a goal. Only escape
+        # (something within the escape distance) may move it; avoid's reflex turn-and-pass at a wall or door in
+        # front would carry it off the hold pose, and move would then drive it back, for ever
+        decision = Decision(STOP, "none", False, command)
+        command = STOP
     new_state = ControllerState(new_states, prog, goals, hold, state.anchor, anchor_odometry, estimate,
                                 percept.pose, percept.stamp, False, status)
     return new_state, decision, arb

@@ -228,3 +228,25 @@ def test_reactive_cycle_steps_every_behaviour_once() -> None:
         c.step(percept(Pose(0, 0), k * DT))
     assert c.state.behaviour_states[:3] == (5, 5, 5)
     assert PARAMS.control_period <= PARAMS.reaction_latency
+
+
+def test_reactive_robot_at_goal_stays_still() -> None:
+    """CTL-10: resting at its held goal with a wall 0.5 m ahead (inside avoid's threshold, outside escape's), the
+    controller commands a stop for seconds on end and stays at GOAL; something inside the escape distance still
+    makes escape act; a new goal makes it move again."""
+    ctl = ReactiveController(PARAMS)
+    pose = Pose(1.0, 2.0, 0.0)
+    ctl.setpos(pose)
+    wall = ranges_with(s0=0.5, s1=0.53, s11=0.53)
+    dt = PARAMS.control_period
+    for i in range(150):
+        assert ctl.step(percept(pose, i * dt, wall)) == Command(0.0, 0.0)
+        assert ctl.getstat() is Status.GOAL
+        assert ctl.last_decision is not None and ctl.last_decision.winner == "none"
+    ctl.step(percept(pose, 150 * dt, ranges_with(s0=0.2)))
+    assert ctl.last_decision is not None and ctl.last_decision.winner == "escape"
+    fresh = ReactiveController(PARAMS)
+    fresh.setpos(pose)
+    fresh.setgoal([Pose(1.0, 4.0, 0.0)])
+    assert fresh.step(percept(pose, 0.0, wall)) != Command(0.0, 0.0)  # with a goal the reflexes act again
+    assert fresh.getstat() is Status.MOVING
