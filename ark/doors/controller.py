@@ -18,7 +18,7 @@ from ark.arbiter.controller import ReactiveController
 from ark.behaviours.common import Behaviour
 from ark.doors.approach import doorway_goals, off_structure, structure_clearance
 from ark.doors.geometry import door_geometry
-from ark.doors.transit import door_transit
+from ark.doors.transit import door_hold, door_transit
 from ark.errors import InvalidArgument
 from ark.params import RobotParams
 from ark.types import Pose
@@ -57,7 +57,7 @@ class DoorwayController(ReactiveController):
 
 
 def controller_for(world: World, params: RobotParams, *, passive: bool = False) -> ReactiveController:
-    """Escape > avoid > door transit > move, under the governor, for ``world``'s doors.
+    """Escape > door hold > avoid > door transit > move, under the governor, for ``world``'s doors.
 
     Door transit (and the centred door crossing of goal lists) is left out when the world has no door the
     robot fits through. ``passive`` makes the governor allow for moving obstacles (people) no faster than
@@ -65,7 +65,8 @@ def controller_for(world: World, params: RobotParams, *, passive: bool = False) 
     """
     if not door_geometry(world.doors, params):
         return ReactiveController(params, DEFAULT_BEHAVIOURS, passive=passive)
-    behaviours = with_behaviour(DEFAULT_BEHAVIOURS, door_transit(world.doors, params), after="avoid")
+    behaviours = with_behaviour(DEFAULT_BEHAVIOURS, door_hold(world.doors, params), after="escape")
+    behaviours = with_behaviour(behaviours, door_transit(world.doors, params), after="avoid")
     doors = [d for d in world.doors if d.state != "closed"]
     return DoorwayController(params, behaviours, doors, structure_clearance(world), passive=passive,
                             world=world)

@@ -43,6 +43,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, Generic, TypeVar
 
+from ark.behaviours.avoid import threat
 from ark.behaviours.common import DRIVE_CONE, Behaviour, Derived, Inputs, Proposal, clamp, min_of
 from ark.doors.geometry import door_frame, door_geometry
 from ark.errors import InvalidArgument
@@ -50,7 +51,7 @@ from ark.params import RobotParams
 from ark.verify.ops import Ops
 from ark.world.model import Door
 
-__all__ = ["DoorMode", "DoorState", "door_transit"]
+__all__ = ["DoorMode", "DoorState", "door_hold", "door_transit"]
 
 R = TypeVar("R")
 B = TypeVar("B")
@@ -128,5 +129,49 @@ def door_transit(doors: Sequence[Door], params: RobotParams, *, name: str = "doo
                       ops.neg(d.max_turn_rate), d.max_turn_rate, ops)
         proposal = Proposal(active=wants, v=ops.ite(passing, v, zero), omega=ops.ite(passing, omega, zero))
         return DoorState(mode, since), proposal
+
+    return Behaviour(name, init, step)
+
+
+def door_hold(doors: Sequence[Door], params: RobotParams, *, name: str = "door_hold") -> Behaviour:
+    """Wait, rather than swerve, in front of a door: a behaviour placed between escape and avoid.
+
+    It is active (speed 0, turn 0, mode ``WAITING``) while the robot, with a goal not yet reached lying ahead
+    (within move's drive cone) and heading within twice the heading tolerance of that goal's theta (the door's
+    normal, for the centre-line waypoints of :mod:`ark.doors.approach`: square to the door), is on a door's
+    approach: in front of the opening and centred in it (``|(p - m).u| <= h - radius``, so the jambs lie beside
+    its corridor), between ``radius + governor_margin`` and
+    ``width + radius + governor_margin + avoid_distance`` from the door's line (a hinged panel's reach plus the
+    approach to the standoff beyond it, :func:`ark.doors.geometry.standoffs`), and avoid sees a threat. There
+    avoid's turn and pass would carry the robot off the door's centre line, away from a panel that is still
+    swinging or a person stepping through; holding still lets it clear (the passive governor already keeps a
+    stopped robot blameless), and if it does not the controller's BLOCKED rule hands over to the supervisor,
+    whose evidence then closes the door or marks the obstacle. Escape keeps priority over it.
+    """
+    geometry = door_geometry(doors, params)
+    if not geometry:
+        raise InvalidArgument("door_hold needs at least one door the robot fits through")
+    inner = params.radius + params.governor_margin
+
+    def init(d: Derived[R], ops: Ops[R, Any]) -> DoorState[R]:
+        return DoorState(ops.const(DoorMode.IDLE), ops.const(0))
+
+    def step(state: DoorState[R], inputs: Inputs[R, B], d: Derived[R],
+             ops: Ops[R, B]) -> tuple[DoorState[R], Proposal[R, B]]:
+        zero = ops.const(0)
+        approach = []
+        for g in geometry:
+            along, normal = door_frame(g, inputs.x, inputs.y, ops)
+            reach = g.width + params.radius + params.governor_margin + params.avoid_distance
+            approach.append(ops.and_(ops.le(ops.abs(along), ops.const(max(0.0, g.half_width - params.radius))),
+                                     ops.ge(normal, ops.const(inner)), ops.le(normal, ops.const(reach))))
+        dist_sq = ops.add(ops.mul(inputs.goal_dx, inputs.goal_dx), ops.mul(inputs.goal_dy, inputs.goal_dy))
+        ahead = ops.and_(ops.le(ops.abs(inputs.goal_bearing), ops.const(DRIVE_CONE)),
+                         ops.le(ops.abs(inputs.goal_dtheta), ops.const(2.0 * params.heading_tolerance)))
+        active = ops.and_(ops.or_(*approach), inputs.has_goal, ops.gt(dist_sq, d.goal_tol_sq), ahead,
+                          threat(inputs.ranges, d, ops))
+        mode = ops.ite(active, DoorMode.WAITING, DoorMode.IDLE)
+        since = ops.ite(ops.eq(mode, state.mode), state.since, inputs.stamp)
+        return DoorState(mode, since), Proposal(active, zero, zero)
 
     return Behaviour(name, init, step)
