@@ -8,8 +8,9 @@ A contact at time ``t`` is *sensed* when the obstacle gave an echo (was the near
 within range) in every ring fired from ``t - tau - H`` to ``t - tau``, where ``tau`` is the reaction
 latency and ``H = max_speed / max_brake + tau`` the longest time the robot needs to stop: the controller
 had it in view for a whole stopping time, and the latency bound to react. Otherwise the contact is
-*unsensed* (never seen, lost to specular reflection, or seen too late); contacts with people, and with a
-scheduled door that moved at some time from ``t - tau - H`` to ``t``, are *moving*.
+*unsensed* (never seen, lost to specular reflection, or seen too late); contacts with people, with a
+scheduled door that moved at some time from ``t - tau - H`` to ``t``, and any contact begun at base speed 0 while
+a scheduled door moved in that time (the robot pressed, not driving), are *moving*.
 """
 
 from __future__ import annotations
@@ -211,6 +212,8 @@ def _classify(sim: SimWorld, robot: SimRobot, p: RobotParams, t: float, ident: i
                 dist = math.hypot(px - pose.x, py - pose.y)
                 if dist > 0:  # the robot's own speed towards the person (negative: backing away)
                     closing = v * ((px - pose.x) * math.cos(pose.theta) + (py - pose.y) * math.sin(pose.theta)) / dist
+    elif v == 0.0 and any(d.moved_between(seen_until - stopping_time(p), t) for d in sim.doors):
+        cls = "moving"  # not driving: a moving door pressed the robot into it, which no braking could prevent
     elif seen_until >= 0 and robot.sensed_throughout(ident, seen_until - stopping_time(p), seen_until):
         cls = "sensed"
     else:

@@ -2,8 +2,8 @@
 
 Walls are thick segments, cylinders circles, boxes four thick segments, railings thin segments (all on the
 static body); doors are kinematic bodies moving on the scenario's schedule (sliding along their own line,
-or a hinged panel turning about its hinge, which shoves what it meets); people are kinematic circles
-walking their waypoint paths (they pass through the robot rather than shove it: a contact with a person
+or a hinged panel turning about its hinge; a door touching the robot stalls, as a door closer does); people are
+kinematic circles walking their waypoint paths (they pass through the robot rather than shove it: a contact with a person
 is recorded, the robot's motion stays its own). Shapes carry collision categories so
 that the sonar's ray queries (the dense-fan reference, the raw-pymunk benchmark) see obstacles and never
 the robot, and a collision handler records every time the robot starts touching an obstacle.
@@ -73,12 +73,14 @@ class _ScheduledDoor(abc.ABC):
         self.position = self.open_position if self.door.state == "open" else 0.0
         self.target = self.position
 
-    def advance(self, t: float, dt: float) -> None:
-        """Follow the schedule: move towards the latest event's target at the door's speed."""
+    def advance(self, t: float, dt: float, *, touching: bool = False) -> None:
+        """Follow the schedule: move towards the latest event's target at the door's speed; stall (stand still)
+        while ``touching`` the robot, as a door closer or an obstruction-sensing slider does, rather than shove
+        it across the floor."""
         for when, state in self.events:
             if when <= t:
                 self.target = self.open_position if state == "open" else 0.0
-        limit = self.rate * dt
+        limit = 0.0 if touching else self.rate * dt
         gap = self.target - self.position
         # within a nanometre (or nano-radian) counts as there: the integrator's rounding is not motion
         step = 0.0 if abs(gap) <= 1e-9 else max(-limit, min(limit, gap))
@@ -250,6 +252,8 @@ class SimWorld:
         self._n_static_circles = self._arrays[1].shape[0] - len(self.people) - 2 * len(self.doors)
         self._n_static_segments = self._arrays[0].shape[0] - 2 * len(self.doors)
         self._people_shapes = {shape for shape, ident in self._shape_ids.items() if self.obstacles[ident].moving}
+        self._door_ids = {d.ident for d in self.doors}
+        self._touching: set[int] = set()  # scheduled doors in contact with the robot in the last physics step
         self.space.on_collision(COLLIDE_ROBOT, None, begin=self._begin, pre_solve=self._pre_solve)
 
     def _add_info(self, name: str, kind: str) -> int:
@@ -270,6 +274,10 @@ class SimWorld:
         # a person is recorded on contact but never shoves the robot: the robot's motion stays the controller's
         if any(shape in self._people_shapes for shape in arbiter.shapes):
             arbiter.process_collision = False
+        for shape in arbiter.shapes:
+            ident = self._shape_ids.get(shape)
+            if ident is not None and ident in self._door_ids:
+                self._touching.add(ident)
 
     def _begin(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: object) -> None:
         self._pre_solve(arbiter, space, data)
@@ -295,9 +303,10 @@ class SimWorld:
             x1, y1 = person_position(person, t_next)
             body.position = (x0, y0)
             body.velocity = ((x1 - x0) / dt, (y1 - y0) / dt)
+        touching, self._touching = self._touching, set()
         for door in self.doors:
-            door.advance(self.time, dt)
-        self.space.step(dt)
+            door.advance(self.time, dt, touching=door.ident in touching)
+        self.space.step(dt)  # pre_solve records which doors touch the robot in this step, for the next one
         for door in self.doors:
             door.sync()
         self.time = t_next

@@ -214,3 +214,29 @@ def test_a_panel_faster_than_the_bound_is_a_recorded_moving_contact() -> None:
     assert check(waiting) == []
     # the same panel standing still in the doorway is an ordinary static obstacle: never a moving contact
     assert not SimWorld(HALL, _swing(fast, 8.0)).door_moved(len(HALL.obstacles), 0.0, 8.0)
+
+
+# --- a closing door meets a robot standing in its sweep ----------------------------------------------------------
+
+# a 3 m room split at x = 1.5 with a 1 m doorway hinged at its south jamb; the panel stands open into the east
+# half and closes at 0.2 m/s onto a robot that rests, at its goal, inside the sweep
+ROOM3 = World("room3", (0.0, 3.0), (0.0, 3.0), obstacles=(
+    Wall("s", (0.0, 0.0), (3.0, 0.0)), Wall("e", (3.0, 0.0), (3.0, 3.0)), Wall("n", (3.0, 3.0), (0.0, 3.0)),
+    Wall("w", (0.0, 3.0), (0.0, 0.0)), Wall("ps", (1.5, 0.0), (1.5, 1.0)), Wall("pn", (1.5, 2.0), (1.5, 3.0))),
+    doors=(Door("d", (1.5, 1.0), (1.5, 2.0), "open"),))
+
+
+def test_a_closing_door_stalls_on_a_robot_at_rest_instead_of_shoving_it() -> None:
+    """SIM-19, SIM-8, CTL-10: the panel closing at 0.2 m/s reaches a robot resting at its goal in its sweep: the
+    door stalls against it, as a door closer does, so the robot is not shoved across the floor into the
+    partition; the one contact is the door's, a moving contact with the robot stopped, and no property fails."""
+    door = DoorSchedule("d", ((0.0, "open"), (1.0, "closed")), "hinged", "start", "right", 0.2)
+    s = Scenario(start=(2.0, 1.6, 0.0), goals=((2.0, 1.6, None),), world=ROOM3, doors=(door,), duration=15.0)
+    angles: list[float] = []
+    result = simulate(s, stop_on_status=False, observe=lambda robot, *_: angles.append(robot.sim.doors[0].position))
+    last = result.trace.rows[-1]
+    assert math.dist((last.x, last.y), (2.0, 1.6)) < 0.05  # pressed against, not pushed away
+    assert [(c.obstacle, c.cls, c.stopped) for c in result.contacts] == [("d", "moving", True)]
+    assert check(result) == []
+    assert angles[0] == pytest.approx(math.pi / 2)  # it starts open; the schedule gives it 14 s to shut (7.9 s
+    assert 0.3 < angles[-1] < 1.2  # needed), yet it stands where it met the robot's rim
