@@ -14,8 +14,8 @@ last) pops it; the last goal reached becomes the *hold* pose, which move then ke
 SETPOS(P) clears the goals and makes P the hold pose. Status: ``BLOCKED`` when the rule of
 :mod:`ark.arbiter.progress` holds; else ``GOAL`` when no goals remain and the hold pose is reached;
 else ``MOVING``. At rest (no goals, the hold pose reached) the command is a stop unless escape acts: a robot at
-GOAL stays still until it is given a goal. The rule sees a goal (``has_goal``) while goals remain or the hold pose is not
-reached, so a robot resting at its last goal is never BLOCKED; when a goal is popped, the new window
+GOAL stays still until it is given a goal. The rule sees a goal (``has_goal``) while goals remain or the hold
+pose is not reached, so a robot resting at its last goal is never BLOCKED; when a goal is popped, the new window
 opens at the distance to the next goal.
 """
 
