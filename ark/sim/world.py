@@ -3,8 +3,8 @@
 Walls are thick segments, cylinders circles, boxes four thick segments, railings thin segments (all on the
 static body); doors are kinematic bodies moving on the scenario's schedule (sliding along their own line,
 or a hinged panel turning about its hinge; a door touching the robot stalls, as a door closer does); people are
-kinematic circles walking their waypoint paths (they pass through the robot rather than shove it: a contact with a person
-is recorded, the robot's motion stays its own). Shapes carry collision categories so
+kinematic circles walking their waypoint paths (they pass through the robot rather than shove it: a contact with a
+person is recorded, the robot's motion stays its own). Shapes carry collision categories so
 that the sonar's ray queries (the dense-fan reference, the raw-pymunk benchmark) see obstacles and never
 the robot, and a collision handler records every time the robot starts touching an obstacle.
 """
