@@ -28,7 +28,7 @@ def map_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def test_run_in_process_replans(map_file: Path, capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
-    """EXEC-16: ``ark run`` in process: door_a (unknown in the map) is shut in the simulation, one replan, SUCCESS."""
+    """EXEC-16, EXEC-23: ``ark run`` in process: door_a (unknown in the map) is shut in the simulation, one replan, SUCCESS."""
     log = tmp_path / "events.jsonl"
     plot = tmp_path / "run.png"
     code = main(["run", str(map_file), "--from", "Start", "--to", "Goal", "--json", "--log", str(log),
@@ -37,7 +37,12 @@ def test_run_in_process_replans(map_file: Path, capsys: pytest.CaptureFixture[st
     assert code == 0, report
     assert report["outcome"] == "SUCCESS"
     assert [b["door"] for b in report["blockages"]] == ["door_a"]
+    assert report["blockages"][0]["evidence"] and report["blockages"][0]["expires_at"] is not None
     assert report["first_plan"]["certificate"]["checked"] is True
+    # EXEC-23: the time to goal against the first plan's length at top speed
+    bound = report["first_plan"]["length_m"] / 0.4
+    assert report["time_lower_bound_s"] == pytest.approx(bound, abs=1e-3)
+    assert report["time_ratio"] == pytest.approx(report["robot_time_s"] / bound, abs=1e-2) and report["time_ratio"] > 1
     kinds = [json.loads(line)["kind"] for line in log.read_text().splitlines()]
     assert "replan" in kinds and kinds[-1] == "done"
     assert plot.stat().st_size > 0
@@ -135,6 +140,8 @@ def test_demo_writes_its_outputs(tmp_path: Path, capsys: pytest.CaptureFixture[s
     report = json.loads((out / "report.json").read_text())
     assert report["outcome"] == "SUCCESS"
     assert [b["door"] for b in report["blockages"]] == ["hall_fire_door"]
+    assert report["recoveries"] == []  # no stall on the way: the replan's turn in the hallway is clean
+    assert all(e["map_range"] > e["range"] for e in report["blockages"][0]["evidence"])
     assert report["first_plan"]["certificate"]["checked"] is True
     assert report["contacts"] == 0
     assert report["winners"].get("avoid", 0) > 0 and report["winners"].get("door_transit", 0) > 0
@@ -167,3 +174,17 @@ def test_serve_a_scenario_speaks_the_protocol(tmp_path: Path) -> None:
     finally:
         proc.kill()
         proc.wait(10)
+
+
+def test_york_hallway_turn_after_the_fire_door(capsys: pytest.CaptureFixture[str]) -> None:
+    """EXEC-11, EXEC-20, EXEC-21: RoboticsLab -> Jenkin on the bundled map: the fire door (shut in the world) is the
+    one blockage, made from the echoes on its line; after it the robot turns round in the 1.8 m hallway and goes
+    through the common room with no stall and no other blockage; --permanent-blockages keeps the door for good."""
+    york = Path(__file__).resolve().parents[2] / "maps" / "york-lab.ark"
+    code = main(["run", str(york), "--from", "RoboticsLab", "--to", "Jenkin", "--json", "--permanent-blockages"])
+    report = json.loads(capsys.readouterr().out)
+    assert code == 0 and report["outcome"] == "SUCCESS", report["reason"]
+    assert [(b["kind"], b["door"], b["expires_at"]) for b in report["blockages"]] == [
+        ("door", "hall_fire_door", None)]
+    assert report["recoveries"] == []
+    assert all(abs(e["at"][0] - 32.0) < 0.25 for e in report["blockages"][0]["evidence"])

@@ -236,3 +236,39 @@ def test_subgoals_are_moved_off_structure(params: RobotParams) -> None:
     moved = off_structure([hugging, clear, final], world, params)
     assert (moved[0].x, moved[0].y, moved[0].theta) == pytest.approx((2.0, want, 0.3))
     assert moved[1:] == (clear, final)
+
+
+def test_door_hold_waits_square_in_front_of_a_door() -> None:
+    """EXEC-22: door hold stops a robot that is square to a door, centred before it within a panel's reach plus
+    avoid_distance, whose goal lies ahead, when avoid sees a threat; it lets go with the threat gone, off the
+    centre line, heading off the goal's theta, beyond the reach, or in the doorway; it agrees on z3 terms."""
+    from ark.doors.transit import door_hold
+
+    hold = door_hold([DOOR], P)
+    state = hold.init(D, FLOAT)
+    reach = 1.0 + P.radius + P.governor_margin + P.avoid_distance
+
+    def active(x: float, y: float, front: float, dtheta: float = 0.0) -> bool:
+        inputs = _inputs(x, y, front=front)._replace(goal_dtheta=dtheta)
+        new, proposal = hold.step(state, inputs, D, FLOAT)
+        assert (proposal.v, proposal.omega) == (0.0, 0.0)
+        assert bool(proposal.active) == (new.mode == DoorMode.WAITING)
+        return bool(proposal.active)
+
+    near = P.avoid_distance / 2  # a threat in the corridor ahead
+    assert active(4.0 - 1.2, 1.5, near)
+    assert not active(4.0 - 1.2, 1.5, 10.0)  # nothing ahead
+    assert not active(4.0 - 1.2, 1.5 + 0.5 - P.radius + 0.01, near)  # not centred: the jambs are in the way
+    assert not active(4.0 - 1.2, 1.5, near, dtheta=3 * P.heading_tolerance)  # oblique: avoid turns it square
+    assert not active(4.0 - reach - 0.05, 1.5, near)  # too far out: ordinary avoidance
+    assert not active(4.0 - P.radius / 2, 1.5, near)  # in the doorway: door transit and avoid as before
+    zd = derive(P, Z3Ops())
+    for x, front in ((2.8, near), (2.8, 10.0), (1.0, near)):
+        concrete = (DoorState(0.0, 0.0), _inputs(x, 1.5, front=front))
+        ops = Z3Ops()
+        symbolic = fresh_like(concrete, ops, "a")
+        term = hold.step(*symbolic, zd, ops)
+        solver = z3.Solver()
+        solver.add(ops.assumptions(), *bind(symbolic, concrete))
+        assert solver.check() == z3.sat
+        assert bool(evaluate_like(term, solver.model())[1].active) == active(x, 1.5, front)

@@ -181,3 +181,23 @@ def test_fuzz_malformed_lines_leave_state_untouched(line: str) -> None:
     if isinstance(parsed, Err):
         assert (rec.pose, rec.goals) == before
         assert all(c in ("getpos", "getstat") for c in rec.calls)
+
+
+def test_getsonar_reports_the_last_ring() -> None:
+    """PROTO-8: GETSONAR answers the last ring's ranges, or ERR before the first ring; it parses back."""
+    from ark.executor.protocol import GetSonar
+
+    assert parse_request("GETSONAR") == GetSonar() and format_request(GetSonar()) == "GETSONAR"
+
+    class Ringed(Recorder):
+        ring: tuple[tuple[float, ...], tuple[float, ...]] | None = None
+
+        def sonar(self) -> tuple[tuple[float, ...], tuple[float, ...]] | None:
+            return self.ring
+
+    rec = Ringed()
+    assert handle_line(rec, "GETSONAR", rec.now).startswith("ERR")
+    rec.ring = ((0.5, 10.7), (0.0, 3.14))
+    assert handle_line(rec, "GETSONAR", rec.now) == "OK 0.5 10.7"
+    with pytest.raises(ProtocolError):
+        parse_request("GETSONAR 1")
