@@ -28,7 +28,8 @@ def map_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def test_run_in_process_replans(map_file: Path, capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
-    """EXEC-16, EXEC-23: ``ark run`` in process: door_a (unknown in the map) is shut in the simulation, one replan, SUCCESS."""
+    """EXEC-16, EXEC-23: ``ark run`` in process: door_a (unknown in the map) is shut in the simulation, one
+    replan, SUCCESS."""
     log = tmp_path / "events.jsonl"
     plot = tmp_path / "run.png"
     code = main(["run", str(map_file), "--from", "Start", "--to", "Goal", "--json", "--log", str(log),
