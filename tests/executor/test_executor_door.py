@@ -104,22 +104,26 @@ def test_centring_turns_towards_the_roomier_side() -> None:
     assert centred.omega == pytest.approx(0.0, abs=1e-12)
 
 
+def _on_z3(behaviour: Any, args: tuple[Any, ...]) -> Any:
+    """The behaviour's step on z3 terms for ``args``, evaluated under the model that pins them."""
+    ops = Z3Ops()
+    symbolic = fresh_like(args, ops, "a")
+    term = behaviour.step(*symbolic, derive(P, ops), ops)
+    solver = z3.Solver()
+    solver.add(ops.assumptions(), *bind(symbolic, args))
+    assert solver.check() == z3.sat
+    return evaluate_like(term, solver.model())
+
+
 def test_both_interpretations_agree() -> None:
     """EXEC-10: the transition is written against ops: on random inputs z3 (under a model) equals floats."""
     rng = random.Random(7)
-    zd = derive(P, Z3Ops())
     for _ in range(20):
         args = (DoorState(float(rng.choice(list(DoorMode))), rng.uniform(0, 5)),
                 _inputs(rng.uniform(2.5, 5.5), rng.uniform(0.5, 2.5), front=rng.uniform(0.2, 3.0),
                         left=rng.uniform(0.2, 1.0), right=rng.uniform(0.2, 1.0), bearing=rng.uniform(-3, 3)))
         expected = BEHAVIOUR.step(*args, D, FLOAT)
-        ops = Z3Ops()
-        symbolic = fresh_like(args, ops, "a")
-        term = BEHAVIOUR.step(*symbolic, zd, ops)
-        solver = z3.Solver()
-        solver.add(ops.assumptions(), *bind(symbolic, args))
-        assert solver.check() == z3.sat
-        got = evaluate_like(term, solver.model())
+        got = _on_z3(BEHAVIOUR, args)
         assert float(got[0].mode) == float(expected[0].mode)
         assert bool(got[1].active) == bool(expected[1].active)
         assert float(got[1].v) == pytest.approx(expected[1].v, abs=1e-9)
@@ -262,13 +266,6 @@ def test_door_hold_waits_square_in_front_of_a_door() -> None:
     assert not active(4.0 - 1.2, 1.5, near, dtheta=3 * P.heading_tolerance)  # oblique: avoid turns it square
     assert not active(4.0 - reach - 0.05, 1.5, near)  # too far out: ordinary avoidance
     assert not active(4.0 - P.radius / 2, 1.5, near)  # in the doorway: door transit and avoid as before
-    zd = derive(P, Z3Ops())
     for x, front in ((2.8, near), (2.8, 10.0), (1.0, near)):
-        concrete = (DoorState(0.0, 0.0), _inputs(x, 1.5, front=front))
-        ops = Z3Ops()
-        symbolic = fresh_like(concrete, ops, "a")
-        term = hold.step(*symbolic, zd, ops)
-        solver = z3.Solver()
-        solver.add(ops.assumptions(), *bind(symbolic, concrete))
-        assert solver.check() == z3.sat
-        assert bool(evaluate_like(term, solver.model())[1].active) == active(x, 1.5, front)
+        got = _on_z3(hold, (DoorState(0.0, 0.0), _inputs(x, 1.5, front=front)))
+        assert bool(got[1].active) == active(x, 1.5, front)
