@@ -136,3 +136,24 @@ def test_event_log_json_lines(tmp_path: Path) -> None:
     assert [e["kind"] for e in log.of_kind("replan")] == ["replan"]
     for line in path.read_text().splitlines():
         json.loads(line)
+
+
+def test_served_robot_at_goal_stays_still() -> None:
+    """CTL-10: ``ark serve --world maps/york-lab.ark`` puts the robot at the map's first place (the Elevator,
+    facing the shut elevator door half a metre away); with no goal it stays at GOAL and does not move or turn."""
+    from pathlib import Path
+
+    from ark.executor.simsession import SimSession
+    from ark.executor.task import parse_pose
+    from ark.params import load
+    from ark.types import Status
+    from ark.world.parser import load_world
+
+    world = load_world(Path(__file__).resolve().parents[2] / "maps" / "york-lab.ark")
+    start = parse_pose(world, world.places[0].name)
+    session = SimSession.create(world, load(), start)
+    for _ in range(round(5.0 / session.params.control_period)):
+        session.loop.cycle()
+        assert session.controller.getstat() is Status.GOAL
+    pose = session.robot.pose
+    assert abs(pose.x - start.x) < 1e-6 and abs(pose.y - start.y) < 1e-6 and abs(pose.theta - start.theta) < 0.01
