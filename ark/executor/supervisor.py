@@ -351,19 +351,14 @@ class Supervisor:
             found = self._evidence(planner, pose, sonar)
             place = self._place(pose)
             patience = self.config.patience_s(self.params)
+            waited_out = False
             if found and patience > 0:
                 link.setgoal([pose])  # hold still: a person in the way may step aside
                 waited_from = self._t
                 while self._t - waited_from < patience:
                     status, pose = self._poll(link)
                 found = self._evidence(planner, pose, sonar)
-                if not found:
-                    route = self._recover(link, planner, pose, cause, place, "wait")
-                    if not route.ok:
-                        return self._no_path(link, pose, route)
-                    progress = self._send(link, route, pose)
-                    still_since = self._t
-                    continue
+                waited_out = not found  # it went away: counted at the place like a stall, the map untouched
             detected = time.monotonic()
             blockage: Blockage | None = None
             hit = False
@@ -389,7 +384,7 @@ class Supervisor:
                 count = self._stalls.get(place, 0) + 1
                 self._stalls[place] = count
                 if count < self.config.stalls_per_place:
-                    kind = "replan" if count == 1 else "backoff"
+                    kind = "wait" if waited_out else "replan" if count == 1 else "backoff"
                     route = self._recover(link, planner, pose, cause, place, kind)
                     if not route.ok:
                         return self._no_path(link, pose, route)

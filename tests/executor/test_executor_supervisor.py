@@ -231,7 +231,26 @@ def test_person_who_steps_aside_leaves_no_blockage(world: World, params: RobotPa
     config = SupervisorConfig(concurrent=False, max_replans=1, time_slack=float(params.blocked_window))
     result = Supervisor(params, config).run(_planner(world, params, resolution=0.1), link)
     assert result.replans == ()
-    assert result.recoveries[0].kind == "wait"
+    assert result.recoveries[0].kind == "wait" and result.recoveries[0].count == 1
+
+
+def test_an_echo_that_keeps_coming_back_is_bounded(world: World, params: RobotParams) -> None:
+    """EXEC-4, EXEC-21: an echo present at every failure and gone after every wait (someone stepping in and out)
+    gives wait recoveries counted at the place like stalls; the stalls_per_place-th failure there closes cells,
+    so the waits cannot go on for ever."""
+
+    class Flicker(StuckLink):
+        def wait(self, seconds: float) -> None:
+            super().wait(seconds)
+            self.ranges = _wall_ahead(0.4 if self.status is Status.BLOCKED and self.goals != [self.pose]
+                                      else params.sonar_max_range)
+
+    link = Flicker(START, Status.BLOCKED, ranges=_wall_ahead(0.4))
+    config = SupervisorConfig(concurrent=False, max_replans=3)
+    result = Supervisor(params, config).run(_planner(world, params, resolution=0.1), link)
+    kinds = [r.kind for r in result.recoveries]
+    assert kinds == ["wait"] * (config.stalls_per_place - 1)
+    assert [r.blockage.kind for r in result.replans] == ["stalls"]
 
 
 def test_speculative_replan_matches_foreground(world: World, params: RobotParams) -> None:
