@@ -116,13 +116,18 @@ def _report_md(doc: dict[str, Any]) -> str:
         f"{first['certificate']['labelled_states']} labelled states), planned in {first['plan_ms']:.0f} ms",
         f"- final plan: {final['reason']}, {final['length_m']:.2f} m, certificate `{final['certificate']['kind']}` "
         f"({'checked' if final['certificate']['checked'] else 'NOT checked'})",
-        f"- replans: {doc['replans']} (bound: {doc['replan_bound']} free cells); "
+        f"- replans: {doc['replans']} (bound on failures: {doc['replan_bound']}); "
         f"background plan used {doc['speculative_hits']} time(s); BLOCKED -> new plan "
         f"{', '.join(f'{v:.1f} ms' for v in doc['replan_latency_ms']) or '-'}",
     ]
     for b in doc["blockages"]:
         lines.append(f"  - t = {b['t']:.1f} s, {b['cause']}: blocked {b['door'] or b['kind']} "
-                     f"({b['cells_removed']} cells)")
+                     f"({b['cells_removed']} cells; evidence: {len(b['evidence'])} unexplained echoes"
+                     f"{'' if b['kind'] != 'stalls' else ', ' + str(b['stalls']) + ' stalls here'})")
+    lines.append(f"- recoveries (stalls, no map change): {len(doc['recoveries'])}")
+    if doc["time_ratio"] is not None:
+        lines.append(f"- time to goal: {doc['robot_time_s']:.1f} s = {doc['time_ratio']:.2f} x the lower bound "
+                     f"{doc['time_lower_bound_s']:.1f} s (first plan's length / max speed)")
     lines += [
         f"- proofs: {doc['proofs']}",
         f"- simulated: {doc['robot_time_s']:.1f} s robot time; contacts: {doc['contacts']}; "
