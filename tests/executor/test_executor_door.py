@@ -12,9 +12,10 @@ from executor_worlds import two_door_world
 
 from ark.arbiter.governor import stop_distance
 from ark.behaviours.common import Inputs, derive
-from ark.behaviours.door_transit import DoorMode, DoorState, door_geometry, door_transit
+from ark.doors.approach import through_doors
+from ark.doors.geometry import crossings, door_geometry, standoffs
+from ark.doors.transit import DoorMode, DoorState, door_transit
 from ark.errors import InvalidArgument
-from ark.executor.doorways import crossings, standoffs, through_doors
 from ark.executor.simsession import SimSession
 from ark.params import RobotParams, load
 from ark.sim.scenario import DoorSchedule, Scenario
@@ -103,22 +104,26 @@ def test_centring_turns_towards_the_roomier_side() -> None:
     assert centred.omega == pytest.approx(0.0, abs=1e-12)
 
 
+def _on_z3(behaviour: Any, args: tuple[Any, ...]) -> Any:
+    """The behaviour's step on z3 terms for ``args``, evaluated under the model that pins them."""
+    ops = Z3Ops()
+    symbolic = fresh_like(args, ops, "a")
+    term = behaviour.step(*symbolic, derive(P, ops), ops)
+    solver = z3.Solver()
+    solver.add(ops.assumptions(), *bind(symbolic, args))
+    assert solver.check() == z3.sat
+    return evaluate_like(term, solver.model())
+
+
 def test_both_interpretations_agree() -> None:
     """EXEC-10: the transition is written against ops: on random inputs z3 (under a model) equals floats."""
     rng = random.Random(7)
-    zd = derive(P, Z3Ops())
     for _ in range(20):
         args = (DoorState(float(rng.choice(list(DoorMode))), rng.uniform(0, 5)),
                 _inputs(rng.uniform(2.5, 5.5), rng.uniform(0.5, 2.5), front=rng.uniform(0.2, 3.0),
                         left=rng.uniform(0.2, 1.0), right=rng.uniform(0.2, 1.0), bearing=rng.uniform(-3, 3)))
         expected = BEHAVIOUR.step(*args, D, FLOAT)
-        ops = Z3Ops()
-        symbolic = fresh_like(args, ops, "a")
-        term = BEHAVIOUR.step(*symbolic, zd, ops)
-        solver = z3.Solver()
-        solver.add(ops.assumptions(), *bind(symbolic, args))
-        assert solver.check() == z3.sat
-        got = evaluate_like(term, solver.model())
+        got = _on_z3(BEHAVIOUR, args)
         assert float(got[0].mode) == float(expected[0].mode)
         assert bool(got[1].active) == bool(expected[1].active)
         assert float(got[1].v) == pytest.approx(expected[1].v, abs=1e-9)
@@ -130,12 +135,12 @@ def test_waypoints_cross_doors_on_the_centre_line() -> None:
     poses = [Pose(3.0 + 0.1 * i, 1.2 + 0.03 * i, 0.0) for i in range(21)]  # an oblique crossing at y ~ 1.5
     found = crossings(poses, [DOOR])
     assert [c.door.name for c in found] == ["d"] and found[0].index == 10
-    subgoals = through_doors([Pose(3.9, 1.47, 0.0), poses[-1]], poses, [DOOR], P, lambda x, y: True)
+    subgoals = through_doors([Pose(3.9, 1.47, 0.0), poses[-1]], poses, [DOOR], P, lambda x, y: math.inf)
     far, depth = standoffs(DOOR, P)  # before: beyond a panel's reach; after: the near standoff
     assert subgoals[0] == Pose(4.0 - far, 1.5, 0.0)
     assert subgoals[1] == Pose(4.0 + depth, 1.5, 0.0)
     assert subgoals[-1] == poses[-1]
-    unchanged = through_doors([poses[-1]], poses, [DOOR], P, lambda x, y: False)  # waypoints not free: keep
+    unchanged = through_doors([poses[-1]], poses, [DOOR], P, lambda x, y: 0.0)  # waypoints in structure: keep
     assert unchanged == (poses[-1],)
 
 
@@ -183,8 +188,8 @@ def test_sim_door_closing_in_the_robots_face(params: RobotParams) -> None:
 def test_controller_sends_goal_lists_through_door_centres(params: RobotParams) -> None:
     """EXEC-11: the executor's controller rewrites an off-centre, oblique goal list crossing a door into the two
     centre-line waypoints (a list already centred is left as it is); a waypoint in a wall is not inserted."""
-    from ark.executor.controller import controller_for
-    from ark.executor.doorways import clear_of_structure
+    from ark.doors.approach import structure_clearance
+    from ark.doors.controller import controller_for
 
     world = two_door_world()
     ctl = controller_for(world, params)
@@ -198,8 +203,9 @@ def test_controller_sends_goal_lists_through_door_centres(params: RobotParams) -
     assert last == hugging[-1]
     ctl.setgoal(ctl.goals)
     assert ctl.goals == (before, after, last)
-    free = clear_of_structure(world, params)
-    assert free(2.0, 2.5) and not free(4.0, 2.5) and not free(0.05, 1.0)
+    clearance = structure_clearance(world)
+    fits = params.radius + params.governor_margin
+    assert clearance(2.0, 2.5) >= fits and clearance(4.0, 2.5) < fits and clearance(0.05, 1.0) == pytest.approx(0.05)
 
 
 def test_planned_route_through_lab_door_crosses_centred(params: RobotParams) -> None:
@@ -226,7 +232,7 @@ def test_planned_route_through_lab_door_crosses_centred(params: RobotParams) -> 
 def test_subgoals_are_moved_off_structure(params: RobotParams) -> None:
     """EXEC-11: a subgoal hugging a wall is moved straight away from it to diameter + escape_distance; one
     already that far, and the final goal, stay where they are."""
-    from ark.executor.doorways import off_structure
+    from ark.doors.approach import off_structure
 
     world = two_door_world()
     want = 2 * params.radius + params.escape_distance
@@ -234,3 +240,32 @@ def test_subgoals_are_moved_off_structure(params: RobotParams) -> None:
     moved = off_structure([hugging, clear, final], world, params)
     assert (moved[0].x, moved[0].y, moved[0].theta) == pytest.approx((2.0, want, 0.3))
     assert moved[1:] == (clear, final)
+
+
+def test_door_hold_waits_square_in_front_of_a_door() -> None:
+    """EXEC-22: door hold stops a robot that is square to a door, centred before it within a panel's reach plus
+    avoid_distance, whose goal lies ahead, when avoid sees a threat; it lets go with the threat gone, off the
+    centre line, heading off the goal's theta, beyond the reach, or in the doorway; it agrees on z3 terms."""
+    from ark.doors.transit import door_hold
+
+    hold = door_hold([DOOR], P)
+    state = hold.init(D, FLOAT)
+    reach = 1.0 + P.radius + P.governor_margin + P.avoid_distance
+
+    def active(x: float, y: float, front: float, dtheta: float = 0.0) -> bool:
+        inputs = _inputs(x, y, front=front)._replace(goal_dtheta=dtheta)
+        new, proposal = hold.step(state, inputs, D, FLOAT)
+        assert (proposal.v, proposal.omega) == (0.0, 0.0)
+        assert bool(proposal.active) == (new.mode == DoorMode.WAITING)
+        return bool(proposal.active)
+
+    near = P.avoid_distance / 2  # a threat in the corridor ahead
+    assert active(4.0 - 1.2, 1.5, near)
+    assert not active(4.0 - 1.2, 1.5, 10.0)  # nothing ahead
+    assert not active(4.0 - 1.2, 1.5 + 0.5 - P.radius + 0.01, near)  # not centred: the jambs are in the way
+    assert not active(4.0 - 1.2, 1.5, near, dtheta=3 * P.heading_tolerance)  # oblique: avoid turns it square
+    assert not active(4.0 - reach - 0.05, 1.5, near)  # too far out: ordinary avoidance
+    assert not active(4.0 - P.radius / 2, 1.5, near)  # in the doorway: door transit and avoid as before
+    for x, front in ((2.8, near), (2.8, 10.0), (1.0, near)):
+        got = _on_z3(hold, (DoorState(0.0, 0.0), _inputs(x, 1.5, front=front)))
+        assert bool(got[1].active) == active(x, 1.5, front)

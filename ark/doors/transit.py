@@ -5,11 +5,12 @@ Build one for a world's doors with :func:`door_transit` and slot it between avoi
     behaviours = with_behaviour(DEFAULT_BEHAVIOURS, door_transit(world.doors, params), after="avoid")
     controller = ReactiveController(params, behaviours)
 
-Geometry, per door that is not modelled closed (a closed door is a wall to the planner): ``m`` its midpoint,
-``u`` the unit vector along it, ``n`` its normal, ``h`` half its width. The robot (pose estimate ``x, y``) is
-in the door's *zone* when ``|(p - m).u| <= h`` (it is in front of the opening) and ``|(p - m).n| <= Z`` with
-``Z = avoid_distance + stop(max_speed) + diameter``, ``stop`` the governor's stopping distance: a robot that
-enters the zone at top speed can still stop before its front sonar reads ``avoid_distance`` of the door.
+Geometry (:mod:`ark.doors.geometry`), per door that is not modelled closed (a closed door is a wall to the
+planner): ``m`` its midpoint, ``u`` the unit vector along it, ``n`` its normal, ``h`` half its width. The robot
+(pose estimate ``x, y``) is in the door's *zone* when ``|(p - m).u| <= h`` (it is in front of the opening) and
+``|(p - m).n| <= Z`` with ``Z = avoid_distance + stop(max_speed) + diameter``, ``stop`` the governor's stopping
+distance: a robot that enters the zone at top speed can still stop before its front sonar reads
+``avoid_distance`` of the door.
 
 Modes (an explicit state machine), active only in a zone and with a goal not yet reached:
 
@@ -42,14 +43,15 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, Generic, TypeVar
 
-from ark.arbiter.governor import stop_distance
-from ark.behaviours.common import DRIVE_CONE, Behaviour, Derived, Inputs, Proposal, clamp, derive, min_of
+from ark.behaviours.avoid import threat
+from ark.behaviours.common import DRIVE_CONE, Behaviour, Derived, Inputs, Proposal, clamp, min_of
+from ark.doors.geometry import door_frame, door_geometry
 from ark.errors import InvalidArgument
 from ark.params import RobotParams
-from ark.verify.ops import FLOAT, Ops
+from ark.verify.ops import Ops
 from ark.world.model import Door
 
-__all__ = ["DoorGeometry", "DoorMode", "DoorState", "door_frame", "door_geometry", "door_transit", "in_zone"]
+__all__ = ["DoorMode", "DoorState", "door_hold", "door_transit"]
 
 R = TypeVar("R")
 B = TypeVar("B")
@@ -69,62 +71,6 @@ class DoorState(Generic[R]):
 
     mode: R
     since: R
-
-
-@dataclass(frozen=True, slots=True)
-class DoorGeometry:
-    """One doorway: midpoint, unit vector along it, half width, zone depth, door speed and wait distance."""
-
-    name: str
-    mx: float
-    my: float
-    ux: float
-    uy: float
-    half_width: float
-    zone_depth: float
-    speed: float
-    wait_distance: float
-
-    @property
-    def width(self) -> float:
-        """The doorway's width (m)."""
-        return 2.0 * self.half_width
-
-
-def door_geometry(doors: Sequence[Door], params: RobotParams) -> tuple[DoorGeometry, ...]:
-    """The transit geometry of every door not modelled closed (see the module docstring for the formulas)."""
-    d = derive(params, FLOAT)
-    zone = params.avoid_distance + stop_distance(params.max_speed, d, FLOAT) + 2.0 * params.radius
-    result = []
-    for door in doors:
-        if door.state == "closed":
-            continue
-        (ax, ay), (bx, by) = door.start, door.end
-        length = math.hypot(bx - ax, by - ay)
-        if length <= 2.0 * params.radius:
-            continue  # too narrow for the robot: the planner never routes through it
-        clearance = (length - 2.0 * params.radius) / 2.0
-        speed = params.max_speed * min(1.0, clearance / params.avoid_distance)
-        wait = params.avoid_distance + stop_distance(speed, d, FLOAT) + params.governor_margin
-        result.append(
-            DoorGeometry(door.name, (ax + bx) / 2, (ay + by) / 2, (bx - ax) / length, (by - ay) / length,
-                         length / 2, zone, speed, wait)
-        )
-    return tuple(result)
-
-
-def door_frame(g: DoorGeometry, x: R, y: R, ops: Ops[R, B]) -> tuple[R, R]:
-    """Position ``(x, y)`` in door ``g``'s frame: (offset along the door from its midpoint, distance from its line)."""
-    rx, ry = ops.sub(x, ops.const(g.mx)), ops.sub(y, ops.const(g.my))
-    along = ops.add(ops.mul(ops.const(g.ux), rx), ops.mul(ops.const(g.uy), ry))
-    normal = ops.sub(ops.mul(ops.const(g.ux), ry), ops.mul(ops.const(g.uy), rx))
-    return along, ops.abs(normal)
-
-
-def in_zone(g: DoorGeometry, x: R, y: R, ops: Ops[R, B]) -> B:
-    """Whether position ``(x, y)`` is in door ``g``'s zone."""
-    along, normal = door_frame(g, x, y, ops)
-    return ops.and_(ops.le(ops.abs(along), ops.const(g.half_width)), ops.le(normal, ops.const(g.zone_depth)))
 
 
 def _side_index(bearings: tuple[float, ...], target: float) -> int:
@@ -183,5 +129,49 @@ def door_transit(doors: Sequence[Door], params: RobotParams, *, name: str = "doo
                       ops.neg(d.max_turn_rate), d.max_turn_rate, ops)
         proposal = Proposal(active=wants, v=ops.ite(passing, v, zero), omega=ops.ite(passing, omega, zero))
         return DoorState(mode, since), proposal
+
+    return Behaviour(name, init, step)
+
+
+def door_hold(doors: Sequence[Door], params: RobotParams, *, name: str = "door_hold") -> Behaviour:
+    """Wait, rather than swerve, in front of a door: a behaviour placed between escape and avoid.
+
+    It is active (speed 0, turn 0, mode ``WAITING``) while the robot, with a goal not yet reached lying ahead
+    (within move's drive cone) and heading within twice the heading tolerance of that goal's theta (the door's
+    normal, for the centre-line waypoints of :mod:`ark.doors.approach`: square to the door), is on a door's
+    approach: in front of the opening and centred in it (``|(p - m).u| <= h - radius``, so the jambs lie beside
+    its corridor), between ``radius + governor_margin`` and
+    ``width + radius + governor_margin + avoid_distance`` from the door's line (a hinged panel's reach plus the
+    approach to the standoff beyond it, :func:`ark.doors.geometry.standoffs`), and avoid sees a threat. There
+    avoid's turn and pass would carry the robot off the door's centre line, away from a panel that is still
+    swinging or a person stepping through; holding still lets it clear (the passive governor already keeps a
+    stopped robot blameless), and if it does not the controller's BLOCKED rule hands over to the supervisor,
+    whose evidence then closes the door or marks the obstacle. Escape keeps priority over it.
+    """
+    geometry = door_geometry(doors, params)
+    if not geometry:
+        raise InvalidArgument("door_hold needs at least one door the robot fits through")
+    inner = params.radius + params.governor_margin
+
+    def init(d: Derived[R], ops: Ops[R, Any]) -> DoorState[R]:
+        return DoorState(ops.const(DoorMode.IDLE), ops.const(0))
+
+    def step(state: DoorState[R], inputs: Inputs[R, B], d: Derived[R],
+             ops: Ops[R, B]) -> tuple[DoorState[R], Proposal[R, B]]:
+        zero = ops.const(0)
+        approach = []
+        for g in geometry:
+            along, normal = door_frame(g, inputs.x, inputs.y, ops)
+            reach = g.width + params.radius + params.governor_margin + params.avoid_distance
+            approach.append(ops.and_(ops.le(ops.abs(along), ops.const(max(0.0, g.half_width - params.radius))),
+                                     ops.ge(normal, ops.const(inner)), ops.le(normal, ops.const(reach))))
+        dist_sq = ops.add(ops.mul(inputs.goal_dx, inputs.goal_dx), ops.mul(inputs.goal_dy, inputs.goal_dy))
+        ahead = ops.and_(ops.le(ops.abs(inputs.goal_bearing), ops.const(DRIVE_CONE)),
+                         ops.le(ops.abs(inputs.goal_dtheta), ops.const(2.0 * params.heading_tolerance)))
+        active = ops.and_(ops.or_(*approach), inputs.has_goal, ops.gt(dist_sq, d.goal_tol_sq), ahead,
+                          threat(inputs.ranges, d, ops))
+        mode = ops.ite(active, DoorMode.WAITING, DoorMode.IDLE)
+        since = ops.ite(ops.eq(mode, state.mode), state.since, inputs.stamp)
+        return DoorState(mode, since), Proposal(active, zero, zero)
 
     return Behaviour(name, init, step)
