@@ -91,6 +91,8 @@ class Replan:
     latency_s: float
     speculative: bool
     route: Route
+    blocked_xy: tuple[tuple[float, float], ...] = ()  # centres (m) of the grid cells this blockage made occupied
+    expires_at: float | None = None  # robot time at which the blockage lapses; None: permanent
 
 
 @dataclass(frozen=True, slots=True)
@@ -105,6 +107,7 @@ class TaskResult:
     robot_time: float
     wall_time: float
     replan_bound: int
+    recoveries: tuple[Any, ...] = ()  # stall recoveries (each with t, pose, kind); none in this executor
 
     @property
     def ok(self) -> bool:
@@ -272,10 +275,11 @@ class Supervisor:
             if len(self._replans) >= limit:
                 return Outcome.FAILED, f"replan limit {limit} reached"
             detected = time.monotonic()
+            before = planner
             planner, blockage, route, hit = self._replan(planner, pose, progress.route, spec)
             spec = None
             latency = time.monotonic() - detected
-            replan = Replan(self._t, cause, pose, blockage, latency, hit, route)
+            replan = Replan(self._t, cause, pose, blockage, latency, hit, route, _cells_added(before, planner))
             self._replans.append(replan)
             self.log.emit(
                 "replan",
@@ -416,3 +420,12 @@ def _distance_to_segment(p: Pose, a: Pose, b: Pose) -> float:
     n = dx * dx + dy * dy
     t = 0.0 if n == 0 else max(0.0, min(1.0, ((p.x - a.x) * dx + (p.y - a.y) * dy) / n))
     return math.hypot(p.x - (a.x + t * dx), p.y - (a.y + t * dy))
+
+
+def _cells_added(before: RoutePlanner, after: RoutePlanner) -> tuple[tuple[float, float], ...]:
+    """Centres of the grid cells occupied in ``after``'s grid but not in ``before``'s (none without grids)."""
+    old, new = getattr(before, "grid", None), getattr(after, "grid", None)
+    if old is None or new is None:
+        return ()
+    rows, cols = (new.occupied & ~old.occupied).nonzero()
+    return tuple(new.centre_of(int(r), int(c)) for r, c in zip(rows, cols, strict=True))

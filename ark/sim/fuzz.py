@@ -15,7 +15,7 @@ import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, cast
+from typing import Any, TypeVar, cast
 
 from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import seed as hypothesis_seed
@@ -26,15 +26,28 @@ from ark.sim.runner import ControllerFactory, simulate
 from ark.sim.scenario import Scenario, scenario_to_json
 from ark.sim.strategies import scenarios
 
-__all__ = ["DEFAULT_PROPS", "CampaignResult", "ChunkResult", "load_factory", "run_campaign", "run_chunk",
-           "write_failure"]
+__all__ = ["DEFAULT_PROPS", "CampaignResult", "ChunkResult", "check_campaign", "chunk_settings", "chunks",
+           "load_factory", "map_chunks", "progress_bar", "run_campaign", "run_chunk", "write_failure"]
 
 DEFAULT_PROPS = ("sensed-contact", "moving-contact", "governor")
+A = TypeVar("A")
+R = TypeVar("R")
 CHUNK = 4  # scenarios per Hypothesis run: small, so progress is smooth and a failure shrinks early
 
 
 class _PropertyFailed(Exception):
     """Raised inside the Hypothesis test when a scenario breaks a property."""
+
+
+def chunk_settings(examples: int, *, shrink: bool = True) -> settings:
+    """The Hypothesis settings of one chunk: ``examples`` examples, no database, no deadline, shrinking or not.
+
+    Shared by every campaign (reactive scenarios here, whole tasks in :mod:`ark.sim.tasks`), so that a chunk
+    is reproducible from its seed alone.
+    """
+    phases = (Phase.generate, Phase.shrink) if shrink else (Phase.generate,)
+    return settings(max_examples=examples, database=None, deadline=None, derandomize=False, print_blob=False,
+                    suppress_health_check=list(HealthCheck), phases=phases)
 
 
 @dataclass
@@ -59,8 +72,7 @@ def run_chunk(seed: int, examples: int, props: tuple[str, ...] = DEFAULT_PROPS,
     last: list[tuple[Scenario, list[Failure]]] = []
 
     @hypothesis_seed(seed)
-    @settings(max_examples=examples, database=None, deadline=None, derandomize=False, print_blob=False,
-              suppress_health_check=list(HealthCheck), phases=(Phase.generate, Phase.shrink))
+    @chunk_settings(examples)
     @given(scenarios(specular=specular))
     def prop(s: Scenario) -> None:
         r = simulate(s, controller=controller)
@@ -119,34 +131,45 @@ class CampaignResult:
                 "failures": [f["comment"] for f in self.failures], "corpus": self.written}
 
 
-def _chunks(examples: int, seed: int) -> list[tuple[int, int]]:
-    n_chunks = (examples + CHUNK - 1) // CHUNK
-    return [(seed * 1_000_003 + i, min(CHUNK, examples - i * CHUNK)) for i in range(n_chunks)]
+def chunks(examples: int, seed: int, size: int = CHUNK) -> list[tuple[int, int]]:
+    """The campaign cut into ``(chunk seed, examples)`` pairs of at most ``size`` examples each."""
+    n_chunks = (examples + size - 1) // size
+    return [(seed * 1_000_003 + i, min(size, examples - i * size)) for i in range(n_chunks)]
 
 
-def _results(jobs: list[tuple[int, int]], props: tuple[str, ...], workers: int, scheduler: str | None,
-             controller: ControllerFactory | None, specular: bool) -> Iterator[ChunkResult]:
-    args = [(s, n, props, controller, specular) for s, n in jobs]
+def check_campaign(examples: int, workers: int) -> None:
+    """Refuse a campaign size or worker count below one (:class:`ark.errors.InvalidArgument`)."""
+    if examples < 1:
+        raise InvalidArgument(f"--examples must be at least 1, got {examples}")
+    if workers < 1:
+        raise InvalidArgument(f"--workers must be at least 1, got {workers}")
+
+
+def map_chunks(fn: Callable[[A], R], args: list[A], *, workers: int = 1, scheduler: str | None = None) -> Iterator[R]:
+    """``fn`` over every chunk's arguments: in this process, in ``workers`` processes, or on a Dask cluster.
+
+    Results come in completion order. ``fn`` and its arguments must be picklable for workers or a scheduler.
+    """
     if scheduler is not None:
         try:
             from distributed import Client, as_completed
         except ImportError:
             raise InvalidArgument("--scheduler needs the 'dist' extra (dask[distributed])") from None
         with Client(scheduler, timeout=10) as client:  # type: ignore[no-untyped-call]
-            futures = client.map(_run_chunk_args, args, pure=False)
+            futures = client.map(fn, args, pure=False)
             for future in as_completed(futures):  # type: ignore[no-untyped-call]
                 yield future.result()
         return
     if workers <= 1:
         for a in args:
-            yield _run_chunk_args(a)
+            yield fn(a)
         return
     import multiprocessing
 
     # fork where there is one: the workers inherit the imported modules and compiled kernels
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
     with multiprocessing.get_context(method).Pool(workers) as pool:
-        yield from pool.imap_unordered(_run_chunk_args, args)
+        yield from pool.imap_unordered(fn, args)
 
 
 def load_factory(spec: str) -> ControllerFactory:
@@ -176,13 +199,13 @@ def load_factory(spec: str) -> ControllerFactory:
     return cast(ControllerFactory, target)
 
 
-def write_failure(data: dict[str, Any], corpus: str | Path) -> Path:
-    """Write a failing scenario to ``corpus`` under a name from its first property and content hash."""
+def write_failure(data: dict[str, Any], corpus: str | Path, *, prefix: str = "") -> Path:
+    """Write a failing scenario to ``corpus`` under a name from ``prefix``, its first property and content hash."""
     folder = Path(corpus)
     folder.mkdir(parents=True, exist_ok=True)
     text = json.dumps(data, indent=1, sort_keys=True)
     prop = str(data["comment"][0]).split(":")[0] if data.get("comment") else "failure"
-    target = folder / f"{prop}-{hashlib.sha256(text.encode()).hexdigest()[:10]}.json"
+    target = folder / f"{prefix}{prop}-{hashlib.sha256(text.encode()).hexdigest()[:10]}.json"
     target.write_text(text + "\n", encoding="utf-8")
     return target
 
@@ -196,15 +219,13 @@ def run_campaign(examples: int, *, workers: int = 1, seed: int = 0, scheduler: s
     ``controller`` builds the controller under test (default: the shipped one); with ``workers`` or a
     ``scheduler`` it must be picklable (a module-level function). ``specular`` turns specular loss on.
     """
-    if examples < 1:
-        raise InvalidArgument(f"--examples must be at least 1, got {examples}")
-    if workers < 1:
-        raise InvalidArgument(f"--workers must be at least 1, got {workers}")
-    jobs = _chunks(examples, seed)
+    check_campaign(examples, workers)
+    jobs = [(s, n, props, controller, specular) for s, n in chunks(examples, seed)]
     started = time.perf_counter()
     total = ChunkResult(seed)
     failures: list[dict[str, Any]] = []
-    for done, chunk in enumerate(_results(jobs, props, workers, scheduler, controller, specular), start=1):
+    results = map_chunks(_run_chunk_args, jobs, workers=workers, scheduler=scheduler)
+    for done, chunk in enumerate(results, start=1):
         total.scenarios += chunk.scenarios
         total.sim_seconds += chunk.sim_seconds
         for k, v in chunk.contacts.items():

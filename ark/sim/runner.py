@@ -31,8 +31,8 @@ from ark.sim.world import SimWorld, person_position
 from ark.types import Command, Decision, Percept, Pose, Status
 from ark.world.model import World
 
-__all__ = ["Contact", "ControllerFactory", "SimResult", "default_controller", "resolve_goals", "simulate",
-           "stopping_time"]
+__all__ = ["Contact", "ControllerFactory", "SimResult", "classify_contacts", "default_controller", "resolve_goals",
+           "simulate", "stopping_time"]
 
 ControllerFactory = Callable[[RobotParams], Controller]
 
@@ -189,11 +189,16 @@ def simulate(
                 break
         else:
             outcome = "timeout"
-    contacts = [_classify(sim, robot, p, *entry) for entry in robot.contact_log]
+    contacts = classify_contacts(sim, robot, p)
     # which governor bound the controller ran under (the shipped controller keeps it in its config)
     passive = getattr(getattr(ctl, "config", None), "passive", getattr(ctl, "passive", False))
     return SimResult(scenario, outcome, sim.time, robot.distance, contacts, trace, start, goals, planned,
                      sim.obstacles, world, p, passive=bool(passive))
+
+
+def classify_contacts(sim: SimWorld, robot: SimRobot, p: RobotParams) -> list[Contact]:
+    """Every contact ``robot`` began in ``sim`` so far, classed (see the module docstring)."""
+    return [_classify(sim, robot, p, *entry) for entry in robot.contact_log]
 
 
 def _classify(sim: SimWorld, robot: SimRobot, p: RobotParams, t: float, ident: int, v: float, cmd_v: float,

@@ -1,7 +1,9 @@
 """Hypothesis strategies for simulated scenarios (public: fuzz your own behaviours with them).
 
 Every coordinate is drawn as a whole number of centimetres or decimetres, so a shrunk failure reads like
-a hand-written scenario: a small room, one box, one goal. Bounds are keyword-only and validated eagerly
+a hand-written scenario: a small room, one box, one goal. :func:`scenarios` drives the reactive layer
+through a goal list; :func:`tasks` are whole navigation tasks (a floor plan of rooms, a corridor and doors;
+one goal the executor plans to) for :mod:`ark.sim.tasks`. Bounds are keyword-only and validated eagerly
 (:class:`ark.errors.InvalidArgument`).
 
     from hypothesis import given
@@ -27,7 +29,7 @@ from ark.params import load as load_params
 from ark.sim.scenario import Box, DoorSchedule, Person, Railing, Scenario
 from ark.world.model import Cylinder, Door, DoorState, Obstacle, Wall, World
 
-__all__ = ["door_schedules", "people", "scenarios", "unmodelled_obstacles", "worlds"]
+__all__ = ["door_schedules", "floorplans", "people", "scenarios", "tasks", "unmodelled_obstacles", "worlds"]
 
 Draw = Callable[[st.SearchStrategy[object]], object]
 
@@ -239,5 +241,127 @@ def scenarios(*, worlds_: st.SearchStrategy[World] | None = None, max_goals: int
                         world=world, boxes=boxes, railings=railings, people=walkers, doors=schedules,
                         seed=draw(st.integers(0, 2**16)), duration=duration,
                         specular_deg=60.0 if specular else None, source="<strategy>")
+
+    return build()
+
+
+Area = tuple[float, float, float, float]  # x0, x1, y0, y1
+
+
+@st.composite
+def _floorplan(draw: st.DrawFn, min_rooms: int, max_rooms: int, links: bool) -> tuple[World, tuple[Area, ...]]:
+    """A floor plan and its areas (the corridor first, then the rooms); see :func:`floorplans`."""
+    n = draw(st.integers(min_rooms, max_rooms))
+    corridor, depth = draw(_metres(12, 20)), draw(_metres(25, 40))
+    widths = [draw(_metres(25, 40)) for _ in range(n)]
+    xs = [0.0]
+    for w in widths:
+        xs.append(round(xs[-1] + w, 1))
+    width, height = xs[-1], round(corridor + depth, 1)
+    corners = ((0.0, 0.0), (width, 0.0), (width, height), (0.0, height))
+    obstacles: list[Obstacle] = [Wall(f"wall{i}", corners[i], corners[(i + 1) % 4]) for i in range(4)]
+    doors: list[Door] = []
+    # a door's map state: mostly open; shrinks towards open
+    states: st.SearchStrategy[DoorState] = st.sampled_from(("open", "open", "open", "open", "unknown", "closed"))
+
+    def gap(lo: float, hi: float) -> tuple[float, float]:
+        """A doorway 0.8 to 1.1 m wide in the span ``[lo, hi]``, 0.3 m from its far end and one door width
+        from its near end: an open door's panel slides that way into its pocket, which stays in this span."""
+        w = draw(_metres(8, 11))
+        first = round((lo + w) * 10)
+        at = draw(_metres(first, max(first, round((hi - w) * 10) - 3)))
+        return at, round(at + w, 1)
+
+    front: list[float] = [0.0]  # the corridor's wall, broken by each room's door
+    for i in range(n):
+        a, b = gap(xs[i], xs[i + 1])
+        front += [a, b]
+        doors.append(Door(f"door{i}", (a, corridor), (b, corridor), draw(states)))
+    front.append(width)
+    obstacles += [Wall(f"front{k}", (front[2 * k], corridor), (front[2 * k + 1], corridor))
+                  for k in range(len(front) // 2) if front[2 * k + 1] > front[2 * k]]
+    for i in range(1, n):
+        x = xs[i]
+        if links and draw(st.booleans()):
+            a, b = gap(corridor, height)
+            obstacles += [Wall(f"side{i}a", (x, corridor), (x, a)), Wall(f"side{i}b", (x, b), (x, height))]
+            doors.append(Door(f"link{i}", (x, a), (x, b), draw(states)))
+        else:
+            obstacles.append(Wall(f"side{i}", (x, corridor), (x, height)))
+    areas = ((0.0, width, 0.0, corridor), *((xs[i], xs[i + 1], corridor, height) for i in range(n)))
+    world = World("floorplan", (0.0, width), (0.0, height), obstacles=tuple(obstacles), doors=tuple(doors))
+    return world, areas
+
+
+def _check_rooms(min_rooms: int, max_rooms: int) -> None:
+    _check(1 <= min_rooms <= max_rooms <= 6, f"need 1 <= min_rooms <= max_rooms <= 6, got {min_rooms}, {max_rooms}")
+
+
+def floorplans(*, min_rooms: int = 1, max_rooms: int = 3, links: bool = True) -> st.SearchStrategy[World]:
+    """Floor plans: a corridor (1.2 to 2 m wide) along a row of rooms (2.5 to 4 m square-ish), all on the map.
+
+    Each room opens onto the corridor through a door (0.8 to 1.1 m) in the corridor's wall; with ``links``
+    neighbouring rooms may share a door in their partition. Doors are mostly ``open`` on the map, else
+    ``unknown`` or ``closed`` (the simulator shuts ``unknown`` ones unless scheduled).
+    """
+    _check_rooms(min_rooms, max_rooms)
+    return _floorplan(min_rooms, max_rooms, links).map(lambda plan: plan[0])
+
+
+def _in_area(area: Area, margin_dm: int) -> st.SearchStrategy[tuple[float, float]]:
+    """Whole-decimetre points at least ``margin_dm`` decimetres inside ``area``."""
+    x0, x1 = round(area[0] * 10) + margin_dm, round(area[1] * 10) - margin_dm
+    y0, y1 = round(area[2] * 10) + margin_dm, round(area[3] * 10) - margin_dm
+    return st.tuples(st.integers(x0, max(x0, x1)), st.integers(y0, max(y0, y1))).map(lambda q: (q[0] / 10, q[1] / 10))
+
+
+def tasks(*, min_rooms: int = 1, max_rooms: int = 3, max_boxes: int = 2, max_railings: int = 0,
+          max_people: int = 1, moving: bool = True, doors: bool = True, specular: bool = False,
+          params: RobotParams | None = None) -> st.SearchStrategy[Scenario]:
+    """Whole navigation tasks: a floor plan (:func:`floorplans`), a start and one planner goal, what the map
+    does not know, and (with ``moving`` and ``doors``) people and door schedules.
+
+    Start and goal lie in drawn areas (the corridor or a room), 0.4 m inside them and at least 1 m apart;
+    boxes (and railings) come from :func:`unmodelled_obstacles` and are dropped where they would overlap the
+    start or the goal; each person walks inside one area, starting clear of the robot; ``doors`` draws
+    :func:`door_schedules`. The scenario's ``goal`` makes the executor (and ``ark sim``) plan to it with the
+    ``clearance`` metric.
+    ``moving=False, doors=False`` gives the static tasks of ``ark fuzz --tasks --static``.
+    """
+    _check_rooms(min_rooms, max_rooms)
+    _check(max_boxes >= 0 and max_railings >= 0 and max_people >= 0,
+           "max_boxes, max_railings and max_people must not be negative")
+    p = params if params is not None else load_params()
+    clearance = p.radius + 0.15  # as in scenarios(): the robot's radius and a little room to turn
+    steps = max(1, int(p.person_speed * 10))
+
+    @st.composite
+    def build(draw: st.DrawFn) -> Scenario:
+        from ark.sim.properties import time_bound
+
+        world, areas = draw(_floorplan(min_rooms, max_rooms, True))
+
+        spots = st.sampled_from(areas).flatmap(lambda a: _in_area(a, 4)).filter(lambda q: _clear(q, world, clearance))
+        start = draw(spots)
+        goal = draw(spots.filter(lambda q: math.dist(q, start) >= 1.0))  # a goal at the start is no task
+        heading = float(draw(st.integers(0, 7)) * 45)
+        boxes, railings = draw(unmodelled_obstacles(world, max_boxes=max_boxes, max_railings=max_railings))
+        boxes = tuple(b for b in boxes if all(_box_clear(q, b, clearance) for q in (start, goal)))
+        railings = tuple(r for r in railings
+                         if all(_segment_distance(q, r.start, r.end) >= clearance for q in (start, goal)))
+        walkers: list[Person] = []
+        for i in range(draw(st.integers(0, max_people)) if moving else 0):
+            area = draw(st.sampled_from(areas))
+            path = tuple(draw(st.lists(_in_area(area, 3), min_size=2, max_size=3)))
+            person = Person(f"person{i}", path, min(p.person_speed, draw(st.integers(1, steps)) / 10.0),
+                            start_time=float(draw(st.integers(0, 5))))
+            if math.dist(path[0], start) >= clearance + person.radius:
+                walkers.append(person)
+        schedules = draw(door_schedules(world, params=p)) if doors else ()
+        duration = min(3600.0, math.ceil(time_bound(math.dist(start, goal), 1, p)) + 1.0)
+        return Scenario(start=(start[0], start[1], heading), goal=(goal[0], goal[1], None), world=world,
+                        boxes=boxes, railings=railings, people=tuple(walkers), doors=schedules,
+                        seed=draw(st.integers(0, 2**16)), duration=duration,
+                        specular_deg=60.0 if specular else None, metric="clearance", source="<strategy>")
 
     return build()
