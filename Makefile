@@ -5,7 +5,7 @@ VENV    := .venv
 BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
 
-.PHONY: demo test lint bench prove clean
+.PHONY: demo test lint bench campaign prove clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -25,6 +25,10 @@ lint: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python -m bench
+
+# the task campaigns of bench/bench_tasks.py (1,000 static tasks, 500 with people and moving doors)
+campaign: $(STAMP)
+	$(BIN)/python -m bench.bench_tasks
 
 prove: $(STAMP)
 	$(BIN)/ark prove

@@ -8,6 +8,10 @@ module is looked up from the working folder too, as ``python -m`` would. Prints 
 hours, contacts by class, the BLOCKED rate and the throughput. Exit 1 on any failure (a sensed contact, a
 contact with a person or moving door while moving, a command above the governor's bound), 2 on bad options
 (a ``--controller`` that cannot be imported or called among them).
+
+``--tasks [--static]`` fuzzes whole tasks through the executor instead (:mod:`ark.sim.tasks`) and prints the
+table of classes; ``--tasks --replay FILE [--plot OUT]`` judges one task file again. Exit 1 on any
+counterexample (a crash, a sensed contact, an unjustified failure, a phantom blockage).
 """
 
 from __future__ import annotations
@@ -36,6 +40,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="fuzz your own controller: FACTORY(params) -> controller, importable from MODULE")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    tasks = parser.add_argument_group(
+        "whole tasks", "--tasks runs generated navigation tasks through the whole executor (planner, supervisor, "
+        "reactive layer, simulator) and judges each against a ground-truth planner: success, justified or "
+        "unjustified failure, phantom blockages, contacts by class, time to goal over its lower bound; "
+        "counterexamples land in --corpus as task-*.json. Replay one: ark fuzz --tasks --replay "
+        "corpus/task-unjustified-0123456789.json [--plot out.png] (ark sim FILE runs its reactive layer only); "
+        "see docs/FUZZING.md")
+    tasks.add_argument("--tasks", action="store_true", help="fuzz whole tasks instead of the reactive layer")
+    tasks.add_argument("--static", action="store_true", help="with --tasks: no people, no door schedules")
+    tasks.add_argument("--replay", metavar="FILE", help="with --tasks: run one task file again and judge it")
+    tasks.add_argument("--plot", metavar="OUT", help="with --replay: draw the run (.png or .svg)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -43,6 +58,11 @@ def run(args: argparse.Namespace) -> int:
     from ark.sim.fuzz import load_factory, progress_bar, run_campaign
     from ark.sim.properties import PROPERTIES
 
+    if args.tasks:
+        return _run_tasks(args)
+    if args.static or args.replay or args.plot:
+        print("ark fuzz: error: --static, --replay and --plot go with --tasks", file=sys.stderr)
+        return 2
     props = tuple(p.strip() for p in args.props.split(",") if p.strip())
     unknown = [p for p in props if p not in PROPERTIES]
     if unknown or not props:
@@ -74,3 +94,52 @@ def run(args: argparse.Namespace) -> int:
         for f, path in zip(result.failures, result.written or [""] * len(result.failures), strict=True):
             print(f"FAILED {'; '.join(f['comment'])}" + (f"\n  replay: ark sim {path}" if path else ""))
     return 1 if result.failures else 0
+
+
+def _run_tasks(args: argparse.Namespace) -> int:
+    """``ark fuzz --tasks``: a task campaign, or one task replayed with ``--replay``."""
+    from ark.sim.fuzz import progress_bar
+    from ark.sim.tasks import replay_task, run_task_campaign, summary_table
+
+    if args.controller is not None:
+        print("ark fuzz: error: --controller fuzzes the reactive layer; --tasks runs the shipped executor",
+              file=sys.stderr)
+        return 2
+    if args.plot and not args.replay:
+        print("ark fuzz: error: --plot draws a replayed task (--replay FILE)", file=sys.stderr)
+        return 2
+    try:
+        if args.replay:
+            judgement, run = replay_task(args.replay)
+            if args.plot and run is not None:
+                from ark.executor.demo import draw_task
+
+                draw_task(run, args.plot)
+        else:
+            campaign = run_task_campaign(args.examples, workers=args.workers, seed=args.seed,
+                                         scheduler=args.scheduler, static=args.static, specular=args.specular,
+                                         corpus=args.corpus, progress=None if args.quiet or args.json else progress_bar)
+    except (ArkError, OSError) as exc:
+        print(f"ark fuzz: error: {exc}", file=sys.stderr)
+        return 2
+    if args.replay:
+        if args.json:
+            print(json.dumps(judgement.to_json(), indent=1))
+        else:
+            print(f"{judgement.verdict.upper()}: {judgement.outcome} ({judgement.reason}); the true world "
+                  f"{'has a path' if judgement.path_exists else 'has no path'} ({judgement.oracle}, certificate "
+                  f"{judgement.certificate}{'' if judgement.checked else ' NOT checked'})")
+            print(f"  {judgement.blockages} blockages, {judgement.phantoms} phantom; {judgement.recoveries} "
+                  f"recoveries; contacts {judgement.contacts}; robot time {judgement.robot_time:.1f} s"
+                  + (f", {judgement.time_ratio:.2f} x the lower bound" if judgement.time_ratio else ""))
+            for note in judgement.notes:
+                print(f"  {note}")
+        return 1 if judgement.counterexamples else 0
+    if args.json:
+        print(json.dumps(campaign.to_json(), indent=1))
+    else:
+        print(summary_table(campaign.to_json()))
+        for f, path in zip(campaign.failures, campaign.written or [""] * len(campaign.failures), strict=True):
+            replay = f"\n  replay: ark fuzz --tasks --replay {path}" if path else ""
+            print(f"COUNTEREXAMPLE {f['comment'][0]}{replay}")
+    return 1 if campaign.failures else 0

@@ -60,7 +60,8 @@ from ark.types import Pose
 from ark.world.model import Cylinder, Obstacle, Wall, World
 
 __all__ = ["COUNTEREXAMPLES", "CRASHED", "MAX_REPLANS", "SHRINK_RUNS", "TASK_CHUNK", "Judgement", "TaskCampaign",
-           "TaskChunk", "TaskTally", "judge", "replay_task", "run_task_campaign", "run_task_chunk", "true_world"]
+           "TaskChunk", "TaskTally", "judge", "replay_task", "run_task_campaign", "run_task_chunk", "summary_table",
+           "true_world"]
 
 COUNTEREXAMPLES = ("crash", "sensed-contact", "unjustified", "phantom")  # most serious first: a chunk shrinks that
 CRASHED = "CRASHED"  # the outcome of a task whose executor raised
@@ -360,18 +361,15 @@ class _Counterexample(Exception):
     """Raised inside the shrinking run for a task that shows the counterexample being shrunk."""
 
 
-def _strategy(static: bool, specular: bool) -> Any:
-    return tasks(moving=not static, doors=not static, specular=specular)
-
-
-def run_task_chunk(seed: int, examples: int, static: bool = False, specular: bool = False) -> TaskChunk:
+def run_task_chunk(seed: int, examples: int, static: bool = False, specular: bool = False, max_rooms: int = 3,
+                   shrink_runs: int = SHRINK_RUNS) -> TaskChunk:
     """Judge ``examples`` Hypothesis-generated tasks from ``seed``; shrink the first counterexample.
 
     Generation runs to the end whatever it finds (every task is counted); then a second run from the same seed
     replays generation without running tasks up to the counterexample and shrinks it, running at most
-    :data:`SHRINK_RUNS` candidate tasks. ``static``: no people, no door schedules.
+    ``shrink_runs`` candidate tasks. ``static``: no people, no door schedules; ``max_rooms``: the floor plans'.
     """
-    strategy = _strategy(static, specular)
+    strategy = tasks(max_rooms=max_rooms, moving=not static, doors=not static, specular=specular)
     out = TaskChunk(seed)
     first: list[tuple[Scenario, Judgement]] = []
     seen: dict[Scenario, Judgement] = {}  # Hypothesis may draw a task twice: it counts twice, runs once
@@ -388,11 +386,12 @@ def run_task_chunk(seed: int, examples: int, static: bool = False, specular: boo
 
     survey()
     if first:
-        out.failure = _shrink(seed, examples, strategy, *first[0])
+        out.failure = _shrink(seed, examples, strategy, *first[0], shrink_runs)
     return out
 
 
-def _shrink(seed: int, examples: int, strategy: Any, target: Scenario, found: Judgement) -> dict[str, Any]:
+def _shrink(seed: int, examples: int, strategy: Any, target: Scenario, found: Judgement,
+            budget: int) -> dict[str, Any]:
     kind = found.counterexamples[0]
     best = [(target, found)]
     state = {"reached": False, "runs": 0}
@@ -404,7 +403,7 @@ def _shrink(seed: int, examples: int, strategy: Any, target: Scenario, found: Ju
         if s == best[-1][0]:  # known to show it: the target when generation reaches it, or the best shrink so far
             state["reached"] = True
             raise _Counterexample(kind)
-        if not state["reached"] or state["runs"] >= SHRINK_RUNS:
+        if not state["reached"] or state["runs"] >= budget:
             return  # generation before the target, or out of budget: not run
         state["runs"] += 1
         j, _ = judge(s)
@@ -423,7 +422,7 @@ def _shrink(seed: int, examples: int, strategy: Any, target: Scenario, found: Ju
     return data
 
 
-def _run_task_chunk_args(args: tuple[int, int, bool, bool]) -> TaskChunk:
+def _run_task_chunk_args(args: tuple[int, int, bool, bool, int, int]) -> TaskChunk:
     return run_task_chunk(*args)
 
 
@@ -451,14 +450,19 @@ class TaskCampaign:
 
 def run_task_campaign(examples: int, *, workers: int = 1, seed: int = 0, scheduler: str | None = None,
                       static: bool = False, specular: bool = False, corpus: str | Path | None = "corpus",
-                      progress: Callable[[int, int], None] | None = None) -> TaskCampaign:
+                      progress: Callable[[int, int], None] | None = None, max_rooms: int = 3,
+                      shrink_runs: int = SHRINK_RUNS) -> TaskCampaign:
     """Judge ``examples`` generated tasks; write each chunk's shrunk counterexample to ``corpus`` (None: don't).
 
     Chunks run in this process, in ``workers`` processes or on the Dask cluster at ``scheduler``, with the same
-    counts whichever way. ``static``: no people and no door schedules.
+    counts whichever way. ``static``: no people and no door schedules; ``max_rooms`` bounds the floor plans;
+    ``shrink_runs`` is the shrinker's budget of tasks per counterexample (0: write it as found).
     """
     check_campaign(examples, workers)
-    jobs = [(s, n, static, specular) for s, n in chunks(examples, seed, TASK_CHUNK)]
+    if shrink_runs < 0:
+        raise InvalidArgument(f"shrink_runs must not be negative, got {shrink_runs}")
+    tasks(max_rooms=max_rooms)  # validates the bound here rather than in every worker
+    jobs = [(s, n, static, specular, max_rooms, shrink_runs) for s, n in chunks(examples, seed, TASK_CHUNK)]
     started = time.perf_counter()
     tally = TaskTally()
     failures: list[dict[str, Any]] = []
@@ -478,3 +482,31 @@ def replay_task(path: str | Path, params: RobotParams | None = None,
                 log_path: str | Path | None = None) -> tuple[Judgement, TaskRun | None]:
     """Load a task scenario file (a corpus entry, say) and :func:`judge` it again."""
     return judge(load_scenario(path), params, log_path=log_path)
+
+
+def summary_table(doc: dict[str, Any]) -> str:
+    """A task campaign's summary (:meth:`TaskCampaign.to_json`) as a plain-text table, one class a row."""
+    v, o, c, r = doc["verdicts"], doc["outcomes"], doc["contacts"], doc["time_ratio"]
+    rate = doc["success_rate_with_path"]
+
+    def num(x: object, fmt: str) -> str:
+        return "-" if x is None else format(x, fmt)
+
+    rows = [
+        ("tasks", f"{doc['tasks']} ({doc['mode']}) in {num(doc['wall_seconds'], '.1f')} s, "
+                  f"{num(doc['throughput'], '.2f')} tasks/s, {num(doc['robot_hours'], '.2f')} robot hours"),
+        ("outcomes", ", ".join(f"{k} {n}" for k, n in o.items())),
+        ("success", f"{v['success']}"),
+        ("justified failure", f"{v['justified']} (the true world has no path, certified)"),
+        ("unjustified failure", f"{v['unjustified']} (a path existed)"),
+        ("success where a path exists", "-" if rate is None else f"{rate:.1%} of {doc['with_path']}"),
+        ("phantom blockages", f"{doc['phantom_blockages']} of {doc['blockages']} in {doc['phantom_tasks']} tasks "
+                              f"({doc['phantom_cells']} of {doc['blocked_cells']} cells free)"),
+        ("recoveries", f"{doc['recoveries']}"),
+        ("counterexample tasks", ", ".join(f"{k} {n}" for k, n in doc["counterexamples"].items())),
+        ("contacts", f"{c['sensed']} sensed, {c['unsensed']} unsensed, {c['moving']} moving"),
+        ("time to goal / bound", f"median {num(r['median'], '.2f')}, p90 {num(r['p90'], '.2f')}, "
+                                 f"max {num(r['max'], '.2f')} over {r['n']} successes"),
+    ]
+    width = max(len(k) for k, _ in rows)
+    return "\n".join(f"{k.ljust(width)}  {val}" for k, val in rows)
