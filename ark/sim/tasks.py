@@ -59,9 +59,9 @@ from ark.sim.world import SimWorld
 from ark.types import Pose
 from ark.world.model import Cylinder, Obstacle, Wall, World
 
-__all__ = ["COUNTEREXAMPLES", "CRASHED", "MAX_REPLANS", "SHRINK_RUNS", "TASK_CHUNK", "Judgement", "TaskCampaign",
-           "TaskChunk", "TaskTally", "judge", "replay_task", "run_task_campaign", "run_task_chunk", "summary_table",
-           "true_world"]
+__all__ = ["COUNTEREXAMPLES", "CRASHED", "MAX_REPLANS", "SHRINK_RUNS", "TASK_CHUNK", "GroundTruth", "Judgement",
+           "TaskCampaign", "TaskChunk", "TaskTally", "free_cells", "judge", "replay_task", "run_task_campaign",
+           "run_task_chunk", "summary_table", "true_world"]
 
 COUNTEREXAMPLES = ("crash", "sensed-contact", "unjustified", "phantom")  # most serious first: a chunk shrinks that
 CRASHED = "CRASHED"  # the outcome of a task whose executor raised
@@ -162,7 +162,17 @@ def _clearance(points: FloatArray, surfaces: tuple[FloatArray, FloatArray], boxe
     return best
 
 
-class _Replay:
+def free_cells(cells: tuple[tuple[float, float], ...], surfaces: tuple[FloatArray, FloatArray],
+               boxes: tuple[Box, ...], radius: float) -> int:
+    """How many of the grid ``cells`` (centres) have no true surface within ``radius`` plus half a cell's
+    diagonal (a surface anywhere in a cell may have made it occupied): the phantom cells of a blockage."""
+    if not cells:
+        return 0
+    reach = radius + RESOLUTION * math.sqrt(0.5)
+    return int((_clearance(np.array(cells, dtype=np.float64), surfaces, boxes) > reach).sum())
+
+
+class GroundTruth:
     """A fresh copy of a task's simulated world, stepped as the robot's run stepped it, without the robot.
 
     People and scheduled doors move on their own (the robot never moves them), so this holds exactly where
@@ -174,8 +184,8 @@ class _Replay:
         self.steps = max(1, scenario.substeps)
         self.dt = params.control_period / self.steps  # what SimRobot.wait steps per control period
 
-    def at(self, t: float) -> tuple[FloatArray, FloatArray]:
-        """The surfaces at robot time ``t`` (times must not decrease from call to call)."""
+    def surfaces_at(self, t: float) -> tuple[FloatArray, FloatArray]:
+        """Every true surface at robot time ``t`` (times must not decrease from call to call)."""
         while self.sim.time < t - 1e-9:
             for _ in range(self.steps):
                 self.sim.step(self.dt)
@@ -192,7 +202,11 @@ def _crashed(scenario: Scenario, world: World, start: Pose, goal: Pose, p: Robot
              notes: list[str]) -> Judgement:
     """The judgement of a task whose executor raised: judged on the world as it was at the start."""
     oracle = _oracle(world, _surfaces(SimWorld(world, scenario)), start, goal)
-    return Judgement(outcome=CRASHED, verdict="unjustified" if oracle.ok or not oracle.checked else "justified",
+    verdict = "unjustified" if oracle.ok or not oracle.checked else "justified"
+    if verdict == "unjustified":
+        notes.append("unjustified: the executor raised though the true world has a path" if oracle.ok else
+                     "unjustified: the executor raised; the oracle's no-path certificate was rejected")
+    return Judgement(outcome=CRASHED, verdict=verdict,
                      reason=notes[0], path_exists=oracle.ok, oracle=oracle.reason,
                      certificate=oracle.certificate.kind, checked=oracle.checked,
                      lower_bound=oracle.length_m / p.max_speed if oracle.ok else None, blockages=0, phantoms=0,
@@ -247,14 +261,13 @@ def judge(scenario: Scenario, params: RobotParams | None = None, *, max_replans:
         verdict = "justified" if oracle.checked else "unjustified"
         if not oracle.checked:
             notes.append(f"unjustified: {result.outcome.value}; the oracle's no-path certificate was rejected")
-    reach = p.radius + RESOLUTION * math.sqrt(0.5)
-    replay = _Replay(world, scenario, p) if scenario.people or scenario.doors else None
+    replay = GroundTruth(world, scenario, p) if scenario.people or scenario.doors else None
     phantoms = blocked = phantom_cells = 0
     for r in result.replans:
         if not r.blocked_xy:
             continue
-        truth = replay.at(r.t) if replay is not None else end
-        free = int((_clearance(np.array(r.blocked_xy, dtype=np.float64), truth, scenario.boxes) > reach).sum())
+        truth = replay.surfaces_at(r.t) if replay is not None else end
+        free = free_cells(r.blocked_xy, truth, scenario.boxes, p.radius)
         blocked += len(r.blocked_xy)
         phantom_cells += free
         if free:
