@@ -57,7 +57,7 @@ def _task(world: World, start: tuple[float, float, float], goal: tuple[float, fl
 # --- the strategies -------------------------------------------------------------------------------------------
 
 def test_task_strategy_bounds_are_validated_eagerly() -> None:
-    """SIM-19: bad bounds raise InvalidArgument when the strategy is built, before anything is drawn."""
+    """SIM-TASK-1: bad bounds raise InvalidArgument when the strategy is built, before anything is drawn."""
     for bad in ({"min_rooms": 0}, {"max_rooms": 7}, {"min_rooms": 3, "max_rooms": 2}, {"max_boxes": -1},
                 {"max_people": -1}, {"max_railings": -1}):
         with pytest.raises(InvalidArgument):
@@ -71,7 +71,7 @@ def test_task_strategy_bounds_are_validated_eagerly() -> None:
 @FEW
 @given(st.data())
 def test_tasks_are_well_formed(data: st.DataObject) -> None:
-    """SIM-19: start and goal 1 m apart, clear and inside the plan; static tasks have no people or schedules;
+    """SIM-TASK-1: start and goal 1 m apart, clear and inside the plan; static tasks have no people or schedules;
     every door's open pocket stays in its own wall; people walk inside the plan no faster than person_speed."""
     static = data.draw(st.booleans())
     s = data.draw(tasks(moving=not static, doors=not static))
@@ -99,7 +99,7 @@ def test_tasks_are_well_formed(data: st.DataObject) -> None:
 @settings(max_examples=8, deadline=None, suppress_health_check=list(HealthCheck), database=None)
 @given(floorplans(max_rooms=2))
 def test_floorplans_connect_every_area_with_their_doors_open(world: World) -> None:
-    """SIM-19: with every door open, the planner joins the corridor to each room."""
+    """SIM-TASK-1: with every door open, the planner joins the corridor to each room."""
     opened = dataclasses.replace(world, doors=tuple(dataclasses.replace(d, state="open") for d in world.doors))
     corridor = (0.5, min(d.start[1] for d in world.doors if d.name.startswith("door")) / 2)
     for d in world.doors:
@@ -111,7 +111,7 @@ def test_floorplans_connect_every_area_with_their_doors_open(world: World) -> No
 # --- ground truth ---------------------------------------------------------------------------------------------
 
 def test_free_cells_against_walls_boxes_and_people_in_time() -> None:
-    """SIM-21: a cell is free when no true surface is within the radius (plus half a cell's diagonal); inside a
+    """SIM-TASK-3: a cell is free when no true surface is within the radius (plus half a cell's diagonal); inside a
     box is not free; a person counts where they are at the blockage's time, not at the end."""
     world = _room()
     box = Box("box", (2.0, 1.5), (0.8, 0.8))
@@ -130,7 +130,7 @@ def test_free_cells_against_walls_boxes_and_people_in_time() -> None:
 
 
 def test_true_world_is_what_the_simulator_holds() -> None:
-    """SIM-20: the true world has every surface (boxes, people, door panels where they are), not the map's
+    """SIM-TASK-2: the true world has every surface (boxes, people, door panels where they are), not the map's
     door states: a map-open door scheduled shut blocks the oracle, an unmodelled box shows up."""
     world = _room(partition="open")
     shut = DoorSchedule("door", ((0.0, "closed"),), speed=1.0)
@@ -147,7 +147,7 @@ def test_true_world_is_what_the_simulator_holds() -> None:
 # --- judging whole tasks --------------------------------------------------------------------------------------
 
 def test_an_open_room_task_succeeds_near_its_lower_bound() -> None:
-    """SIM-20: a straight task in an empty room is a success with a path, and its time ratio is at least the
+    """SIM-TASK-2: a straight task in an empty room is a success with a path, and its time ratio is at least the
     bound's (the robot cannot beat top speed) and not far above it."""
     j, run = judge(_task(_room(), (1.0, 1.5, 0.0), (4.0, 1.5)))
     assert run is not None and j.outcome == "SUCCESS" and j.verdict == "success" and j.path_exists
@@ -157,14 +157,34 @@ def test_an_open_room_task_succeeds_near_its_lower_bound() -> None:
 
 
 def test_a_sealed_doorway_is_a_justified_failure() -> None:
-    """SIM-20: an unmodelled box across the only doorway: the task cannot succeed, and the oracle's checked
+    """SIM-TASK-2: an unmodelled box across the only doorway: the task cannot succeed, and the oracle's checked
     certificate says no path exists, so the failure is justified (whatever the executor blocked on the way)."""
     world = _room(partition="open")
     seal = Box("seal", (2.5, 1.5), (0.3, 1.3))
-    j, _ = judge(_task(world, (1.0, 1.5, 0.0), (4.0, 1.5), boxes=(seal,)))
+    j, run = judge(_task(world, (1.0, 1.5, 0.0), (4.0, 1.5), boxes=(seal,)))
     assert j.outcome != "SUCCESS" and j.verdict == "justified"
     assert not j.path_exists and j.checked and j.certificate == "unreachable" and j.oracle == "unreachable"
     assert "unjustified" not in j.counterexamples
+    assert run is not None and run.result.replans  # the robot met the seal and replanned
+
+
+def test_replans_record_the_cells_their_blockage_occupied() -> None:
+    """EXEC-TASK-1: each replan's ``blocked_xy`` are the centres of exactly the cells its blockage made
+    occupied: free in the grid before, occupied in the grid its new route was planned on."""
+    world = _room(partition="open")
+    seal = Box("seal", (2.5, 1.5), (0.3, 1.3))
+    _, run = judge(_task(world, (1.0, 1.5, 0.0), (4.0, 1.5), boxes=(seal,)))
+    assert run is not None and run.result.replans
+    before = run.planner.grid
+    for r in run.result.replans:
+        after = r.route.result.grid
+        assert r.blocked_xy and r.expires_at is None
+        cells = {after.cell_of(x, y) for x, y in r.blocked_xy}
+        assert len(cells) == len(r.blocked_xy)
+        assert all(after.occupied[c] and not before.occupied[c] for c in cells if c is not None)
+        assert int((after.occupied & ~before.occupied).sum()) == len(cells)
+        before = after
+    assert run.result.recoveries == ()
 
 
 def _doctored(monkeypatch: pytest.MonkeyPatch, change: Any) -> None:
@@ -179,7 +199,7 @@ def _doctored(monkeypatch: pytest.MonkeyPatch, change: Any) -> None:
 
 
 def test_a_failure_with_a_path_is_unjustified(monkeypatch: pytest.MonkeyPatch) -> None:
-    """SIM-20: a task the executor gives up on in an empty room is an unjustified failure, noted as such."""
+    """SIM-TASK-2: a task the executor gives up on in an empty room is an unjustified failure, noted as such."""
     _doctored(monkeypatch, lambda r: dataclasses.replace(r, outcome=Outcome.CANNOT_COMPLETE, reason="gave up"))
     j, _ = judge(_task(_room(), (1.0, 1.5, 0.0), (4.0, 1.5)))
     assert j.verdict == "unjustified" and j.path_exists and j.counterexamples == ("unjustified",)
@@ -187,7 +207,7 @@ def test_a_failure_with_a_path_is_unjustified(monkeypatch: pytest.MonkeyPatch) -
 
 
 def test_a_blockage_in_open_floor_is_a_phantom(monkeypatch: pytest.MonkeyPatch) -> None:
-    """SIM-21: a replan whose blocked cells lie in free floor is phantom; one on the wall is not."""
+    """SIM-TASK-3: a replan whose blocked cells lie in free floor is phantom; one on the wall is not."""
     on_wall = SimpleNamespace(t=1.0, cause="BLOCKED", blocked_xy=((2.0, 0.05), (2.05, 0.05)), expires_at=None)
     in_floor = SimpleNamespace(t=2.0, cause="segment timeout", blocked_xy=((2.0, 0.05), (2.5, 1.5)), expires_at=None)
     _doctored(monkeypatch, lambda r: dataclasses.replace(r, replans=(on_wall, in_floor)))
@@ -198,7 +218,7 @@ def test_a_blockage_in_open_floor_is_a_phantom(monkeypatch: pytest.MonkeyPatch) 
 
 
 def test_an_executor_that_raises_is_a_crash_not_the_end(monkeypatch: pytest.MonkeyPatch) -> None:
-    """SIM-20: an exception from the executor is recorded as a CRASHED outcome and the crash counterexample."""
+    """SIM-TASK-2: an exception from the executor is recorded as a CRASHED outcome and the crash counterexample."""
     def boom(*args: Any, **kwargs: Any) -> TaskRun:
         raise IndexError("tuple index out of range")
 
@@ -210,7 +230,7 @@ def test_an_executor_that_raises_is_a_crash_not_the_end(monkeypatch: pytest.Monk
 
 
 def test_a_goal_list_is_not_a_task() -> None:
-    """SIM-20: judging needs one planner goal."""
+    """SIM-TASK-2: judging needs one planner goal."""
     with pytest.raises(InvalidArgument):
         judge(Scenario(start=(1.0, 1.5, 0.0), goals=((4.0, 1.5, None),), world=_room()))
 
@@ -236,7 +256,7 @@ def _consistent(doc: dict[str, Any]) -> None:
 
 
 def test_bench_small_mode_is_self_consistent(tmp_path: Path) -> None:
-    """SIM-22: the bench's campaigns in small mode: the classes add up, each shrunk counterexample lands in the
+    """SIM-TASK-4, SIM-TASK-5: the bench's campaigns in small mode: the classes add up, each shrunk counterexample lands in the
     corpus and replays as a counterexample of the kind it was written for, and the report names every target."""
     from bench.bench_tasks import campaigns, report
 
@@ -255,7 +275,7 @@ def test_bench_small_mode_is_self_consistent(tmp_path: Path) -> None:
 
 
 def test_task_campaign_counts_the_same_in_process_over_workers_and_on_dask(tmp_path: Path) -> None:
-    """SIM-22: the same tally in process, over two worker processes and on a Dask cluster."""
+    """SIM-TASK-4: the same tally in process, over two worker processes and on a Dask cluster."""
     def tally(**how: Any) -> dict[str, Any]:
         doc = run_task_campaign(3, seed=4, static=True, corpus=None, max_rooms=1, shrink_runs=0, **how).to_json()
         return {k: v for k, v in doc.items() if k not in ("wall_seconds", "throughput", "corpus")}
@@ -269,7 +289,7 @@ def test_task_campaign_counts_the_same_in_process_over_workers_and_on_dask(tmp_p
 
 
 def test_a_chunk_shrinks_its_counterexample(monkeypatch: pytest.MonkeyPatch) -> None:
-    """SIM-22: with every task made to fail, a chunk still counts every task and shrinks the first failure to a
+    """SIM-TASK-4: with every task made to fail, a chunk still counts every task and shrinks the first failure to a
     smaller task that fails the same way (written with its notes, the shrunk kind first)."""
     _doctored(monkeypatch, lambda r: dataclasses.replace(r, outcome=Outcome.FAILED, reason="doctored"))
     chunk = run_task_chunk(7, 3, static=True, max_rooms=2, shrink_runs=4)
@@ -282,7 +302,7 @@ def test_a_chunk_shrinks_its_counterexample(monkeypatch: pytest.MonkeyPatch) -> 
 # --- the command line -----------------------------------------------------------------------------------------
 
 def test_fuzz_tasks_cli(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    """SIM-22: ``ark fuzz --tasks`` prints the classes (JSON or a table), replays a task file and judges it,
+    """SIM-TASK-4: ``ark fuzz --tasks`` prints the classes (JSON or a table), replays a task file and judges it,
     and refuses options that do not go together with exit 2."""
     code = main(["fuzz", "--tasks", "--static", "--examples", "2", "--seed", "3", "--corpus", str(tmp_path),
                  "--json"])
