@@ -375,12 +375,13 @@ class _Counterexample(Exception):
 
 
 def run_task_chunk(seed: int, examples: int, static: bool = False, specular: bool = False, max_rooms: int = 3,
-                   shrink_runs: int = SHRINK_RUNS) -> TaskChunk:
+                   shrink_runs: int | None = None) -> TaskChunk:
     """Judge ``examples`` Hypothesis-generated tasks from ``seed``; shrink the first counterexample.
 
     Generation runs to the end whatever it finds (every task is counted); then a second run from the same seed
     replays generation without running tasks up to the counterexample and shrinks it, running at most
-    ``shrink_runs`` candidate tasks. ``static``: no people, no door schedules; ``max_rooms``: the floor plans'.
+    ``shrink_runs`` candidate tasks (None: :data:`SHRINK_RUNS`). ``static``: no people, no door schedules;
+    ``max_rooms``: the floor plans'.
     """
     strategy = tasks(max_rooms=max_rooms, moving=not static, doors=not static, specular=specular)
     out = TaskChunk(seed)
@@ -399,7 +400,8 @@ def run_task_chunk(seed: int, examples: int, static: bool = False, specular: boo
 
     survey()
     if first:
-        out.failure = _shrink(seed, examples, strategy, *first[0], shrink_runs)
+        budget = SHRINK_RUNS if shrink_runs is None else shrink_runs
+        out.failure = _shrink(seed, examples, strategy, *first[0], budget)
     return out
 
 
@@ -435,7 +437,7 @@ def _shrink(seed: int, examples: int, strategy: Any, target: Scenario, found: Ju
     return data
 
 
-def _run_task_chunk_args(args: tuple[int, int, bool, bool, int, int]) -> TaskChunk:
+def _run_task_chunk_args(args: tuple[int, int, bool, bool, int, int | None]) -> TaskChunk:
     return run_task_chunk(*args)
 
 
@@ -464,15 +466,16 @@ class TaskCampaign:
 def run_task_campaign(examples: int, *, workers: int = 1, seed: int = 0, scheduler: str | None = None,
                       static: bool = False, specular: bool = False, corpus: str | Path | None = "corpus",
                       progress: Callable[[int, int], None] | None = None, max_rooms: int = 3,
-                      shrink_runs: int = SHRINK_RUNS) -> TaskCampaign:
+                      shrink_runs: int | None = None) -> TaskCampaign:
     """Judge ``examples`` generated tasks; write each chunk's shrunk counterexample to ``corpus`` (None: don't).
 
     Chunks run in this process, in ``workers`` processes or on the Dask cluster at ``scheduler``, with the same
     counts whichever way. ``static``: no people and no door schedules; ``max_rooms`` bounds the floor plans;
-    ``shrink_runs`` is the shrinker's budget of tasks per counterexample (0: write it as found).
+    ``shrink_runs`` is the shrinker's budget of tasks per counterexample (None: :data:`SHRINK_RUNS`; 0: write
+    it as found).
     """
     check_campaign(examples, workers)
-    if shrink_runs < 0:
+    if shrink_runs is not None and shrink_runs < 0:
         raise InvalidArgument(f"shrink_runs must not be negative, got {shrink_runs}")
     tasks(max_rooms=max_rooms)  # validates the bound here rather than in every worker
     jobs = [(s, n, static, specular, max_rooms, shrink_runs) for s, n in chunks(examples, seed, TASK_CHUNK)]

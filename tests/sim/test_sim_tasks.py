@@ -256,8 +256,9 @@ def _consistent(doc: dict[str, Any]) -> None:
 
 
 def test_bench_small_mode_is_self_consistent(tmp_path: Path) -> None:
-    """SIM-TASK-4, SIM-TASK-5: the bench's campaigns in small mode: the classes add up, each shrunk counterexample lands in the
-    corpus and replays as a counterexample of the kind it was written for, and the report names every target."""
+    """SIM-TASK-4, SIM-TASK-5: the bench's campaigns in small mode: the classes add up, each shrunk
+    counterexample lands in the corpus and replays as a counterexample of the kind it was written for, and the
+    report names every target."""
     from bench.bench_tasks import campaigns, report
 
     docs = campaigns(5, 5, corpus=str(tmp_path), max_rooms=1, shrink_runs=2)
@@ -275,9 +276,9 @@ def test_bench_small_mode_is_self_consistent(tmp_path: Path) -> None:
 
 
 def test_task_campaign_counts_the_same_in_process_over_workers_and_on_dask(tmp_path: Path) -> None:
-    """SIM-TASK-4: the same tally in process, over two worker processes and on a Dask cluster."""
+    """SIM-TASK-4: the same tally in process, over two worker processes and on a Dask cluster (two chunks)."""
     def tally(**how: Any) -> dict[str, Any]:
-        doc = run_task_campaign(3, seed=4, static=True, corpus=None, max_rooms=1, shrink_runs=0, **how).to_json()
+        doc = run_task_campaign(6, seed=4, static=True, corpus=None, max_rooms=1, shrink_runs=0, **how).to_json()
         return {k: v for k, v in doc.items() if k not in ("wall_seconds", "throughput", "corpus")}
 
     one = tally()
@@ -301,9 +302,10 @@ def test_a_chunk_shrinks_its_counterexample(monkeypatch: pytest.MonkeyPatch) -> 
 
 # --- the command line -----------------------------------------------------------------------------------------
 
-def test_fuzz_tasks_cli(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_fuzz_tasks_cli(tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
     """SIM-TASK-4: ``ark fuzz --tasks`` prints the classes (JSON or a table), replays a task file and judges it,
     and refuses options that do not go together with exit 2."""
+    monkeypatch.setattr(tasks_module, "SHRINK_RUNS", 1)  # a counterexample, if any, is shrunk only a little
     code = main(["fuzz", "--tasks", "--static", "--examples", "2", "--seed", "3", "--corpus", str(tmp_path),
                  "--json"])
     doc = json.loads(capsys.readouterr().out)
