@@ -11,9 +11,10 @@ against what the simulator knows to be true (:func:`judge`):
   door's panel where it is), the map's door states left out;
 * **success**: the executor ended SUCCESS; **justified**: it ended otherwise and the oracle's checked
   certificate says no path exists; **unjustified**: it ended otherwise though the oracle found a path;
-* orthogonally, a blockage (a replan's ``blocked_xy`` cells) is **phantom** when one of its cells has no true
+* orthogonally, a blockage (a replan's ``blocked_xy`` cells) is **phantom** when none of its cells has a true
   surface within the robot's radius (plus half a cell's diagonal, for rasterisation) at the time the blockage
-  was added: people and doors are replayed to that time in a fresh copy of the simulated world;
+  was added: it was put where there is nothing. One with some such cells *overreaches*: it closes free floor
+  beside what it found. People and doors are replayed to that time in a fresh copy of the simulated world;
 * contacts by class (SIM-8), recoveries, and the time to goal against the lower bound (the oracle's path
   length at ``max_speed``).
 
@@ -87,9 +88,10 @@ class Judgement:
     checked: bool  # the independent checker accepted the oracle's certificate
     lower_bound: float | None  # seconds: the oracle's path length at max_speed (None: no path)
     blockages: int
-    phantoms: int  # blockages with a cell free within the robot's radius
+    phantoms: int  # blockages with no true surface within the robot's radius of any of their cells
+    overreaching: int  # blockages with some such free cells, but not only such
     blocked_cells: int
-    phantom_cells: int
+    phantom_cells: int  # cells of all blockages with nothing within the robot's radius
     recoveries: int
     contacts: dict[str, int]
     robot_time: float
@@ -114,7 +116,8 @@ class Judgement:
         return {"outcome": self.outcome, "verdict": self.verdict, "reason": self.reason,
                 "path_exists": self.path_exists, "oracle": self.oracle, "certificate": self.certificate,
                 "checked": self.checked, "lower_bound_s": self.lower_bound, "time_ratio": self.time_ratio,
-                "blockages": self.blockages, "phantoms": self.phantoms, "blocked_cells": self.blocked_cells,
+                "blockages": self.blockages, "phantoms": self.phantoms, "overreaching": self.overreaching,
+                "blocked_cells": self.blocked_cells,
                 "phantom_cells": self.phantom_cells, "recoveries": self.recoveries, "contacts": self.contacts,
                 "robot_time_s": self.robot_time, "wall_time_s": self.wall_time,
                 "counterexamples": list(self.counterexamples), "notes": list(self.notes)}
@@ -210,7 +213,7 @@ def _crashed(scenario: Scenario, world: World, start: Pose, goal: Pose, p: Robot
                      reason=notes[0], path_exists=oracle.ok, oracle=oracle.reason,
                      certificate=oracle.certificate.kind, checked=oracle.checked,
                      lower_bound=oracle.length_m / p.max_speed if oracle.ok else None, blockages=0, phantoms=0,
-                     blocked_cells=0, phantom_cells=0, recoveries=0,
+                     overreaching=0, blocked_cells=0, phantom_cells=0, recoveries=0,
                      contacts={"sensed": 0, "unsensed": 0, "moving": 0}, robot_time=0.0, wall_time=wall,
                      notes=tuple(notes))
 
@@ -262,7 +265,7 @@ def judge(scenario: Scenario, params: RobotParams | None = None, *, max_replans:
         if not oracle.checked:
             notes.append(f"unjustified: {result.outcome.value}; the oracle's no-path certificate was rejected")
     replay = GroundTruth(world, scenario, p) if scenario.people or scenario.doors else None
-    phantoms = blocked = phantom_cells = 0
+    phantoms = overreaching = blocked = phantom_cells = 0
     for r in result.replans:
         if not r.blocked_xy:
             continue
@@ -270,15 +273,18 @@ def judge(scenario: Scenario, params: RobotParams | None = None, *, max_replans:
         free = free_cells(r.blocked_xy, truth, scenario.boxes, p.radius)
         blocked += len(r.blocked_xy)
         phantom_cells += free
-        if free:
+        if free == len(r.blocked_xy):
             phantoms += 1
-            notes.append(f"phantom: the blockage at t={r.t:.1f} s ({r.cause}) has {free} of {len(r.blocked_xy)} "
-                         f"cells with nothing within {p.radius:.3f} m")
+            notes.append(f"phantom: the blockage at t={r.t:.1f} s ({r.cause}) has nothing within {p.radius:.3f} m "
+                         f"of any of its {free} cells")
+        elif free:
+            overreaching += 1
     judgement = Judgement(
         outcome=result.outcome.value, verdict=verdict, reason=result.reason, path_exists=oracle.ok,
         oracle=oracle.reason, certificate=oracle.certificate.kind, checked=oracle.checked,
         lower_bound=oracle.length_m / p.max_speed if oracle.ok else None, blockages=len(result.replans),
-        phantoms=phantoms, blocked_cells=blocked, phantom_cells=phantom_cells, recoveries=len(result.recoveries),
+        phantoms=phantoms, overreaching=overreaching, blocked_cells=blocked, phantom_cells=phantom_cells,
+        recoveries=len(result.recoveries),
         contacts=contacts, robot_time=result.robot_time, wall_time=wall, notes=tuple(notes))
     return judgement, run
 
@@ -295,6 +301,7 @@ class TaskTally:
     blockages: int = 0
     phantoms: int = 0
     phantom_tasks: int = 0
+    overreaching: int = 0
     blocked_cells: int = 0
     phantom_cells: int = 0
     recoveries: int = 0
@@ -314,6 +321,7 @@ class TaskTally:
         self.blockages += j.blockages
         self.phantoms += j.phantoms
         self.phantom_tasks += j.phantoms > 0
+        self.overreaching += j.overreaching
         self.blocked_cells += j.blocked_cells
         self.phantom_cells += j.phantom_cells
         self.recoveries += j.recoveries
@@ -329,7 +337,7 @@ class TaskTally:
     def merge(self, other: TaskTally) -> None:
         """Add another tally's counts to this one."""
         for name in ("tasks", "with_path", "success_with_path", "blockages", "phantoms", "phantom_tasks",
-                     "blocked_cells", "phantom_cells", "recoveries", "robot_seconds", "task_seconds"):
+                     "overreaching", "blocked_cells", "phantom_cells", "recoveries", "robot_seconds", "task_seconds"):
             setattr(self, name, getattr(self, name) + getattr(other, name))
         for mine, theirs in ((self.verdicts, other.verdicts), (self.outcomes, other.outcomes),
                              (self.contacts, other.contacts), (self.counterexamples, other.counterexamples)):
@@ -355,6 +363,7 @@ class TaskTally:
         return {"tasks": self.tasks, "verdicts": dict(self.verdicts), "outcomes": dict(self.outcomes),
                 "with_path": self.with_path, "success_rate_with_path": self.success_rate_with_path,
                 "blockages": self.blockages, "phantom_blockages": self.phantoms, "phantom_tasks": self.phantom_tasks,
+                "overreaching_blockages": self.overreaching,
                 "blocked_cells": self.blocked_cells, "phantom_cells": self.phantom_cells,
                 "recoveries": self.recoveries, "contacts": dict(self.contacts),
                 "counterexamples": dict(self.counterexamples), "time_ratio": self.ratio_stats(),
@@ -516,8 +525,9 @@ def summary_table(doc: dict[str, Any]) -> str:
         ("justified failure", f"{v['justified']} (the true world has no path, certified)"),
         ("unjustified failure", f"{v['unjustified']} (a path existed)"),
         ("success where a path exists", "-" if rate is None else f"{rate:.1%} of {doc['with_path']}"),
-        ("phantom blockages", f"{doc['phantom_blockages']} of {doc['blockages']} in {doc['phantom_tasks']} tasks "
-                              f"({doc['phantom_cells']} of {doc['blocked_cells']} cells free)"),
+        ("phantom blockages", f"{doc['phantom_blockages']} of {doc['blockages']} in {doc['phantom_tasks']} tasks; "
+                              f"{doc['overreaching_blockages']} more overreach ({doc['phantom_cells']} of "
+                              f"{doc['blocked_cells']} cells free)"),
         ("recoveries", f"{doc['recoveries']}"),
         ("counterexample tasks", ", ".join(f"{k} {n}" for k, n in doc["counterexamples"].items())),
         ("contacts", f"{c['sensed']} sensed, {c['unsensed']} unsensed, {c['moving']} moving"),

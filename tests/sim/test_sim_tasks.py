@@ -207,13 +207,15 @@ def test_a_failure_with_a_path_is_unjustified(monkeypatch: pytest.MonkeyPatch) -
 
 
 def test_a_blockage_in_open_floor_is_a_phantom(monkeypatch: pytest.MonkeyPatch) -> None:
-    """SIM-TASK-3: a replan whose blocked cells lie in free floor is phantom; one on the wall is not."""
+    """SIM-TASK-3: a replan whose blocked cells all lie in free floor is phantom; one on the wall is not; one
+    from the wall into the floor overreaches (its free cells are counted) without being phantom."""
     on_wall = SimpleNamespace(t=1.0, cause="BLOCKED", blocked_xy=((2.0, 0.05), (2.05, 0.05)), expires_at=None)
-    in_floor = SimpleNamespace(t=2.0, cause="segment timeout", blocked_xy=((2.0, 0.05), (2.5, 1.5)), expires_at=None)
-    _doctored(monkeypatch, lambda r: dataclasses.replace(r, replans=(on_wall, in_floor)))
+    in_floor = SimpleNamespace(t=2.0, cause="segment timeout", blocked_xy=((2.5, 1.5), (2.55, 1.5)), expires_at=None)
+    across = SimpleNamespace(t=3.0, cause="BLOCKED", blocked_xy=((2.0, 0.05), (2.0, 1.0)), expires_at=None)
+    _doctored(monkeypatch, lambda r: dataclasses.replace(r, replans=(on_wall, in_floor, across)))
     j, _ = judge(_task(_room(), (1.0, 1.5, 0.0), (4.0, 1.5)))
-    assert j.verdict == "success" and j.blockages == 2 and j.phantoms == 1
-    assert j.blocked_cells == 4 and j.phantom_cells == 1 and j.counterexamples == ("phantom",)
+    assert j.verdict == "success" and j.blockages == 3 and j.phantoms == 1 and j.overreaching == 1
+    assert j.blocked_cells == 6 and j.phantom_cells == 3 and j.counterexamples == ("phantom",)
     assert "t=2.0 s (segment timeout)" in j.notes[0]
 
 
@@ -247,7 +249,8 @@ def _consistent(doc: dict[str, Any]) -> None:
     assert v["justified"] <= n - doc["with_path"]  # justified: no path
     assert cx["unjustified"] == v["unjustified"] and cx["phantom"] == doc["phantom_tasks"]
     assert cx["crash"] == o["CRASHED"] and cx["sensed-contact"] <= doc["contacts"]["sensed"]
-    assert doc["phantom_tasks"] <= doc["phantom_blockages"] <= doc["blockages"]
+    assert doc["phantom_tasks"] <= doc["phantom_blockages"]
+    assert doc["phantom_blockages"] + doc["overreaching_blockages"] <= doc["blockages"]
     assert doc["phantom_cells"] <= doc["blocked_cells"]
     assert doc["time_ratio"]["n"] <= v["success"]
     rate = doc["success_rate_with_path"]
