@@ -1,7 +1,7 @@
 """Task campaigns: whole navigation tasks through the executor, judged against ground truth (``make campaign``).
 
-Run as ``python -m bench.bench_tasks [--static N] [--mixed N] [--workers W] [--seed S] [--small]``; ``python -m
-bench`` runs it at full size. Two campaigns of :func:`ark.sim.tasks.run_task_campaign`:
+Run as ``python -m bench.bench_tasks [--static N] [--mixed N] [--workers W] [--seed S] [--shrink-runs K]
+[--small]``; ``python -m bench`` runs it at full size. Two campaigns of :func:`ark.sim.tasks.run_task_campaign`:
 
 * **static** (``--static N``, default 1,000 tasks): floor plans with unmodelled boxes, no people, no door
   schedules. Targets: 0 unjustified failures and 0 phantom blockages;
@@ -85,12 +85,13 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="worker processes (default: cores)")
     parser.add_argument("--seed", type=int, default=0, help="campaign seed (default 0)")
     parser.add_argument("--corpus", default="corpus", help="folder for shrunk counterexamples (default corpus/)")
+    parser.add_argument("--shrink-runs", type=int, help="tasks the shrinker may run per counterexample")
     parser.add_argument("--small", action="store_true", help=f"{SMALL} tasks of each kind")
     args = parser.parse_args([] if argv is None else argv)
     static, mixed = (SMALL, SMALL) if args.small else (args.static, args.mixed)
     print(f"task campaigns: {static} static, {mixed} mixed, {args.workers} workers, seed {args.seed}", flush=True)
     docs = campaigns(static, mixed, workers=args.workers, seed=args.seed, corpus=args.corpus,
-                     progress=sys.stderr.isatty())
+                     progress=sys.stderr.isatty(), shrink_runs=args.shrink_runs)
     print(report(docs))
 
 

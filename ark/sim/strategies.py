@@ -341,9 +341,14 @@ def tasks(*, min_rooms: int = 1, max_rooms: int = 3, max_boxes: int = 2, max_rai
 
         world, areas = draw(_floorplan(min_rooms, max_rooms, True))
 
-        spots = st.sampled_from(areas).flatmap(lambda a: _in_area(a, 4)).filter(lambda q: _clear(q, world, clearance))
+        # 0.4 m inside an area keeps a point clear of the plan's walls and doors, which lie on the areas' edges
+        spots = st.one_of([_in_area(a, 4) for a in areas])
         start = draw(spots)
-        goal = draw(spots.filter(lambda q: math.dist(q, start) >= 1.0))  # a goal at the start is no task
+
+        def apart(q: tuple[float, float]) -> bool:  # a goal at the start is no task
+            return math.dist(q, start) >= 1.0
+
+        goal = draw(spots.filter(apart))
         heading = float(draw(st.integers(0, 7)) * 45)
         boxes, railings = draw(unmodelled_obstacles(world, max_boxes=max_boxes, max_railings=max_railings))
         boxes = tuple(b for b in boxes if all(_box_clear(q, b, clearance) for q in (start, goal)))

@@ -383,6 +383,12 @@ class _Counterexample(Exception):
     """Raised inside the shrinking run for a task that shows the counterexample being shrunk."""
 
 
+class _BudgetSpent(BaseException):
+    """Raised inside the shrinking run once the budget is spent: not an ``Exception``, so Hypothesis does not take
+    it for a failure to shrink but lets it end the run at once (drawing alone costs milliseconds a candidate, and
+    the shrinker would go on proposing hundreds)."""
+
+
 def run_task_chunk(seed: int, examples: int, static: bool = False, specular: bool = False, max_rooms: int = 3,
                    shrink_runs: int | None = None) -> TaskChunk:
     """Judge ``examples`` Hypothesis-generated tasks from ``seed``; shrink the first counterexample.
@@ -408,9 +414,11 @@ def run_task_chunk(seed: int, examples: int, static: bool = False, specular: boo
             first.append((s, j))
 
     survey()
-    if first:
-        budget = SHRINK_RUNS if shrink_runs is None else shrink_runs
+    budget = SHRINK_RUNS if shrink_runs is None else shrink_runs
+    if first and budget > 0:
         out.failure = _shrink(seed, examples, strategy, *first[0], budget)
+    elif first:
+        out.failure = _failure_data(*first[0], first[0][1].counterexamples[0], shrunk=False)
     return out
 
 
@@ -424,25 +432,36 @@ def _shrink(seed: int, examples: int, strategy: Any, target: Scenario, found: Ju
     @chunk_settings(examples)
     @given(strategy)
     def shrink(s: Scenario) -> None:
-        if s == best[-1][0]:  # known to show it: the target when generation reaches it, or the best shrink so far
+        shows = s == best[-1][0]  # known to: the target when generation reaches it, or the best shrink so far
+        if shows:
             state["reached"] = True
-            raise _Counterexample(kind)
-        if not state["reached"] or state["runs"] >= budget:
-            return  # generation before the target, or out of budget: not run
-        state["runs"] += 1
-        j, _ = judge(s)
-        if kind in j.counterexamples:
-            best.append((s, j))
+        elif not state["reached"]:
+            return  # generation before the target: not run
+        elif state["runs"] >= budget:
+            raise _BudgetSpent
+        else:
+            state["runs"] += 1
+            j, _ = judge(s)
+            shows = kind in j.counterexamples
+            if shows:
+                best.append((s, j))
+        if shows:  # raised from this one line: Hypothesis must see a single failure, not several to shrink apart
             raise _Counterexample(kind)
 
-    with contextlib.suppress(_Counterexample, Flaky):  # Flaky: a final replay that did not fail again
+    # shrinking is best effort: whatever Hypothesis reports at the end (the failure, a Flaky replay, a group of
+    # them), the best shrink so far is in ``best``
+    with contextlib.suppress(_Counterexample, _BudgetSpent, Flaky, ExceptionGroup):
         shrink()
     scenario, judgement = best[-1]
+    return _failure_data(scenario, judgement, kind, shrunk=bool(state["reached"]))
+
+
+def _failure_data(scenario: Scenario, judgement: Judgement, kind: str, *, shrunk: bool) -> dict[str, Any]:
+    """The corpus file of a counterexample: the task's scenario JSON, its notes in ``comment``, ``kind`` first."""
     data = scenario_to_json(scenario)
-    # the shrunk kind first: it names the file
-    data["comment"] = sorted(judgement.notes, key=lambda n: not n.startswith(kind + ":"))
-    if scenario is target and state["reached"] is False:
-        data["comment"].append("not shrunk: generation did not reach the task again")
+    data["comment"] = sorted(judgement.notes, key=lambda n: not n.startswith(kind + ":"))  # the kind names the file
+    if not shrunk:
+        data["comment"].append("not shrunk")
     return data
 
 
