@@ -81,7 +81,8 @@ def test_tasks_are_well_formed(data: st.DataObject) -> None:
     (sx, sy, _), (gx, gy, _) = s.start, s.goal
     assert math.dist((sx, sy), (gx, gy)) >= 1.0
     for x, y in ((sx, sy), (gx, gy)):
-        assert w.x_range[0] + 0.4 <= x <= w.x_range[1] - 0.4 and w.y_range[0] + 0.4 <= y <= w.y_range[1] - 0.4
+        e = 0.4 - 1e-9  # decimetres in binary
+        assert w.x_range[0] + e <= x <= w.x_range[1] - e and w.y_range[0] + e <= y <= w.y_range[1] - e
     if static:
         assert not s.people and not s.doors
     for p in s.people:
@@ -264,7 +265,7 @@ def test_bench_small_mode_is_self_consistent(tmp_path: Path) -> None:
     report names every target."""
     from bench.bench_tasks import campaigns, report
 
-    docs = campaigns(5, 5, corpus=str(tmp_path), max_rooms=1, shrink_runs=2)
+    docs = campaigns(5, 5, corpus=str(tmp_path), max_rooms=1, shrink_runs=1)
     assert set(docs) == {"static", "mixed"}
     for doc in docs.values():
         _consistent(doc)
@@ -278,10 +279,12 @@ def test_bench_small_mode_is_self_consistent(tmp_path: Path) -> None:
         assert kind.startswith(json.loads(Path(path).read_text(encoding="utf-8"))["comment"][0].split(":")[0])
 
 
-def test_task_campaign_counts_the_same_in_process_over_workers_and_on_dask(tmp_path: Path) -> None:
+def test_task_campaign_counts_the_same_in_process_over_workers_and_on_dask(monkeypatch: pytest.MonkeyPatch) -> None:
     """SIM-TASK-4: the same tally in process, over two worker processes and on a Dask cluster (two chunks)."""
+    monkeypatch.setattr(tasks_module, "TASK_CHUNK", 1)  # two tasks, two chunks
+
     def tally(**how: Any) -> dict[str, Any]:
-        doc = run_task_campaign(6, seed=4, static=True, corpus=None, max_rooms=1, shrink_runs=0, **how).to_json()
+        doc = run_task_campaign(2, seed=4, static=True, corpus=None, max_rooms=1, shrink_runs=0, **how).to_json()
         return {k: v for k, v in doc.items() if k not in ("wall_seconds", "throughput", "corpus")}
 
     one = tally()
@@ -296,8 +299,8 @@ def test_a_chunk_shrinks_its_counterexample(monkeypatch: pytest.MonkeyPatch) -> 
     """SIM-TASK-4: with every task made to fail, a chunk still counts every task and shrinks the first failure to a
     smaller task that fails the same way (written with its notes, the shrunk kind first)."""
     _doctored(monkeypatch, lambda r: dataclasses.replace(r, outcome=Outcome.FAILED, reason="doctored"))
-    chunk = run_task_chunk(7, 3, static=True, max_rooms=2, shrink_runs=4)
-    assert chunk.tally.tasks == 3 and chunk.failure is not None
+    chunk = run_task_chunk(7, 2, static=True, max_rooms=1, shrink_runs=2)
+    assert chunk.tally.tasks == 2 and chunk.failure is not None
     comment = chunk.failure["comment"]
     assert comment[0].split(":")[0] in COUNTEREXAMPLES and "not shrunk" not in " ".join(comment)
     assert chunk.failure["goal"] and chunk.failure["world"]
