@@ -367,7 +367,8 @@ class TaskTally:
                 "blocked_cells": self.blocked_cells, "phantom_cells": self.phantom_cells,
                 "recoveries": self.recoveries, "contacts": dict(self.contacts),
                 "counterexamples": dict(self.counterexamples), "time_ratio": self.ratio_stats(),
-                "robot_hours": self.robot_seconds / 3600.0}
+                "robot_hours": self.robot_seconds / 3600.0,
+                "executor_seconds_per_task": self.task_seconds / self.tasks if self.tasks else None}
 
 
 @dataclass
@@ -538,7 +539,8 @@ def summary_table(doc: dict[str, Any]) -> str:
 
     rows = [
         ("tasks", f"{doc['tasks']} ({doc['mode']}) in {num(doc['wall_seconds'], '.1f')} s, "
-                  f"{num(doc['throughput'], '.2f')} tasks/s, {num(doc['robot_hours'], '.2f')} robot hours"),
+                  f"{num(doc['throughput'], '.2f')} tasks/s, {num(doc['robot_hours'], '.2f')} robot hours, "
+                  f"{num(doc['executor_seconds_per_task'], '.2f')} s of executor wall time a task"),
         ("outcomes", ", ".join(f"{k} {n}" for k, n in o.items())),
         ("success", f"{v['success']}"),
         ("justified failure", f"{v['justified']} (the true world has no path, certified)"),

@@ -256,7 +256,7 @@ def _consistent(doc: dict[str, Any]) -> None:
     assert doc["time_ratio"]["n"] <= v["success"]
     rate = doc["success_rate_with_path"]
     assert rate is None or 0.0 <= rate <= 1.0
-    assert doc["throughput"] > 0 and doc["robot_hours"] >= 0
+    assert doc["throughput"] > 0 and doc["robot_hours"] >= 0 and doc["executor_seconds_per_task"] > 0
 
 
 def test_bench_small_mode_is_self_consistent(tmp_path: Path) -> None:
