@@ -577,3 +577,12 @@ def _distance_to_segment(p: Pose, a: Pose, b: Pose) -> float:
     n = dx * dx + dy * dy
     t = 0.0 if n == 0 else max(0.0, min(1.0, ((p.x - a.x) * dx + (p.y - a.y) * dy) / n))
     return math.hypot(p.x - (a.x + t * dx), p.y - (a.y + t * dy))
+
+
+def _cells_added(before: RoutePlanner, after: RoutePlanner) -> tuple[tuple[float, float], ...]:
+    """Centres of the grid cells occupied in ``after``'s grid but not in ``before``'s (none without grids)."""
+    old, new = getattr(before, "grid", None), getattr(after, "grid", None)
+    if old is None or new is None:
+        return ()
+    rows, cols = (new.occupied & ~old.occupied).nonzero()
+    return tuple(new.centre_of(int(r), int(c)) for r, c in zip(rows, cols, strict=True))
