@@ -140,6 +140,12 @@ def _check_size(map_: World | OccupancyRaster | Grid, resolution: float | None, 
         res = 0.05 if resolution is None else resolution
         if not (math.isfinite(res) and res > 0):
             return  # the grid builder reports it
+        cells = (map_.width / res) * (map_.height / res)  # a float first: a tiny resolution overflows to inf
+        if not cells * headings <= limit:
+            raise InvalidArgument(
+                f"{cells * headings:.3g} states (cells x {headings} headings) is more than {limit}:"
+                " plan at a coarser --resolution"
+            )
         n = math.ceil(map_.width / res) * math.ceil(map_.height / res) * headings
     elif isinstance(map_, OccupancyRaster):
         factor = 1 if resolution is None else max(1, round(resolution / map_.resolution))

@@ -12,6 +12,8 @@ from typing import Literal
 
 __all__ = [
     "DOOR_STATES",
+    "MAX_COORDINATE",
+    "MAX_COST",
     "REGION_KINDS",
     "UNITS",
     "Cylinder",
@@ -40,6 +42,13 @@ UNITS: dict[str, float] = {
     "foot": 0.3048,
     "inch": 0.0254,
 }
+
+# The largest magnitude of any length or coordinate, in metres: a thousand kilometres is far beyond any
+# building, and keeps every derived quantity (areas, cell counts, squared distances) well inside a float.
+MAX_COORDINATE = 1.0e6
+
+# The largest region cost multiplier: beyond it a region is a wall, which the map should say instead.
+MAX_COST = 1.0e6
 
 # Region kinds with a documented meaning; other identifiers are accepted and treated alike.
 REGION_KINDS: dict[str, str] = {

@@ -62,10 +62,17 @@ _REGION_FACE = {"ramp": "#f4d03f", "rough": "#a0a0a0"}
 _REGION_HATCH = {"ramp": "//", "rough": "xx"}
 
 
+# Beyond this span a 1 m grid would be more lines than pixels (and millions of artists on a 1000 km map).
+_MAX_GRID_SPAN = 200.0
+
+
 def _grid_steps(span: float) -> tuple[float, float]:
-    """(labelled tick step, grid step): the grid is always 1 m; labels thin out on big maps."""
+    """(labelled tick step, grid step): a 1 m grid up to ``_MAX_GRID_SPAN``, else the labelled step.
+
+    Labels thin out on big maps so there are at most about 16 of them; both steps bound the artists drawn.
+    """
     major = 1.0 if span <= 12 else 5.0 if span <= 80 else 10.0 * math.ceil(span / 160)
-    return major, 1.0
+    return major, 1.0 if span <= _MAX_GRID_SPAN else major
 
 
 def draw_grid(ax: Axes, x_range: tuple[float, float], y_range: tuple[float, float]) -> None:

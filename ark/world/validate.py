@@ -1,21 +1,34 @@
 """Semantic rules of the world language, checked on the model alone (no source text needed).
 
 The parser calls ``located_problems`` and reports the first problem at the offending item's source
-position; the map editor calls ``problems`` on worlds it builds from JSON. Geometry tests (polygon
-self-intersection) are exact: floats are converted to ``Fraction`` for every orientation test.
+position; the map editor calls ``problems`` on worlds it builds from JSON. Every length and coordinate
+must be finite and at most ``MAX_COORDINATE`` metres in magnitude. Geometry tests (polygon
+self-intersection) are exact: an orientation's float value decides only where its error bound allows,
+otherwise it is computed over ``Fraction``.
 """
 
 from __future__ import annotations
 
 import math
 import re
-from collections.abc import Iterator
+import sys
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from fractions import Fraction
 
-from ark.world.model import DOOR_STATES, Cylinder, Point, Wall, World
+from ark.world.model import DOOR_STATES, MAX_COORDINATE, MAX_COST, Cylinder, Point, Wall, World
 
-__all__ = ["IDENT", "Locus", "Problem", "located_problems", "problems"]
+__all__ = [
+    "IDENT",
+    "Locus",
+    "Problem",
+    "located_problems",
+    "orientation",
+    "polygon_defect",
+    "polygon_defect_pairwise",
+    "problems",
+    "segments_meet",
+]
 
 # The language's identifiers; names and kinds must match so the printed text parses back.
 IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
@@ -50,6 +63,14 @@ def _finite(*values: float) -> bool:
     return all(math.isfinite(v) for v in values)
 
 
+def _bounded(*values: float) -> bool:
+    """Finite and within the language's limit on lengths and coordinates (``MAX_COORDINATE`` metres)."""
+    return all(math.isfinite(v) and abs(v) <= MAX_COORDINATE for v in values)
+
+
+_LIMIT = f"|value| <= {MAX_COORDINATE:g} m"
+
+
 def _cross(o: Point, a: Point, b: Point) -> Fraction:
     ox, oy = Fraction(o[0]), Fraction(o[1])
     return (Fraction(a[0]) - ox) * (Fraction(b[1]) - oy) - (Fraction(a[1]) - oy) * (Fraction(b[0]) - ox)
@@ -57,6 +78,27 @@ def _cross(o: Point, a: Point, b: Point) -> Fraction:
 
 def _sign(v: Fraction) -> int:
     return (v > 0) - (v < 0)
+
+
+# Shewchuk's error bound for the float orientation determinant: beyond it the float sign is the exact sign.
+_ORIENT_BOUND = (3.0 + 16.0 * sys.float_info.epsilon) * sys.float_info.epsilon
+
+
+def orientation(o: Point, a: Point, b: Point) -> int:
+    """The exact sign of the cross product (a - o) x (b - o): 1 left turn, -1 right turn, 0 collinear.
+
+    A float evaluation decides whenever its error bound allows (nearly always); otherwise the sign is
+    computed over rationals, so the answer is exact for every pair of finite floats.
+    """
+    if b == o or b == a or a == o:
+        return 0
+    left = (a[0] - o[0]) * (b[1] - o[1])
+    right = (a[1] - o[1]) * (b[0] - o[0])
+    det = left - right
+    # The absolute term covers products that fell into the subnormal range.
+    if abs(det) > _ORIENT_BOUND * (abs(left) + abs(right)) + 1e-300 and math.isfinite(det):
+        return 1 if det > 0 else -1
+    return _sign(_cross(o, a, b))
 
 
 def _on_segment(a: Point, b: Point, p: Point) -> bool:
@@ -74,8 +116,8 @@ def segments_meet(a: Point, b: Point, c: Point, d: Point) -> bool:
     """Whether closed segments a-b and c-d share at least one point (exact)."""
     if not _boxes_meet(a, b, c, d):
         return False
-    d1, d2 = _sign(_cross(c, d, a)), _sign(_cross(c, d, b))
-    d3, d4 = _sign(_cross(a, b, c)), _sign(_cross(a, b, d))
+    d1, d2 = orientation(c, d, a), orientation(c, d, b)
+    d3, d4 = orientation(a, b, c), orientation(a, b, d)
     if d1 * d2 < 0 and d3 * d4 < 0:
         return True
     return (
@@ -86,14 +128,30 @@ def segments_meet(a: Point, b: Point, c: Point, d: Point) -> bool:
     )
 
 
-def polygon_defect(polygon: tuple[Point, ...]) -> str | None:
-    """Why ``polygon`` (>= 3 points) is not a simple polygon, or ``None`` when it is."""
-    n = len(polygon)
+def _folds_back(shared: Point, p: Point, q: Point) -> bool:
+    """Adjacent edges shared-p and shared-q overlap beyond ``shared`` (collinear, pointing the same way)."""
+    return orientation(shared, p, q) == 0 and (
+        (Fraction(p[0]) - Fraction(shared[0])) * (Fraction(q[0]) - Fraction(shared[0]))
+        + (Fraction(p[1]) - Fraction(shared[1])) * (Fraction(q[1]) - Fraction(shared[1]))
+        > 0
+    )
+
+
+def _repeated_vertex(polygon: Sequence[Point]) -> str | None:
     seen: dict[Point, int] = {}
     for i, v in enumerate(polygon):
         if v in seen:
             return f"is self-intersecting: points {seen[v] + 1} and {i + 1} coincide at {_fmt(v)}"
         seen[v] = i
+    return None
+
+
+def polygon_defect_pairwise(polygon: tuple[Point, ...]) -> str | None:
+    """``polygon_defect`` by testing every pair of edges: O(n^2), the reference the sweep is checked against."""
+    n = len(polygon)
+    repeated = _repeated_vertex(polygon)
+    if repeated:
+        return repeated
     edges = [(polygon[i], polygon[(i + 1) % n]) for i in range(n)]
     for i in range(n):
         a, b = edges[i]
@@ -102,14 +160,106 @@ def polygon_defect(polygon: tuple[Point, ...]) -> str | None:
             if j == i + 1 or (i == 0 and j == n - 1):
                 # Adjacent edges share one vertex; they may only meet there, so folding back is a defect.
                 shared, p, q = (b, a, d) if j == i + 1 else (a, b, c)
-                if _cross(shared, p, q) == 0 and (
-                    (Fraction(p[0]) - Fraction(shared[0])) * (Fraction(q[0]) - Fraction(shared[0]))
-                    + (Fraction(p[1]) - Fraction(shared[1])) * (Fraction(q[1]) - Fraction(shared[1]))
-                    > 0
-                ):
+                if _folds_back(shared, p, q):
                     return f"is self-intersecting: edges {i + 1} and {j + 1} overlap"
             elif segments_meet(a, b, c, d):
                 return f"is self-intersecting: edges {i + 1} and {j + 1} cross"
+    return None
+
+
+class _Edge:
+    """A polygon edge in the sweep: ``left`` is its lexicographically smaller end, ``index`` its 0-based number."""
+
+    __slots__ = ("dx", "dy", "index", "left", "right")
+
+    def __init__(self, index: int, p: Point, q: Point) -> None:
+        self.index = index
+        self.left, self.right = (p, q) if p < q else (q, p)
+        self.dx = self.right[0] - self.left[0]
+        self.dy = self.right[1] - self.left[1]
+
+    def side(self, p: Point) -> int:
+        """``orientation(left, right, p)``, with the float filter inlined (the sweep's hot path)."""
+        t1 = self.dx * (p[1] - self.left[1])
+        t2 = self.dy * (p[0] - self.left[0])
+        det = t1 - t2
+        if abs(det) > _ORIENT_BOUND * (abs(t1) + abs(t2)) + 1e-300:
+            return 1 if det > 0 else -1
+        return orientation(self.left, self.right, p)
+
+    def below(self, other: _Edge) -> bool:
+        """Whether this edge lies below ``other`` where both span the sweep line (they do not cross)."""
+        if self.left == other.left:
+            return other.side(self.right) < 0
+        if other.left < self.left:
+            return (other.side(self.left) or other.side(self.right)) < 0
+        return (self.side(other.left) or self.side(other.right)) > 0
+
+
+def _position(status: list[_Edge], edge: _Edge) -> int:
+    """The index of the first edge in ``status`` that is not below ``edge`` (binary search)."""
+    lo, hi = 0, len(status)
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if status[mid].below(edge):
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
+
+
+def polygon_defect(polygon: tuple[Point, ...]) -> str | None:
+    """Why ``polygon`` (>= 3 points) is not a simple polygon, or ``None`` when it is.
+
+    Repeated vertices and adjacent edges folding back are found in one pass; any other contact between
+    two edges by a Shamos-Hoey sweep in lexicographic (x, then y) order: O(n log n) exact orientation
+    tests, since an intersection exists only if two edges that are neighbours on the sweep line at some
+    event meet. The status is a Python list kept sorted by binary search (its insertions are memory moves).
+    """
+    n = len(polygon)
+    repeated = _repeated_vertex(polygon)
+    if repeated:
+        return repeated
+    for i in range(n):
+        if _folds_back(polygon[i], polygon[i - 1], polygon[(i + 1) % n]):
+            first, second = sorted(((i - 1) % n, i))
+            return f"is self-intersecting: edges {first + 1} and {second + 1} overlap"
+    edges = [_Edge(i, polygon[i], polygon[(i + 1) % n]) for i in range(n)]
+
+    def crossing(e: _Edge, f: _Edge) -> str | None:
+        gap = abs(e.index - f.index)
+        if gap == 1 or gap == n - 1:  # neighbours share a vertex and do not fold back (checked above)
+            return None
+        if segments_meet(e.left, e.right, f.left, f.right):
+            first, second = sorted((e.index, f.index))
+            return f"is self-intersecting: edges {first + 1} and {second + 1} cross"
+        return None
+
+    # Each vertex is one event: the edges ending there leave the status, then those starting there enter.
+    events = sorted(range(n), key=polygon.__getitem__)
+    status: list[_Edge] = []
+    for v in events:
+        point = polygon[v]
+        incident = (edges[v - 1], edges[v])
+        for e in incident:
+            if e.right == point:
+                at = _position(status, e)
+                if at >= len(status) or status[at] is not e:  # order ties between touching edges
+                    at = status.index(e)
+                status.pop(at)
+                if 0 < at < len(status):
+                    found = crossing(status[at - 1], status[at])
+                    if found:
+                        return found
+        for e in incident:
+            if e.left == point:
+                lo = _position(status, e)
+                status.insert(lo, e)
+                for k in (lo - 1, lo + 1):
+                    if 0 <= k < len(status):
+                        found = crossing(e, status[k])
+                        if found:
+                            return found
     return None
 
 
@@ -117,6 +267,8 @@ def _range_problem(name: str, r: tuple[float, float], strict: bool) -> str | Non
     low, high = r
     if not _finite(low, high):
         return f"{name}: bounds must be finite numbers"
+    if not _bounded(low, high):
+        return f"{name}: bound {max(low, high, key=abs)!r} m is beyond the limit ({_LIMIT})"
     if strict and low >= high:
         return f"{name}: the low bound {low!r} must be below the high bound {high!r}"
     if not strict and low > high:
@@ -153,6 +305,8 @@ def _item_problems(world: World) -> Iterator[tuple[str, int, Problem]]:
     def point(p: Point) -> str | None:
         if not _finite(*p):
             return f"point {_fmt(p)} is not finite"
+        if not _bounded(*p):
+            return f"point {_fmt(p)} is beyond the coordinate limit ({_LIMIT})"
         if bounds_ok and not (x0 <= p[0] <= x1 and y0 <= p[1] <= y1):
             return f"point {_fmt(p)} is outside the world (x {x0!r} to {x1!r}, y {y0!r} to {y1!r})"
         return None
@@ -201,6 +355,8 @@ def _item_problems(world: World) -> Iterator[tuple[str, int, Problem]]:
             elif isinstance(o, Cylinder):
                 if not _finite(o.radius) or o.radius <= 0:
                     msg = f"radius must be positive, found {o.radius!r}"
+                elif not _bounded(o.radius):
+                    msg = f"radius {o.radius!r} m is beyond the limit ({_LIMIT})"
                 else:
                     msg = point(o.center)
         msg = msg or elevation(o.elevation)
@@ -226,6 +382,8 @@ def _item_problems(world: World) -> Iterator[tuple[str, int, Problem]]:
                     msg = None if defect is None else f"polygon {defect}"
         if msg is None and (not _finite(r.cost) or r.cost < 1):
             msg = f"cost must be at least 1, found {r.cost!r}"
+        if msg is None and r.cost > MAX_COST:
+            msg = f"cost {r.cost!r} is beyond the limit of {MAX_COST:g}"
         idents.add(r.name)
         if msg:
             yield "regions", i, Problem(r.name, msg)
