@@ -170,18 +170,19 @@ def polygon_defect_pairwise(polygon: tuple[Point, ...]) -> str | None:
 class _Edge:
     """A polygon edge in the sweep: ``left`` is its lexicographically smaller end, ``index`` its 0-based number."""
 
-    __slots__ = ("dx", "dy", "index", "left", "right")
+    __slots__ = ("dx", "dy", "index", "left", "lx", "ly", "right")
 
     def __init__(self, index: int, p: Point, q: Point) -> None:
         self.index = index
         self.left, self.right = (p, q) if p < q else (q, p)
-        self.dx = self.right[0] - self.left[0]
-        self.dy = self.right[1] - self.left[1]
+        self.lx, self.ly = self.left
+        self.dx = self.right[0] - self.lx
+        self.dy = self.right[1] - self.ly
 
     def side(self, p: Point) -> int:
         """``orientation(left, right, p)``, with the float filter inlined (the sweep's hot path)."""
-        t1 = self.dx * (p[1] - self.left[1])
-        t2 = self.dy * (p[0] - self.left[0])
+        t1 = self.dx * (p[1] - self.ly)
+        t2 = self.dy * (p[0] - self.lx)
         det = t1 - t2
         if abs(det) > _ORIENT_BOUND * (abs(t1) + abs(t2)) + 1e-300:
             return 1 if det > 0 else -1
@@ -196,12 +197,29 @@ class _Edge:
         return (self.side(other.left) or self.side(other.right)) > 0
 
 
-def _position(status: list[_Edge], edge: _Edge) -> int:
-    """The index of the first edge in ``status`` that is not below ``edge`` (binary search)."""
+def _position(status: list[_Edge], edge: _Edge, point: Point) -> int:
+    """The index of the first edge in ``status`` not below ``edge``, which passes through the sweep ``point``.
+
+    Every edge on the sweep line spans ``point``, so the side of ``point`` decides unless it lies on the
+    edge; only then is the full comparison needed. The float filter is inlined: this is the hot loop.
+    """
+    px, py = point
+    bound = _ORIENT_BOUND
     lo, hi = 0, len(status)
     while lo < hi:
         mid = (lo + hi) // 2
-        if status[mid].below(edge):
+        t = status[mid]
+        t1 = t.dx * (py - t.ly)
+        t2 = t.dy * (px - t.lx)
+        det = t1 - t2
+        margin = bound * (abs(t1) + abs(t2)) + 1e-300
+        if det > margin:
+            below = True
+        elif det < -margin:
+            below = False
+        else:
+            below = t is not edge and t.below(edge)
+        if below:
             lo = mid + 1
         else:
             hi = mid
@@ -243,7 +261,7 @@ def polygon_defect(polygon: tuple[Point, ...]) -> str | None:
         incident = (edges[v - 1], edges[v])
         for e in incident:
             if e.right == point:
-                at = _position(status, e)
+                at = _position(status, e, point)
                 if at >= len(status) or status[at] is not e:  # order ties between touching edges
                     at = status.index(e)
                 status.pop(at)
@@ -253,7 +271,7 @@ def polygon_defect(polygon: tuple[Point, ...]) -> str | None:
                         return found
         for e in incident:
             if e.left == point:
-                lo = _position(status, e)
+                lo = _position(status, e, point)
                 status.insert(lo, e)
                 for k in (lo - 1, lo + 1):
                     if 0 <= k < len(status):
