@@ -1,12 +1,17 @@
-"""The map editor's JSON API, apart from HTTP: load, validate, save and plan one map file.
+"""The map editor's JSON API, apart from HTTP: load, validate, save and plan one map file, or edit its text.
 
 The page exchanges worlds as the ``ark check --json`` document (``ark.world.jsonio``). Saving runs the
 same validation as ``ark check`` (the model's semantic rules, then the canonical text parsed back and
-compared with the world it came from) and writes nothing unless every check passes; the file is then
-replaced atomically (temporary file in the same directory, fsync, ``os.replace``) after the previous
-version has been kept as ``MAP.bak``. A lock serialises saves, and a save may name the version it was
-based on (``base``, the SHA-256 of the file's bytes) so that one page cannot silently overwrite another's
-save. No request names a path: the one file this object was made for is the only one it writes.
+compared with the world it came from) and writes nothing unless every check passes. The text written is
+the file's own text with only the edited parts reprinted (``ark.world.source``), so comments, order, blank
+lines, units and number spelling survive; a save that changes nothing writes nothing. A real change
+replaces the file atomically (temporary file in the target's directory, fsync, ``os.replace``, permission
+bits kept) after the previous version has been kept as ``MAP.bak``; a symlinked MAP is written through to
+the file it points to (the backup sits beside that file). A lock serialises saves, and a save may name the
+version it was based on (``base``, the SHA-256 of the file's bytes) so that one page cannot silently
+overwrite another's save. A map whose text does not parse is edited as text (``source``, ``parse``,
+``save_source``): the page shows the text with the error marked until it parses. No request names a path:
+the one file this object was made for is the only one it writes.
 """
 
 from __future__ import annotations
@@ -30,6 +35,7 @@ from ark.world.jsonio import world_from_json, world_to_json
 from ark.world.model import World
 from ark.world.parser import parse_world
 from ark.world.printer import print_world
+from ark.world.source import SourceMap
 from ark.world.validate import problems
 
 __all__ = [
@@ -248,11 +254,21 @@ class MapDocument:
         metrics: tuple[str, ...] | None = None,
     ) -> None:
         self.path = Path(path).absolute()
-        self.backup = self.path.with_name(self.path.name + ".bak")
         self._initial = initial
         self._planner = find_planner() if planner == "auto" else planner
         self._metrics = metrics if metrics is not None else planner_metrics() if self._planner else ()
         self._lock = threading.Lock()
+
+    @property
+    def target(self) -> Path:
+        """The file a save writes: ``path`` with every symlink resolved (a link is written through)."""
+        return Path(os.path.realpath(self.path))
+
+    @property
+    def backup(self) -> Path:
+        """``MAP.bak`` beside the target: the version before the last save that changed the file."""
+        target = self.target
+        return target.with_name(target.name + ".bak")
 
     # -- reading -----------------------------------------------------------------------------------
 
@@ -316,28 +332,118 @@ class MapDocument:
         if unknown:
             return Reply(400, {"ok": False, "problems": [_problem(None, unknown)]})
         checked = check_world(_field(body, "world"), path=self.path.name)
-        if not checked.ok or checked.text is None:
+        if not checked.ok or checked.text is None or checked.world is None:
             return Reply(422, {"ok": False, "problems": list(checked.problems)})
-        new = checked.text.encode("utf-8")
         base = body.get("base") if isinstance(body, Mapping) else None
         if base is not None and not isinstance(base, str):
             return Reply(400, {"ok": False, "problems": [_problem(None, "'base' must be a version string")]})
         with self._lock:
             current = self._read()
             if base is not None and base != digest(current):
-                message = "the file changed on disk since it was loaded; reload before saving"
-                return Reply(409, {"ok": False, "problems": [_problem(None, message)], "base": digest(current)})
-            if current == new:
-                return Reply(200, {"ok": True, "base": digest(new), "unchanged": True})
-            try:
-                mode = self.path.stat().st_mode & 0o777 if current is not None else _default_mode()
-                if current is not None:
-                    _atomic_write(self.backup, current, mode)
-                _atomic_write(self.path, new, mode)
-            except OSError as err:
-                message = f"cannot write {self.path.name}: {err.strerror or err}"
+                return self._changed_on_disk(current)
+            text, saved = self._lossless(current, checked.world, checked.text)
+            if saved is None:
+                message = "internal error: the edited text does not read back as the world drawn; nothing written"
                 return Reply(500, {"ok": False, "problems": [_problem(None, message)]})
+            reply = self._write(current, text.encode("utf-8"))
+        if reply.status == 200 and saved != checked.world:
+            # Only in a file not in metres: a length no decimal in its unit reads back to exactly.
+            reply.body.update(adjusted=True, world=world_to_json(saved))
+        return reply
+
+    def _lossless(self, current: bytes | None, world: World, canonical: str) -> tuple[str, World | None]:
+        """The text to save for ``world``: the current file's text with only the edited parts reprinted
+        (the canonical text when there is no file or it does not parse), and the world it reads back to
+        (None when it does not read back to ``world``, up to a unit's rounding)."""
+        try:
+            source = SourceMap.parse(current.decode("utf-8"), str(self.path)) if current is not None else None
+        except (UnicodeDecodeError, MapError):
+            source = None
+        if source is None:
+            return canonical, world
+        try:
+            text = source.rewrite(world)
+        except ArkError:  # an edited part the language cannot spell (check_world has ruled this out)
+            return canonical, None
+        try:
+            again = parse_world(text, path=str(self.path))
+        except MapError:
+            return text, None
+        if again == world or (source.spans.scale != 1.0 and _near(again, world)):
+            return text, again
+        return text, None
+
+    def _changed_on_disk(self, current: bytes | None) -> Reply:
+        message = "the file changed on disk since it was loaded; reload before saving"
+        return Reply(409, {"ok": False, "problems": [_problem(None, message)], "base": digest(current)})
+
+    def _write(self, current: bytes | None, new: bytes) -> Reply:
+        """Write ``new`` unless it is what the file holds (call with the lock held); ``.bak`` keeps ``current``."""
+        if current == new:
+            return Reply(200, {"ok": True, "base": digest(new), "unchanged": True})
+        target = self.target
+        try:
+            mode = target.stat().st_mode & 0o777 if current is not None else _default_mode()
+            if current is not None:
+                _atomic_write(self.backup, current, mode)
+            _atomic_write(target, new, mode)
+        except OSError as err:
+            message = f"cannot write {self.path.name}: {err.strerror or err}"
+            return Reply(500, {"ok": False, "problems": [_problem(None, message)]})
         return Reply(200, {"ok": True, "base": digest(new), "unchanged": False, "backup": current is not None})
+
+    # -- the text view -----------------------------------------------------------------------------
+
+    def source(self) -> Reply:
+        """``GET /api/source``: the file's text, its version tag and its first error (empty when it parses).
+
+        A map not written yet answers the canonical text of its initial world.
+        """
+        with self._lock:
+            data = self._read()
+        if data is None:
+            if self._initial is None:
+                return Reply(404, {"ok": False, "reason": "no such file"})
+            text = print_world(self._initial)
+        else:
+            try:
+                text = data.decode("utf-8")
+            except UnicodeDecodeError as err:
+                message = f"the file is not UTF-8 text ({err.reason}); fix it outside the editor"
+                return Reply(409, {"ok": False, "reason": message})
+        return Reply(
+            200,
+            {"ok": True, "text": text, "base": digest(data), "file": self.path.name, "problems": _text_problems(text, self.path.name)},
+        )
+
+    def parse(self, body: object) -> Reply:
+        """``POST /api/parse`` with ``{"text": ...}``: the text's first error, positioned (empty when it parses)."""
+        unknown = _unknown_keys(body, {"text"})
+        text = _field(body, "text")
+        if unknown or not isinstance(text, str):
+            return Reply(400, {"ok": False, "problems": [_problem(None, unknown or "'text' must be a string")]})
+        found = _text_problems(text, self.path.name)
+        return Reply(200, {"ok": not found, "problems": found})
+
+    def save_source(self, body: object) -> Reply:
+        """``POST /api/source`` with ``{"text": ..., "base": tag?}``: save text that parses, as it is.
+
+        Text with an error answers 422 with the error (line and column) and writes nothing; otherwise the save
+        is written like a drawn one (unchanged text writes nothing, ``.bak``, atomic, through symlinks).
+        """
+        unknown = _unknown_keys(body, {"text", "base"})
+        text, base = _field(body, "text"), _field(body, "base")
+        if unknown or not isinstance(text, str) or (base is not None and not isinstance(base, str)):
+            why = unknown or "'text' must be a string and 'base' a version string"
+            return Reply(400, {"ok": False, "problems": [_problem(None, why)]})
+        found = _text_problems(text, self.path.name)
+        if found:
+            return Reply(422, {"ok": False, "problems": found})
+        with self._lock:
+            current = self._read()
+            if base is not None and base != digest(current):
+                return self._changed_on_disk(current)
+            return self._write(current, text.encode("utf-8"))
 
     def plan(self, body: object) -> Reply:
         """``POST /api/plan`` with ``{"world", "start", "goal", "metric"?}``.
@@ -367,6 +473,30 @@ class MapDocument:
         length = _number(getattr(result, "length_m", None))
         reason = str(result.reason or "")
         return Reply(200, {"ok": bool(result.ok), "reason": reason, "cost": cost, "length_m": length, "poses": poses})
+
+
+def _text_problems(text: str, path: str) -> list[JSON]:
+    """The text's first error as a one-element problem list (line and column set), empty when it parses."""
+    try:
+        parse_world(text, path=path)
+    except MapError as err:
+        return [_problem(None, err.message, err.line, err.column)]
+    return []
+
+
+def _near(a: World, b: World) -> bool:
+    """``a`` and ``b`` differ at most by a length's rounding in a unit (relative 1e-12), nothing else."""
+
+    def close(x: object, y: object) -> bool:
+        if isinstance(x, float) and isinstance(y, float):
+            return math.isclose(x, y, rel_tol=1e-12, abs_tol=1e-300)
+        if isinstance(x, list) and isinstance(y, list):
+            return len(x) == len(y) and all(close(u, v) for u, v in zip(x, y, strict=True))
+        if isinstance(x, dict) and isinstance(y, dict):
+            return x.keys() == y.keys() and all(close(x[k], y[k]) for k in x)
+        return x == y
+
+    return close(world_to_json(a), world_to_json(b))
 
 
 def _field(body: object, name: str) -> object:

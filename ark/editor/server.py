@@ -1,7 +1,8 @@
 """The map editor's HTTP server: the page's static files and the JSON API, on 127.0.0.1 only.
 
 Routes: ``GET /`` (the page), ``GET /static/NAME`` (a file shipped in ``ark/editor/static``),
-``GET /api/world``, ``POST /api/validate``, ``POST /api/save``, ``POST /api/plan``. Everything else is 404,
+``GET /api/world``, ``POST /api/validate``, ``POST /api/save``, ``POST /api/plan``, and for the text view
+``GET /api/source``, ``POST /api/parse``, ``POST /api/source``. Everything else is 404,
 and a path with a ``..`` or ``.`` segment, a backslash, a NUL or a doubled slash (raw or percent-encoded)
 is refused with 403 before routing. Static names are looked up among the files the package ships, never
 joined onto a filesystem path, so no request can read outside them.
@@ -139,6 +140,8 @@ class _Handler(BaseHTTPRequestHandler):
             self._static(unquote(path[len("/static/") :]))
         elif path == "/api/world":
             self._reply(self.server.document.get_world())
+        elif path == "/api/source":
+            self._reply(self.server.document.source())
         else:
             self._error(HTTPStatus.NOT_FOUND, "no such page")
 
@@ -158,6 +161,8 @@ class _Handler(BaseHTTPRequestHandler):
             "/api/validate": self.server.document.validate,
             "/api/save": self.server.document.save,
             "/api/plan": self.server.document.plan,
+            "/api/parse": self.server.document.parse,
+            "/api/source": self.server.document.save_source,
         }
         action = routes.get(urlsplit(self.path).path)
         if action is None:

@@ -21,7 +21,7 @@ from ark.errors import MapError
 from ark.world.model import UNITS, Cylinder, Door, DoorState, Landmark, Place, Point, Region, Wall, World
 from ark.world.validate import located_problems
 
-__all__ = ["MAX_CHARS", "decode", "load_world", "parse_world"]
+__all__ = ["MAX_CHARS", "Spans", "decode", "load_world", "parse_spans", "parse_world"]
 
 # Larger inputs are refused up front: 8 Mi characters hold some 100 000 walls, far more than any
 # building needs, while the parse tree of a bigger file would take minutes and gigabytes.
@@ -134,6 +134,24 @@ class _Pos:
     column: int
 
 
+@dataclass(frozen=True, slots=True)
+class Spans:
+    """Where a parsed world's parts lie in its text, as ``(start, end)`` character offsets.
+
+    ``header`` maps ``landscape`` (the name token), ``unit``, ``width``, ``height`` and ``elevation`` (whole
+    header lines, ``;`` included) to their spans; ``items`` maps each item tuple of ``World`` (``places``,
+    ``obstacles``, ...) to one span per item in model order, from its keyword to its final ``;``;
+    ``begin`` and ``end`` are the spans of the ``begin`` keyword and of the ``end`` closing the item list;
+    ``scale`` is metres per unit of the file's ``unit``.
+    """
+
+    header: dict[str, tuple[int, int]]
+    items: dict[str, tuple[tuple[int, int], ...]]
+    begin: tuple[int, int]
+    end: tuple[int, int]
+    scale: float
+
+
 def _pos(node: Tree[Token] | Token) -> _Pos:
     if isinstance(node, Token):
         return _Pos(node.line or 1, node.column or 1)
@@ -211,6 +229,9 @@ class _Builder:
         self.scale = 1.0
         self.header: dict[str, _Pos] = {}
         self.items: dict[str, list[_Pos]] = {k: [] for k in ("places", "obstacles", "landmarks", "regions", "doors")}
+        self.header_spans: dict[str, tuple[int, int]] = {}
+        self.item_spans: dict[str, list[tuple[int, int]]] = {k: [] for k in self.items}
+        self.begin_span = (0, 0)
 
     def num(self, token: Token, length: bool = True) -> float:
         value = float(str(token))  # the grammar admits only valid decimal literals
@@ -245,11 +266,14 @@ class _Builder:
         begin = next(c for c in children if isinstance(c, Token) and c.type == "BEGIN")
         items = [c for c in children if isinstance(c, Tree) and c.data in _ITEM_RULES]
         self.header["landscape"] = _pos(children[0])
+        self.header_spans["landscape"] = (children[0].start_pos or 0, children[0].end_pos or 0)
+        self.begin_span = (begin.start_pos or 0, begin.end_pos or 0)
         for h in headers:
             if h.data in self.header:
                 first = self.header[str(h.data)]
                 raise self.error(_pos(h), f"duplicate '{h.data}' header (first given on line {first.line})")
             self.header[str(h.data)] = _pos(h)
+            self.header_spans[str(h.data)] = (h.meta.start_pos, h.meta.end_pos)
         for h in headers:
             if h.data == "unit":
                 self.scale = UNITS[str(h.children[0]).lower()]
@@ -267,6 +291,7 @@ class _Builder:
             kind, value = self.item(item)
             parts[kind].append(value)
             self.items[kind].append(_pos(item))
+            self.item_spans[kind].append((item.meta.start_pos, item.meta.end_pos))
         return World(
             landscape=landscape,
             x_range=spans["width"],
@@ -316,8 +341,7 @@ class _Builder:
             raise MapError(str(problem), path=self.path, line=line, column=column)
 
 
-def parse_world(text: str, path: str = "<string>") -> World:
-    """Parse world-language ``text`` into a ``World`` in metres; raises ``MapError`` on any bad input."""
+def _parse(text: str, path: str) -> tuple[World, _Builder]:
     if not isinstance(text, str):
         raise MapError(f"expected text, got {type(text).__name__}", path=path, line=1, column=1)
     if len(text) > MAX_CHARS:
@@ -328,7 +352,31 @@ def parse_world(text: str, path: str = "<string>") -> World:
     builder = _Builder(path)
     world = builder.build(tree)
     builder.check(world)
-    return world
+    return world, builder
+
+
+def parse_world(text: str, path: str = "<string>") -> World:
+    """Parse world-language ``text`` into a ``World`` in metres; raises ``MapError`` on any bad input."""
+    return _parse(text, path)[0]
+
+
+# After the last item only blanks and comments may come before the closing ``end``.
+_GAP = re.compile(r"(?:\s+|\{[^}]*\}|\(\*[\s\S]*?\*\))*")
+
+
+def parse_spans(text: str, path: str = "<string>") -> tuple[World, Spans]:
+    """``parse_world(text)`` and where each of its parts lies in ``text`` (for edits that keep the rest)."""
+    world, b = _parse(text, path)
+    last = max((end for spans in b.item_spans.values() for _, end in spans), default=b.begin_span[1])
+    close = _GAP.match(text, last)
+    at = close.end() if close else last
+    return world, Spans(
+        header=dict(b.header_spans),
+        items={k: tuple(v) for k, v in b.item_spans.items()},
+        begin=b.begin_span,
+        end=(at, at + 3),
+        scale=b.scale,
+    )
 
 
 def decode(data: bytes, path: str) -> str:

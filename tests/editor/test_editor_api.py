@@ -178,8 +178,9 @@ def _with_wall(world_json: dict[str, Any], name: str, start: list[float], end: l
     return data
 
 
-def test_edit_save_writes_canonical_text_and_keeps_backup(served: tuple[Client, MapDocument]) -> None:
-    """EDIT-3: a valid save writes the canonical printer's text and keeps the previous file as MAP.bak."""
+def test_edit_save_appends_new_items_and_keeps_backup(served: tuple[Client, MapDocument]) -> None:
+    """EDIT-3, EDIT-10: a save keeps the file's text, adds the new item at the end of the item list, and
+    keeps the previous file as MAP.bak."""
     client, document = served
     original = document.path.read_bytes()
     loaded = client.get("/api/world").json()
@@ -189,7 +190,8 @@ def test_edit_save_writes_canonical_text_and_keeps_backup(served: tuple[Client, 
     assert answer.status == 200, answer.body
     expected = World(**{**_fields(SMALL), "obstacles": (*SMALL.obstacles, Wall("w2", (1.0, 6.0), (3.0, 6.0)))})
     text = document.path.read_text(encoding="utf-8")
-    assert text == print_world(expected)
+    added = "  obstacle w2: wall;\n    extent (1.0, 6.0) to (3.0, 6.0);\n  end;\nend.\n"
+    assert text == original.decode("utf-8").removesuffix("end.\n") + added
     assert parse_world(text) == expected
     assert document.backup.read_bytes() == original
     assert answer.json()["base"] == hashlib.sha256(text.encode()).hexdigest()
@@ -294,10 +296,10 @@ def test_edit_concurrent_saves_are_serialised(served: tuple[Client, MapDocument]
     for t in threads:
         t.join(30)
     assert statuses == [200] * count
-    candidates = {print_world(_world_of(w)) for w in worlds}
-    final = document.path.read_text(encoding="utf-8")
+    candidates = {_world_of(w) for w in worlds}
+    final = parse_world(document.path.read_text(encoding="utf-8"))
     assert final in candidates
-    assert document.backup.read_text(encoding="utf-8") in candidates - {final}
+    assert parse_world(document.backup.read_text(encoding="utf-8")) in candidates - {final}
     assert _dir_listing(document.path) == ["small.ark", "small.ark.bak"]
 
 
@@ -321,7 +323,7 @@ def test_edit_concurrent_saves_on_one_base_let_exactly_one_win(served: tuple[Cli
         t.join(30)
     winners = [i for i, status in results if status == 200]
     assert len(winners) == 1 and sorted(s for _, s in results) == [200] + [409] * (count - 1)
-    assert document.path.read_text(encoding="utf-8") == print_world(_world_of(worlds[winners[0]]))
+    assert parse_world(document.path.read_text(encoding="utf-8")) == _world_of(worlds[winners[0]])
     assert document.backup.read_text(encoding="utf-8") == print_world(SMALL)
 
 
