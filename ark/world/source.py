@@ -6,7 +6,7 @@ blank lines, order, units, number spelling). An edited item is printed in place,
 indentation of its first line (on one line if it was on one line); a deleted item is cut out with its own
 line(s) only, so a comment sharing a line with it survives; new items go at the end of the item list, just
 before the closing ``end.``. Items are matched by kind and name, then the unmatched ones of a kind in order
-(a renamed item is edited in place). Rewriting the world the text already holds returns the text unchanged.
+when of one type (a renamed item is edited in place). Rewriting the world the text already holds returns the text unchanged.
 """
 
 from __future__ import annotations
@@ -163,7 +163,7 @@ class SourceMap:
 
 def _match(old: Sequence[Item], new: Sequence[Item]) -> dict[int, int]:
     """Old index -> new index of the items that stay: same name first, then, between two such pairs, the
-    unmatched items of either side in order (an item renamed, or replaced by another, in place)."""
+    unmatched items of either side in order when they are of one type (a renamed item, edited in place)."""
     index = {item.name: i for i, item in enumerate(old)}
     named = {}
     for j, item in enumerate(new):
@@ -177,5 +177,7 @@ def _match(old: Sequence[Item], new: Sequence[Item]) -> dict[int, int]:
             continue  # the named pairs cross: leave the gap unpaired, the caller rewrites the kind
         gap_old = [i for i in range(i0 + 1, i1) if i not in named]
         gap_new = [j for j in range(j0 + 1, j1) if j not in named.values()]
-        pairs.update(zip(gap_old, gap_new, strict=False))
+        for i, j in zip(gap_old, gap_new, strict=False):
+            if type(old[i]) is type(new[j]):
+                pairs[i] = j
     return pairs
