@@ -2,7 +2,8 @@
 
 The command opens nothing but the listening socket: it prints the page's address and serves until
 interrupted. A MAP that does not exist yet starts as an empty world of ``--size W H`` metres and is
-created by the first save. A MAP that does not parse is reported as ``ark check`` reports it (exit 2).
+created by the first save. A MAP with an error is reported as ``ark check`` reports it and opened in the
+page's text view, where it can be fixed; a MAP that cannot be read as text exits 2.
 """
 
 from __future__ import annotations
@@ -55,19 +56,24 @@ def run(args: argparse.Namespace) -> int:
     if path.suffix.lower() in (".yaml", ".yml"):
         print(f"ark edit: {path}: the editor edits .ark worlds, not ROS occupancy maps", file=sys.stderr)
         return 2
+    broken = False
     try:
         initial = None if path.exists() else blank_world(path, *args.size)
         document = MapDocument(path, initial=initial)
         document.load()
     except MapError as err:
         _report(err)
-        return 2
+        if not err.line:  # unreadable, or not text: nothing the page could show
+            return 2
+        broken = True  # the page opens the text view with the error marked
     try:
         server = EditorServer(document, args.port, quiet=True)
     except OSError as err:
         print(f"ark edit: cannot listen on 127.0.0.1:{args.port}: {err.strerror or err}", file=sys.stderr)
         return 2
     state = "editing" if initial is None else "new map (written on first save)"
+    if broken:
+        state = "has errors: opened as text"
     print(f"ark edit: {path} ({state}) at {server.url}  (Ctrl-C to stop)", flush=True)
     try:
         server.serve_forever()

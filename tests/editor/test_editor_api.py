@@ -538,7 +538,7 @@ def test_edit_item_at_line() -> None:
 
 
 def test_edit_cli_serves_and_reports_bad_input(small_map: Path, tmp_path: Path) -> None:
-    """EDIT-1: `ark edit MAP --port 0` serves the map on 127.0.0.1; a broken map or a .yaml exits 2."""
+    """EDIT-1: `ark edit MAP --port 0` serves the map on 127.0.0.1; a map that is not text or a .yaml exits 2."""
     proc = subprocess.Popen(
         [sys.executable, "-m", "ark.cli", "edit", str(small_map), "--port", "0"],
         stdout=subprocess.PIPE,
@@ -563,10 +563,37 @@ def test_edit_cli_serves_and_reports_bad_input(small_map: Path, tmp_path: Path) 
 
     from ark.cli import main
 
-    broken = tmp_path / "broken.ark"
-    broken.write_text(
-        "landscape b;\nwidth 0 to 5;\nheight 0 to 5;\nbegin\n  obstacle w: wall;\nend.\n", encoding="utf-8"
-    )
-    assert main(["edit", str(broken), "--port", "0"]) == 2
+    unreadable = tmp_path / "binary.ark"
+    unreadable.write_bytes(b"landscape \xff;\n")
+    assert main(["edit", str(unreadable), "--port", "0"]) == 2
     assert main(["edit", str(tmp_path / "map.yaml"), "--port", "0"]) == 2
     assert main(["edit", str(small_map), "--port", "70000"]) == 2
+
+
+def test_edit_12_cli_opens_a_map_with_errors_as_text(tmp_path: Path) -> None:
+    """EDIT-12: `ark edit` on a map with a syntax error reports it and serves the text view."""
+    broken = tmp_path / "broken.ark"
+    broken.write_text("landscape b;\nwidth 0 to 5;\nheight 0 to 5;\nbegin\n  obstacle w: wall;\nend.\n", encoding="utf-8")
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "ark.cli", "edit", str(broken), "--port", "0"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert proc.stdout is not None and proc.stderr is not None
+        line = proc.stdout.readline()
+        assert "opened as text" in line and "http://127.0.0.1:" in line, line
+        assert "broken.ark:6:1: error:" in proc.stderr.readline()
+        port = int(line.split("http://127.0.0.1:")[1].split("/")[0])
+        conn = http.client.HTTPConnection("127.0.0.1", port, timeout=10)
+        conn.request("GET", "/api/source", headers={"Host": f"127.0.0.1:{port}"})
+        body = json.loads(conn.getresponse().read())
+        assert body["problems"][0]["line"] == 6 and body["text"] == broken.read_text(encoding="utf-8")
+        conn.close()
+    finally:
+        proc.terminate()
+        proc.wait(10)
+        for stream in (proc.stdout, proc.stderr):
+            if stream is not None:
+                stream.close()
