@@ -389,3 +389,30 @@ def test_editor_browser_typing_survives_validation_answer(editor: tuple[Any, Pat
     _save(page, "saved small.ark")
     assert load_world(path).obstacles[1] == Cylinder("p1", (8.0, 2.0), 0.75)
     assert errors == []
+
+
+def test_editor_browser_text_view_fixes_a_broken_map(browser: Any, tmp_path: Path) -> None:
+    """EDIT-12: a map with a syntax error opens as text with the error marked; fixing it there and going
+    back to drawing saves the text as typed and shows the map."""
+    path = tmp_path / "broken.ark"
+    broken = print_world(SMALL).replace("radius 0.5;", "radius 0.5")
+    path.write_text(broken, encoding="utf-8")
+    line = broken.splitlines().index("  end;", broken.splitlines().index("    radius 0.5")) + 1
+    for page, _, errors in _open(browser, MapDocument(path, planner=None)):
+        assert page.evaluate("window.arkEditor.sourceMode()")
+        problem = page.evaluate("window.arkEditor.sourceProblem()")
+        assert problem["line"] == line and "expected ';'" in problem["message"]
+        shown = page.text_content("#source-error") or ""
+        assert f"line {line}, column 3" in shown and "^" in shown
+        selected = page.evaluate("() => { const a = document.getElementById('source-text'); return a.selectionStart; }")
+        assert broken[selected:].startswith("end;")
+        page.click("#source-save")  # still broken: refused, nothing written
+        page.wait_for_function("() => document.getElementById('message').textContent.includes('not saved')")
+        assert path.read_text(encoding="utf-8") == broken
+        fixed = broken.replace("radius 0.5\n", "radius 0.5; { fixed by hand }\n")
+        page.fill("#source-text", fixed)
+        page.click("#source-back")
+        page.wait_for_function("() => !window.arkEditor.sourceMode() && window.arkEditor.idle()", timeout=15000)
+        assert path.read_text(encoding="utf-8") == fixed
+        assert page.evaluate("window.arkEditor.world().obstacles.length") == len(SMALL.obstacles)
+        assert [e for e in errors if "status of 409" not in e] == []

@@ -37,6 +37,10 @@
     validateSeq: 0,
     requests: 0, // server calls in flight
     ready: false,
+    sourceMode: false, // the text view is shown instead of the drawing
+    sourceBase: "",
+    sourceSaved: "",
+    sourceProblem: null,
   };
 
   // ---------------------------------------------------------------- helpers
@@ -953,8 +957,111 @@
     }
   }
 
+  // ---------------------------------------------------------------- text view
+
+  function lineOffset(text, line, column) {
+    let at = 0;
+    for (let l = 1; l < line; l += 1) {
+      const next = text.indexOf("\n", at);
+      if (next < 0) return text.length;
+      at = next + 1;
+    }
+    return Math.min(text.length, at + Math.max(0, column - 1));
+  }
+
+  // Shows the text's first error (line, column, message, the line with a caret) and selects it in the text.
+  function showSourceProblems(problems) {
+    const box = $("source-error");
+    const area = $("source-text");
+    box.hidden = false;
+    const p = problems && problems[0];
+    state.sourceProblem = p || null;
+    if (!p) {
+      box.className = "ok";
+      box.textContent = "no errors: the text reads as a map";
+      return;
+    }
+    box.className = "";
+    const lines = area.value.split("\n");
+    const source = p.line ? lines[p.line - 1] || "" : "";
+    const caret = p.line ? "\n" + source + "\n" + " ".repeat(Math.max(0, p.column - 1)) + "^" : "";
+    box.textContent = (p.line ? `line ${p.line}, column ${p.column}: ` : "") + p.message + caret;
+    if (p.line) {
+      const at = lineOffset(area.value, p.line, p.column);
+      area.focus();
+      area.setSelectionRange(at, Math.min(area.value.length, at + 1));
+      const height = parseFloat(getComputedStyle(area).lineHeight) || 18;
+      area.scrollTop = Math.max(0, (p.line - 5) * height);
+    }
+  }
+
+  function setSourceMode(on) {
+    state.sourceMode = on;
+    $("source-view").hidden = !on;
+    document.querySelector("main").classList.toggle("source-mode", on);
+    for (const b of document.querySelectorAll("#toolbar button")) b.disabled = on && b.id !== "text-view";
+    $("text-view").disabled = on;
+    if (!on) updateButtons();
+  }
+
+  async function openSource() {
+    if (state.world && worldText() !== state.savedText) {
+      setMessage("save or undo the drawing's changes before editing the text", "error");
+      return;
+    }
+    const { status, data } = await call("/api/source");
+    if (status !== 200) {
+      setMessage("cannot read the map's text: " + (data.reason || `error ${status}`), "error");
+      return;
+    }
+    $("source-text").value = data.text;
+    state.sourceBase = data.base;
+    state.sourceSaved = data.text;
+    $("file-name").textContent = data.file;
+    setSourceMode(true);
+    showSourceProblems(data.problems);
+    setMessage(data.problems.length ? "the map has an error: fix the text, then go back to drawing" : "editing the text");
+    state.ready = true;
+  }
+
+  async function checkSource() {
+    const { data } = await call("/api/parse", { text: $("source-text").value });
+    showSourceProblems(data.problems);
+    return Boolean(data.ok);
+  }
+
+  async function saveSource() {
+    const text = $("source-text").value;
+    const { status, data } = await call("/api/source", { text, base: state.sourceBase });
+    if (status === 200) {
+      state.sourceBase = data.base;
+      state.sourceSaved = text;
+      showSourceProblems([]);
+      setMessage(data.unchanged ? "saved (no change)" : `saved ${state.fileName || "the map"}`, "good");
+      return true;
+    }
+    if (status === 422) showSourceProblems(data.problems);
+    const why = (data.problems && data.problems[0] && data.problems[0].message) || data.reason || `error ${status}`;
+    setMessage("not saved: " + why, "error");
+    return false;
+  }
+
+  async function backToDrawing() {
+    if (!(await checkSource())) {
+      setMessage("fix the error first: only a map without errors can be drawn", "error");
+      return;
+    }
+    if ($("source-text").value !== state.sourceSaved && !(await saveSource())) return;
+    setSourceMode(false);
+    await load();
+  }
+
   async function load() {
     const { status, data } = await call("/api/world");
+    if (status === 409 && data.problems && data.problems[0] && data.problems[0].line) {
+      await openSource();
+      return;
+    }
     if (status !== 200) {
       const why = (data.problems && data.problems[0] && data.problems[0].message) || data.reason || `error ${status}`;
       setMessage("cannot load the map: " + why, "error");
@@ -1073,6 +1180,13 @@
   function onKeyDown(event) {
     const typing = /^(INPUT|TEXTAREA|SELECT)$/.test(event.target.tagName);
     const mod = event.ctrlKey || event.metaKey;
+    if (state.sourceMode) {
+      if (mod && event.key.toLowerCase() === "s") {
+        event.preventDefault();
+        saveSource();
+      }
+      return; // the text view owns the keyboard
+    }
     if (mod && event.key.toLowerCase() === "s") {
       event.preventDefault();
       if (typing) event.target.blur();
@@ -1124,6 +1238,10 @@
     $("redo").addEventListener("click", redo);
     $("delete").addEventListener("click", deleteSelection);
     $("save").addEventListener("click", save);
+    $("text-view").addEventListener("click", openSource);
+    $("source-check").addEventListener("click", checkSource);
+    $("source-save").addEventListener("click", saveSource);
+    $("source-back").addEventListener("click", backToDrawing);
     $("fit").addEventListener("click", fit);
     svg.addEventListener("pointerdown", onPointerDown);
     svg.addEventListener("pointermove", onPointerMove);
@@ -1161,6 +1279,8 @@
     problems: () => clone(state.problems),
     view: () => clone(state.view),
     history: () => ({ undo: state.undo.length, redo: state.redo.length }),
+    sourceMode: () => state.sourceMode,
+    sourceProblem: () => clone(state.sourceProblem),
   };
 
   init();
