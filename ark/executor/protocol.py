@@ -12,7 +12,7 @@ Replies: ``OK`` followed by zero or more numbers, ``MOVING``, ``GOAL``, ``BLOCKE
 Coordinates are metres; ``theta`` on the wire is in degrees (counter-clockwise from +x), converted to and
 from the radians of :class:`~ark.types.Pose` here, at the edge. Numbers are plain decimals (``-1.5``,
 ``2``, ``.5``, ``1e-3``); ``nan``, ``inf``, hex and underscores are refused, and so is a value whose
-magnitude exceeds :data:`MAX_COORDINATE`. Malformed input raises :class:`~ark.errors.ProtocolError` with a
+magnitude exceeds :data:`MAX_COORDINATE`; requests are ASCII, so digits of other scripts are refused too. Malformed input raises :class:`~ark.errors.ProtocolError` with a
 one-line reason, which the server sends back as ``ERR <reason>``.
 """
 
@@ -58,7 +58,8 @@ MAX_GOALS = 256
 MAX_COORDINATE = 1.0e6
 """Largest accepted magnitude of a coordinate (metres) or heading (degrees): far beyond any map."""
 
-_NUMBER = re.compile(r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?\Z")
+# ASCII digits only: without re.ASCII, \d (and float()) would also take Arabic-Indic or full-width digits.
+_NUMBER = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z", re.ASCII)
 _REASON_MAX = 200
 
 
@@ -160,10 +161,17 @@ def _strip_line(line: str) -> str:
 
 
 def parse_request(line: str) -> Request:
-    """Parse one request line (trailing ``\\n`` / ``\\r\\n`` allowed); raise :class:`ProtocolError` if malformed."""
+    """Parse one request line (trailing ``\\n`` / ``\\r\\n`` allowed); raise :class:`ProtocolError` if malformed.
+
+    Requests are ASCII: any other character (a digit of another script, a full-width letter, a non-breaking
+    space) is refused, naming its code point.
+    """
     text = _strip_line(line).strip(" \t")
     if not text:
         raise ProtocolError("empty line")
+    if not text.isascii():
+        odd = next(c for c in text if not c.isascii())
+        raise ProtocolError(f"non-ASCII character U+{ord(odd):04X} in request (requests are ASCII)")
     verb, _, rest = text.replace("\t", " ").partition(" ")
     if verb == "GETPOS":
         _no_args(verb, rest)

@@ -4,14 +4,21 @@ Several clients are served at once. Every request is handled to completion, sync
 event-loop thread, so the controller's state is serialised: no two requests (and no reactive cycle run by a
 ``background`` task on the same loop) interleave. Lines longer than :data:`~ark.executor.protocol.MAX_LINE`
 bytes, bytes that are not UTF-8, and malformed requests get ``ERR <reason>`` and the connection keeps being
-served with the state untouched; a client silent for ``idle_timeout`` seconds gets ``ERR idle timeout`` and
-is disconnected.
+served with the state untouched.
+
+Slow and idle clients cannot hold the server: a line must be complete within ``line_timeout`` seconds of its
+first byte (else ``ERR line timeout``); a client that has had no request answered without ERR for
+``idle_timeout`` seconds is idle, whatever bytes it trickles (``ERR idle timeout``); and when every slot is
+taken, a new client takes the slot of the client idle longest, if that one has been idle for at least
+``evict_after`` seconds (it is sent ``ERR evicted: idle while the server is full``), and is refused with
+``ERR too many clients`` only when every client is active.
 """
 
 from __future__ import annotations
 
 import asyncio
 import contextlib
+import math
 import threading
 import time
 from collections.abc import Awaitable, Callable
@@ -93,14 +100,20 @@ class ReactiveServer:
     max_line: int = MAX_LINE
     max_clients: int = 16
     background: Background | None = None
+    line_timeout: float = 10.0
+    evict_after: float = 5.0
     clients: int = field(default=0, init=False)
+    evictions: int = field(default=0, init=False)
     requests: int = field(default=0, init=False)
     _server: asyncio.Server | None = field(default=None, init=False, repr=False)
     _task: asyncio.Task[None] | None = field(default=None, init=False, repr=False)
+    _sessions: list[_Session] = field(default_factory=list, init=False, repr=False)
 
     def __post_init__(self) -> None:
-        if self.idle_timeout <= 0 or self.max_line < 16 or self.max_clients < 1:
-            raise InvalidArgument("idle_timeout must be > 0, max_line >= 16, max_clients >= 1")
+        if not (self.idle_timeout > 0 and self.line_timeout > 0 and self.evict_after >= 0):
+            raise InvalidArgument("idle_timeout and line_timeout must be > 0 and evict_after >= 0")
+        if self.max_line < 16 or self.max_clients < 1:
+            raise InvalidArgument("max_line must be >= 16 and max_clients >= 1")
         self._clock = _default_clock(self.iface)
 
     async def start(self) -> tuple[str, int]:
@@ -141,44 +154,76 @@ class ReactiveServer:
             self._server = None
 
     async def _serve_client(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
-        if self.clients >= self.max_clients:
+        now = time.monotonic()
+        if len(self._sessions) >= self.max_clients and not self._evict_one(now):
             writer.write(b"ERR too many clients\n")
             await _close(writer)
             return
-        self.clients += 1
+        session = _Session(writer, now)
+        self._sessions.append(session)
+        self.clients = len(self._sessions)
         try:
-            await self._converse(reader, writer)
+            await self._converse(reader, session)
         except (ConnectionError, asyncio.IncompleteReadError):
             pass  # the client went away; nothing to answer
         finally:
-            self.clients -= 1
+            if session in self._sessions:
+                self._sessions.remove(session)
+            self.clients = len(self._sessions)
             await _close(writer)
 
-    async def _converse(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
+    def _evict_one(self, now: float) -> bool:
+        """Free the slot of the client idle longest, if idle for ``evict_after``; whether a slot was freed."""
+        victim = min(self._sessions, key=lambda s: s.last_request)
+        if now - victim.last_request < self.evict_after:
+            return False
+        self._sessions.remove(victim)
+        self.clients = len(self._sessions)
+        self.evictions += 1
+        victim.evicted = True
+        with contextlib.suppress(Exception):
+            victim.writer.write(b"ERR evicted: idle while the server is full\n")
+            victim.writer.close()  # its reader sees end of input and its conversation ends
+        return True
+
+    async def _converse(self, reader: asyncio.StreamReader, session: _Session) -> None:
+        writer = session.writer
         buffer = bytearray()
         discarding = False  # inside an over-long line: drop bytes until its newline
-        while True:
+        line_started: float | None = None  # when the first byte of the unfinished line came
+        while not session.evicted:
+            now = time.monotonic()
+            idle_at = session.last_request + self.idle_timeout
+            line_at = math.inf if line_started is None else line_started + self.line_timeout
             try:
-                chunk = await asyncio.wait_for(reader.read(65536), self.idle_timeout)
+                chunk = await asyncio.wait_for(reader.read(65536), max(0.0, min(idle_at, line_at) - now))
             except TimeoutError:
-                writer.write(b"ERR idle timeout\n")
+                reason = "line timeout" if line_at <= idle_at else "idle timeout"
+                writer.write(f"ERR {reason}\n".encode())
                 await writer.drain()
                 return
-            if not chunk:
+            if not chunk or session.evicted:
                 return
+            arrived = time.monotonic()
             buffer += chunk
             replies: list[str] = []
             while (newline := buffer.find(b"\n")) >= 0:
                 raw = bytes(buffer[:newline])
                 del buffer[: newline + 1]
+                line_started = None
                 if discarding or len(raw.rstrip(b"\r")) > self.max_line:
                     discarding = False
                     replies.append("ERR line too long")
                     continue
-                replies.append(self._reply(raw))
+                reply = self._reply(raw)
+                if not reply.startswith("ERR"):
+                    session.last_request = arrived
+                replies.append(reply)
             if len(buffer) > self.max_line + 1:
                 discarding = True
                 buffer.clear()
+            if (buffer or discarding) and line_started is None:
+                line_started = arrived
             if replies:
                 writer.write("".join(r + "\n" for r in replies).encode("utf-8"))
                 await writer.drain()
@@ -190,6 +235,15 @@ class ReactiveServer:
         except UnicodeDecodeError:
             return "ERR line is not UTF-8"
         return handle_line(self.iface, line, self._clock)
+
+
+@dataclass(eq=False)
+class _Session:
+    """One connected client: its writer and when it last had a request answered without ERR."""
+
+    writer: asyncio.StreamWriter
+    last_request: float
+    evicted: bool = False
 
 
 async def _close(writer: asyncio.StreamWriter) -> None:
