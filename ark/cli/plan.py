@@ -21,7 +21,9 @@ import numpy as np
 from ark.errors import InvalidArgument, MapError
 from ark.planner.api import Endpoint, PlanResult, plan
 from ark.planner.lattice import HEADING_COUNTS
+from ark.params import load as load_params
 from ark.planner.metrics import METRICS
+from ark.world.endpoints import check_endpoints, point_of
 from ark.world.loading import load_map
 from ark.world.model import World
 from ark.world.raster import OccupancyRaster
@@ -128,10 +130,14 @@ def run(args: argparse.Namespace) -> int:
         print(f"{path}: error: {err.strerror or err}", file=sys.stderr)
         return 2
     try:
+        start, goal = parse_endpoint(args.start), parse_endpoint(args.goal)
+        if isinstance(map_, World):  # the shared start and goal check: bad input, as in run, sim and serve
+            radius = load_params().radius
+            check_endpoints(map_, radius, start=point_of(map_, start), goal=point_of(map_, goal))
         result = plan(
             map_,
-            parse_endpoint(args.start),
-            parse_endpoint(args.goal),
+            start,
+            goal,
             metric=args.metric,
             resolution=args.resolution,
             headings=args.headings,

@@ -19,6 +19,7 @@ from ark.sim.robot import SimRobot
 from ark.sim.scenario import Scenario
 from ark.sim.world import SimWorld
 from ark.types import Command, Decision, Percept, Pose
+from ark.world.endpoints import check_endpoints
 from ark.world.model import World
 
 __all__ = ["SimSession", "controller_for"]  # controller_for: re-exported from ark.executor.controller
@@ -45,7 +46,9 @@ class SimSession:
         """A session with the robot at ``start``; the controller is told ``start`` with SETPOS.
 
         With people in the scenario the governor allows for them (passive safety), as the simulator does.
+        A start outside the map or in collision raises ``InvalidArgument`` (``check_endpoints``).
         """
+        check_endpoints(world, params.radius, start=(start.x, start.y))
         scen = scenario if scenario is not None else Scenario(start=(start.x, start.y, math.degrees(start.theta)))
         sim = SimWorld(world, scen)
         robot = SimRobot(sim, params, start, seed=scen.seed, noise=scen.noise, specular_deg=scen.specular_deg,

@@ -19,6 +19,7 @@ from ark.executor.planning import GridRoutePlanner
 from ark.executor.supervisor import Supervisor, SupervisorConfig, TaskResult
 from ark.params import RobotParams
 from ark.types import Pose
+from ark.world.endpoints import check_endpoints
 from ark.world.model import World
 
 __all__ = ["TaskRun", "parse_pose", "run_in_process", "run_over", "summary", "target_pose"]
@@ -80,9 +81,12 @@ def run_in_process(
     config: SupervisorConfig | None = None,
     log_path: str | Path | None = None,
 ) -> TaskRun:
-    """Plan and execute from ``start`` to ``goal`` over the simulator (with ``scenario``'s extras, if any)."""
+    """Plan and execute from ``start`` to ``goal`` over the simulator (with ``scenario``'s extras, if any).
+
+    A start or goal outside the map or in collision raises ``InvalidArgument`` (``check_endpoints``)."""
     from ark.executor.simsession import SimSession
 
+    check_endpoints(world, params.radius, start=(start.x, start.y), goal=(goal.x, goal.y))
     session = SimSession.create(world, params, start, scenario)
     planner = _planner(world, goal, params, metric, resolution)
     with EventLog(log_path) as log:
@@ -104,6 +108,7 @@ def run_over(
     log_path: str | Path | None = None,
 ) -> TaskRun:
     """Plan and execute over an existing reactive link (e.g. a remote server); SETPOS ``start`` if given."""
+    check_endpoints(world, params.radius, start=None if start is None else (start.x, start.y), goal=(goal.x, goal.y))
     planner = _planner(world, goal, params, metric, resolution)
     with EventLog(log_path) as log:
         result = Supervisor(params, config or SupervisorConfig(), log=log).run(planner, link, start=start)

@@ -29,6 +29,7 @@ from ark.sim.scenario import Scenario, Target
 from ark.sim.trace import Row, Trace
 from ark.sim.world import SimWorld, person_position
 from ark.types import Command, Decision, Percept, Pose, Status
+from ark.world.endpoints import endpoint_problem
 from ark.world.model import World
 
 __all__ = ["Contact", "ControllerFactory", "SimResult", "default_controller", "resolve_goals", "simulate",
@@ -153,6 +154,12 @@ def simulate(
     p = params if params is not None else load_params()
     world = scenario.resolve_world()
     start = _pose(world, scenario.start, "start", scenario.source)
+    targets = [("goal", scenario.goal)] if scenario.goal is not None else [
+        (f"goals[{i}]", g) for i, g in enumerate(scenario.goals)]
+    for field_name, pose in [("start", start), *((f, _pose(world, t, f, scenario.source)) for f, t in targets)]:
+        problem = endpoint_problem(world, pose.x, pose.y, p.radius, "start" if field_name == "start" else "goal")
+        if problem is not None:
+            raise ScenarioError(problem, path=scenario.source, field=field_name)
     goals, planned = resolve_goals(scenario, world, start)
     for person in scenario.people:
         if person.speed > p.person_speed:

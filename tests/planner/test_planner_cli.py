@@ -40,9 +40,9 @@ def test_plan_15_exit_codes(capsys: pytest.CaptureFixture[str], tmp_path: Path) 
     assert main(["plan", str(bad), "--from", "0,0", "--to", "1,1"]) == 2
     assert f"{bad}:3:" in capsys.readouterr().err
     assert main(["plan", YORK, "--from", "1,nan", "--to", "Jenkin"]) == 2
-    assert main(["plan", YORK, "--from", "30,17", "--to", "Jenkin", "--resolution", "-1"]) == 2
-    assert main(["plan", YORK, "--from", "0,0", "--to", "Jenkin", "--resolution", "0.1"]) == 1
-    assert "start-outside-map" in capsys.readouterr().out
+    assert main(["plan", YORK, "--from", "RoboticsLab", "--to", "Jenkin", "--resolution", "-1"]) == 2
+    assert main(["plan", YORK, "--from", "0,0", "--to", "Jenkin", "--resolution", "0.1"]) == 2  # PLAN-11
+    assert "start (0, 0) is outside the map" in capsys.readouterr().err
 
 
 def test_plan_15_plot_and_export_recheck(tmp_path: Path) -> None:
