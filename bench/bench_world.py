@@ -64,9 +64,9 @@ def polygons() -> None:
         for n in SIZES:
             poly = make(n)
             assert polygon_defect(poly) is None, f"{name} {n} must be simple"
-            sweep = _best(lambda: polygon_defect(poly))
+            sweep = _best(lambda poly=poly: polygon_defect(poly))
             if base_n == 0 or len(poly) <= PAIRWISE_MAX:
-                pairwise = _best(lambda: polygon_defect_pairwise(poly), repeat=1)
+                pairwise = _best(lambda poly=poly: polygon_defect_pairwise(poly), repeat=1)
                 base_n, base_t = len(poly), pairwise
                 note = ""
             else:
@@ -101,7 +101,8 @@ def saves() -> None:
                     edited = str(len(copy.read_bytes()))
                     break
             canonical = len(print_world(world).encode("utf-8"))
-        print(f"{path.name:28} {len(original):7d} {'byte-identical' if same else 'CHANGED':>15} {edited:>13} {canonical:10d}")
+        verdict = "byte-identical" if same else "CHANGED"
+        print(f"{path.name:28} {len(original):7d} {verdict:>15} {edited:>13} {canonical:10d}")
 
 
 def main() -> None:

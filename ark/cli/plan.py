@@ -19,9 +19,9 @@ from typing import Any
 import numpy as np
 
 from ark.errors import InvalidArgument, MapError
+from ark.params import load as load_params
 from ark.planner.api import Endpoint, PlanResult, plan
 from ark.planner.lattice import HEADING_COUNTS
-from ark.params import load as load_params
 from ark.planner.metrics import METRICS
 from ark.world.endpoints import check_endpoints, point_of
 from ark.world.loading import load_map

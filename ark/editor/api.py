@@ -413,7 +413,13 @@ class MapDocument:
                 return Reply(409, {"ok": False, "reason": message})
         return Reply(
             200,
-            {"ok": True, "text": text, "base": digest(data), "file": self.path.name, "problems": _text_problems(text, self.path.name)},
+            {
+                "ok": True,
+                "text": text,
+                "base": digest(data),
+                "file": self.path.name,
+                "problems": _text_problems(text, self.path.name),
+            },
         )
 
     def parse(self, body: object) -> Reply:

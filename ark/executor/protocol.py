@@ -12,7 +12,8 @@ Replies: ``OK`` followed by zero or more numbers, ``MOVING``, ``GOAL``, ``BLOCKE
 Coordinates are metres; ``theta`` on the wire is in degrees (counter-clockwise from +x), converted to and
 from the radians of :class:`~ark.types.Pose` here, at the edge. Numbers are plain decimals (``-1.5``,
 ``2``, ``.5``, ``1e-3``); ``nan``, ``inf``, hex and underscores are refused, and so is a value whose
-magnitude exceeds :data:`MAX_COORDINATE`; requests are ASCII, so digits of other scripts are refused too. Malformed input raises :class:`~ark.errors.ProtocolError` with a
+magnitude exceeds :data:`MAX_COORDINATE`; requests are ASCII, so digits of other scripts are refused too.
+Malformed input raises :class:`~ark.errors.ProtocolError` with a
 one-line reason, which the server sends back as ``ERR <reason>``.
 """
 

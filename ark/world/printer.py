@@ -37,7 +37,8 @@ def length_spelling(scale: float) -> Spell:
         return _num
 
     def spell(v: float) -> str:
-        q = _num(v / scale) and v / scale
+        q = v / scale
+        _num(q)  # refuses a non-finite length
         candidates = [q]
         up = down = q
         for _ in range(4):

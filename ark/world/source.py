@@ -6,11 +6,13 @@ blank lines, order, units, number spelling). An edited item is printed in place,
 indentation of its first line (on one line if it was on one line); a deleted item is cut out with its own
 line(s) only, so a comment sharing a line with it survives; new items go at the end of the item list, just
 before the closing ``end.``. Items are matched by kind and name, then the unmatched ones of a kind in order
-when of one type (a renamed item is edited in place). Rewriting the world the text already holds returns the text unchanged.
+when of one type (a renamed item is edited in place). Rewriting the world the text already holds returns
+the text unchanged.
 """
 
 from __future__ import annotations
 
+import itertools
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -172,7 +174,7 @@ def _match(old: Sequence[Item], new: Sequence[Item]) -> dict[int, int]:
             named[i] = j
     pairs = dict(named)
     bounds = [(-1, -1), *sorted(named.items()), (len(old), len(new))]
-    for (i0, j0), (i1, j1) in zip(bounds, bounds[1:], strict=False):
+    for (i0, j0), (i1, j1) in itertools.pairwise(bounds):
         if i1 <= i0 or j1 <= j0:
             continue  # the named pairs cross: leave the gap unpaired, the caller rewrites the kind
         gap_old = [i for i in range(i0 + 1, i1) if i not in named]

@@ -90,7 +90,7 @@ def orientation(o: Point, a: Point, b: Point) -> int:
     A float evaluation decides whenever its error bound allows (nearly always); otherwise the sign is
     computed over rationals, so the answer is exact for every pair of finite floats.
     """
-    if b == o or b == a or a == o:
+    if b in (o, a) or a == o:
         return 0
     left = (a[0] - o[0]) * (b[1] - o[1])
     right = (a[1] - o[1]) * (b[0] - o[0])

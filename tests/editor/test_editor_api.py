@@ -573,7 +573,8 @@ def test_edit_cli_serves_and_reports_bad_input(small_map: Path, tmp_path: Path) 
 def test_edit_12_cli_opens_a_map_with_errors_as_text(tmp_path: Path) -> None:
     """EDIT-12: `ark edit` on a map with a syntax error reports it and serves the text view."""
     broken = tmp_path / "broken.ark"
-    broken.write_text("landscape b;\nwidth 0 to 5;\nheight 0 to 5;\nbegin\n  obstacle w: wall;\nend.\n", encoding="utf-8")
+    text = "landscape b;\nwidth 0 to 5;\nheight 0 to 5;\nbegin\n  obstacle w: wall;\nend.\n"
+    broken.write_text(text, encoding="utf-8")
     proc = subprocess.Popen(
         [sys.executable, "-m", "ark.cli", "edit", str(broken), "--port", "0"],
         stdout=subprocess.PIPE,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import socket
 import time
 import unicodedata
@@ -84,7 +85,7 @@ def _line(sock: socket.socket) -> str:
 )
 def test_proto_8_non_ascii_requests_are_refused(line: str) -> None:
     """PROTO-8: a request with any non-ASCII character, digits of other scripts included, is ERR."""
-    with pytest.raises(ProtocolError, match="non-ASCII|control"):
+    with pytest.raises(ProtocolError, match=r"non-ASCII|control"):
         parse_request(line)
 
 
@@ -149,10 +150,8 @@ def test_proto_9_a_line_must_complete_within_the_deadline(quick: tuple[Plain, Se
                 break
             time.sleep(0.05)
             sock.settimeout(0.001)
-            try:
+            with contextlib.suppress(TimeoutError, BlockingIOError, OSError):
                 reply += sock.recv(100)
-            except (TimeoutError, BlockingIOError, OSError):
-                pass
             if reply:
                 break
         sock.settimeout(5)

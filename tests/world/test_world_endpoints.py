@@ -30,7 +30,7 @@ ROOM = World(
 
 
 def test_exec_19_endpoint_problem_cases() -> None:
-    """EXEC-19: outside, overlapping a wall, a cylinder or a closed door is a problem; touching and open doors are not."""
+    """EXEC-19: outside, overlapping a wall, a cylinder or a closed door is a problem; touching, open doors not."""
     r = 0.2
     assert endpoint_problem(ROOM, 5.0, 5.0, r, "start") is None
     assert endpoint_problem(ROOM, 2.2, 5.0, r, "start") is None  # touching the wall
@@ -41,7 +41,7 @@ def test_exec_19_endpoint_problem_cases() -> None:
     assert str(endpoint_problem(ROOM, 10.5, 1.0, r, "goal")).startswith("goal (10.5, 1) is outside the map")
     assert "outside" in str(endpoint_problem(ROOM, float("nan"), 1.0, r, "goal"))
     assert "outside" in str(endpoint_problem(ROOM, 1e308, 1.0, r, "goal"))
-    with pytest.raises(InvalidArgument, match="^goal"):
+    with pytest.raises(InvalidArgument, match=r"^goal"):
         check_endpoints(ROOM, r, start=(5.0, 5.0), goal=(2.0, 5.0))
     check_endpoints(ROOM, r, start=None, goal=(5.0, 5.0))
     assert point_of(ROOM, "P") == (5.0, 5.0) and point_of(ROOM, "nowhere") is None
@@ -76,7 +76,7 @@ def test_exec_19_api_entry_points_refuse_bad_endpoints() -> None:
     bad, good = Pose(37.5, 17.0, 0.0), Pose(26.5, 23.4, 0.0)
     with pytest.raises(InvalidArgument, match="in collision"):
         run_in_process(world, bad, good, params)
-    with pytest.raises(InvalidArgument, match="^goal"):
+    with pytest.raises(InvalidArgument, match=r"^goal"):
         run_over(None, world, None, bad, params)  # type: ignore[arg-type]  # refused before the link is used
     with pytest.raises(InvalidArgument, match="in collision"):
         SimSession.create(world, params, bad)

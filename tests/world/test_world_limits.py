@@ -61,6 +61,9 @@ _NUMBERS = st.sampled_from(
 _RESOLUTIONS = st.sampled_from(["1e-300", "5e-324", "1e-320", "1e-9", "1e-3", "0.05", "0.5", "1e6", "1e308", "0", "-1"])
 
 
+_SLOW = [HealthCheck.too_slow, HealthCheck.function_scoped_fixture]
+
+
 @st.composite
 def _extreme_maps(draw: st.DrawFn) -> str:
     n = draw
@@ -74,7 +77,8 @@ def _extreme_maps(draw: st.DrawFn) -> str:
     for i in range(draw(st.integers(0, 3))):
         kind = draw(st.sampled_from(["wall", "cylinder", "place", "region"]))
         if kind == "wall":
-            lines.append(f"obstacle w{i}: wall; extent ({n(_NUMBERS)}, {n(_NUMBERS)}) to ({n(_NUMBERS)}, {n(_NUMBERS)}); end;")
+            ends = f"({n(_NUMBERS)}, {n(_NUMBERS)}) to ({n(_NUMBERS)}, {n(_NUMBERS)})"
+            lines.append(f"obstacle w{i}: wall; extent {ends}; end;")
         elif kind == "cylinder":
             lines.append(f"obstacle c{i}: cylinder; center ({n(_NUMBERS)}, {n(_NUMBERS)}); radius {n(_NUMBERS)}; end;")
         elif kind == "place":
@@ -86,7 +90,7 @@ def _extreme_maps(draw: st.DrawFn) -> str:
     return "\n".join(lines) + "\n"
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+@settings(max_examples=60, deadline=None, suppress_health_check=_SLOW)
 @given(text=_extreme_maps(), resolution=_RESOLUTIONS, ends=st.tuples(_NUMBERS, _NUMBERS, _NUMBERS, _NUMBERS))
 def test_world_18_extreme_numbers_check_and_plan(
     text: str, resolution: str, ends: tuple[str, str, str, str], capsys: pytest.CaptureFixture[str]
@@ -98,7 +102,8 @@ def test_world_18_extreme_numbers_check_and_plan(
         checked = main(["check", str(path)])
         assert checked in (0, 2)
         planned = main(
-            ["plan", str(path), "--from", f"{ends[0]},{ends[1]}", "--to", f"{ends[2]},{ends[3]}", "--resolution", resolution]
+            ["plan", str(path), "--from", f"{ends[0]},{ends[1]}", "--to", f"{ends[2]},{ends[3]}", "--resolution",
+             resolution]
         )
         assert planned in (0, 1, 2)
         if checked == 2:
@@ -107,7 +112,7 @@ def test_world_18_extreme_numbers_check_and_plan(
     assert "Traceback" not in err
 
 
-@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+@settings(max_examples=8, deadline=None, suppress_health_check=_SLOW)
 @given(text=_extreme_maps())
 def test_world_18_extreme_numbers_show(text: str, capsys: pytest.CaptureFixture[str]) -> None:
     """WORLD-18: `ark show` on maps with extreme numbers renders a bounded picture or exits 2."""
@@ -125,7 +130,8 @@ def test_world_18_the_largest_map_shows_quickly(tmp_path: Path) -> None:
     """WORLD-18: a 1e6 x 1e6 m map renders with a bounded number of grid lines (it took minutes and 1 GB)."""
     path = tmp_path / "big.ark"
     path.write_text(
-        "landscape b;\nwidth 0 to 1e6;\nheight 0 to 1e6;\nbegin\nobstacle c: cylinder; center (5e5, 5e5); radius 1e5; end;\nend.\n",
+        "landscape b;\nwidth 0 to 1e6;\nheight 0 to 1e6;\nbegin\n"
+        "obstacle c: cylinder; center (5e5, 5e5); radius 1e5; end;\nend.\n",
         encoding="utf-8",
     )
     assert main(["show", str(path), "-o", str(tmp_path / "big.png")]) == 0

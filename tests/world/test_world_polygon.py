@@ -28,7 +28,7 @@ _grid_points = st.integers(0, 4).flatmap(
 @settings(max_examples=1500, deadline=None)
 @given(st.lists(_grid_points, min_size=3, max_size=10))
 def test_world_19_agrees_on_degenerate_grid_polygons(points: list[Point]) -> None:
-    """WORLD-19: on polygons over tiny grids (every degeneracy), the sweep finds a defect iff the pairwise check does."""
+    """WORLD-19: on polygons over tiny grids (every degeneracy) the sweep finds a defect iff the pairwise check does."""
     _agree(tuple(points))
 
 
@@ -47,7 +47,7 @@ def _star_polygons(draw: st.DrawFn) -> tuple[Point, ...]:
     if draw(st.booleans()):  # one vertex moved anywhere: often a crossing, sometimes still simple
         k = draw(st.integers(0, n - 1))
         moved = (draw(st.floats(-2, 2)), draw(st.floats(-2, 2)))
-        poly = poly[:k] + (moved,) + poly[k + 1 :]
+        poly = (*poly[:k], moved, *poly[k + 1:])
     return poly
 
 
@@ -66,7 +66,7 @@ def test_world_19_large_polygons() -> None:
         for i in range(n)
     )
     assert polygon_defect(star) is None
-    broken = star[:100] + ((-1.2, 0.01),) + star[101:]
+    broken = (*star[:100], (-1.2, 0.01), *star[101:])
     assert polygon_defect(broken) is not None and "cross" in str(polygon_defect(broken))
 
 

@@ -73,9 +73,8 @@ def test_edit_10_delete_keeps_neighbouring_comments_and_adds_at_the_end() -> Non
     assert "(* bent *)" not in text  # inside the deleted w2
     for comment in ("{ head comment }", "(* trailing *)", "{ cm }", "{ the walls }", "{ w1 note }", "{ before end }"):
         assert comment in text
-    assert text.endswith(
-        "  { before end }\n  obstacle c9: cylinder;\n    center (500.0, 500.0);\n    radius 25.0;\n  end;\nend.\n{ after }\n"
-    )
+    added = "  obstacle c9: cylinder;\n    center (500.0, 500.0);\n    radius 25.0;\n  end;\n"
+    assert text.endswith("  { before end }\n" + added + "end.\n{ after }\n")
     assert "height 0 to 800;\nelevation 0.0 to 250.0;\nbegin" in text
 
 
