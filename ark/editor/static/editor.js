@@ -1117,7 +1117,8 @@
     const { status, data } = await call("/api/save", { world: state.world, base: state.base });
     if (status === 200) {
       state.base = data.base;
-      state.savedText = text;
+      if (data.world) state.world = data.world; // lengths rounded to the file's unit: show what was written
+      state.savedText = data.world ? worldText() : text;
       $("file-name").textContent = state.fileName;
       showProblems([]);
       setMessage(data.unchanged ? "saved (no change)" : `saved ${state.fileName}`, "good");
