@@ -46,33 +46,36 @@ def comb(n: int) -> tuple[Point, ...]:
     return tuple(points)
 
 
-def _best(fn: Callable[[], object], repeat: int = 3) -> float:
-    times = []
+def _best(fn: Callable[[], object], repeat: int = 3) -> tuple[float, float]:
+    """Best wall and CPU seconds of ``repeat`` runs (CPU time is what a loaded shared machine distorts least)."""
+    wall, cpu = [], []
     for _ in range(repeat):
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         fn()
-        times.append(time.perf_counter() - start)
-    return min(times)
+        wall.append(time.perf_counter() - start)
+        cpu.append(time.process_time() - start_cpu)
+    return min(wall), min(cpu)
 
 
 def polygons() -> None:
     """Print sweep vs pairwise times per polygon size."""
-    print(f"{'shape':6} {'vertices':>8} {'sweep s':>9} {'pairwise s':>11} {'ratio':>8}")
+    print(f"{'shape':6} {'vertices':>8} {'sweep s':>9} {'sweep cpu s':>12} {'pairwise cpu s':>15} {'ratio':>8}")
     for name, make in (("star", star), ("comb", comb)):
         base_n = 0
         base_t = 0.0
         for n in SIZES:
             poly = make(n)
             assert polygon_defect(poly) is None, f"{name} {n} must be simple"
-            sweep = _best(lambda poly=poly: polygon_defect(poly))
+            sweep, sweep_cpu = _best(lambda poly=poly: polygon_defect(poly))
             if base_n == 0 or len(poly) <= PAIRWISE_MAX:
-                pairwise = _best(lambda poly=poly: polygon_defect_pairwise(poly), repeat=1)
+                pairwise = _best(lambda poly=poly: polygon_defect_pairwise(poly), repeat=1)[1]
                 base_n, base_t = len(poly), pairwise
                 note = ""
             else:
                 pairwise = base_t * (len(poly) / base_n) ** 2
                 note = " (extrapolated n^2)"
-            print(f"{name:6} {len(poly):8d} {sweep:9.3f} {pairwise:11.2f} {pairwise / sweep:7.0f}x{note}")
+            print(f"{name:6} {len(poly):8d} {sweep:9.3f} {sweep_cpu:12.3f} {pairwise:15.2f} "
+                  f"{pairwise / sweep_cpu:7.0f}x{note}")
 
 
 def saves() -> None:
