@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import hashlib
 import http.client
@@ -537,29 +538,41 @@ def test_edit_item_at_line() -> None:
     assert item_at_line(text, 2) is None
 
 
-def test_edit_cli_serves_and_reports_bad_input(small_map: Path, tmp_path: Path) -> None:
-    """EDIT-1: `ark edit MAP --port 0` serves the map on 127.0.0.1; a map that is not text or a .yaml exits 2."""
+@contextlib.contextmanager
+def _edit_process(path: Path) -> Iterator[tuple[subprocess.Popen[str], str, int]]:
+    """`ark edit PATH --port 0` in a subprocess: the process, its first output line and its port."""
     proc = subprocess.Popen(
-        [sys.executable, "-m", "ark.cli", "edit", str(small_map), "--port", "0"],
+        [sys.executable, "-m", "ark.cli", "edit", str(path), "--port", "0"],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
     )
     try:
-        assert proc.stdout is not None
+        assert proc.stdout is not None and proc.stderr is not None
         line = proc.stdout.readline()
-        assert "http://127.0.0.1:" in line, line + (proc.stderr.read() if proc.stderr else "")
-        port = int(line.split("http://127.0.0.1:")[1].split("/")[0])
-        conn = http.client.HTTPConnection("127.0.0.1", port, timeout=10)
-        conn.request("GET", "/api/world")
-        assert json.loads(conn.getresponse().read())["world"] == world_to_json(SMALL)
-        conn.close()
+        assert "http://127.0.0.1:" in line, line + proc.stderr.read()
+        yield proc, line, int(line.split("http://127.0.0.1:")[1].split("/")[0])
     finally:
         proc.terminate()
         proc.wait(10)
         for stream in (proc.stdout, proc.stderr):
             if stream is not None:
                 stream.close()
+
+
+def _get(port: int, path: str) -> Any:
+    conn = http.client.HTTPConnection("127.0.0.1", port, timeout=10)
+    try:
+        conn.request("GET", path)
+        return json.loads(conn.getresponse().read())
+    finally:
+        conn.close()
+
+
+def test_edit_cli_serves_and_reports_bad_input(small_map: Path, tmp_path: Path) -> None:
+    """EDIT-1: `ark edit MAP --port 0` serves the map on 127.0.0.1; a map that is not text or a .yaml exits 2."""
+    with _edit_process(small_map) as (_, _, port):
+        assert _get(port, "/api/world")["world"] == world_to_json(SMALL)
 
     from ark.cli import main
 
@@ -575,26 +588,8 @@ def test_edit_12_cli_opens_a_map_with_errors_as_text(tmp_path: Path) -> None:
     broken = tmp_path / "broken.ark"
     text = "landscape b;\nwidth 0 to 5;\nheight 0 to 5;\nbegin\n  obstacle w: wall;\nend.\n"
     broken.write_text(text, encoding="utf-8")
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "ark.cli", "edit", str(broken), "--port", "0"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    try:
-        assert proc.stdout is not None and proc.stderr is not None
-        line = proc.stdout.readline()
-        assert "opened as text" in line and "http://127.0.0.1:" in line, line
-        assert "broken.ark:6:1: error:" in proc.stderr.readline()
-        port = int(line.split("http://127.0.0.1:")[1].split("/")[0])
-        conn = http.client.HTTPConnection("127.0.0.1", port, timeout=10)
-        conn.request("GET", "/api/source", headers={"Host": f"127.0.0.1:{port}"})
-        body = json.loads(conn.getresponse().read())
-        assert body["problems"][0]["line"] == 6 and body["text"] == broken.read_text(encoding="utf-8")
-        conn.close()
-    finally:
-        proc.terminate()
-        proc.wait(10)
-        for stream in (proc.stdout, proc.stderr):
-            if stream is not None:
-                stream.close()
+    with _edit_process(broken) as (proc, line, port):
+        assert "opened as text" in line
+        assert proc.stderr is not None and "broken.ark:6:1: error:" in proc.stderr.readline()
+        body = _get(port, "/api/source")
+        assert body["problems"][0]["line"] == 6 and body["text"] == text
