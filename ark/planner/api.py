@@ -175,6 +175,12 @@ def _check_size(
             return
         if not (math.isfinite(res) and res > 0):
             return  # the grid builder reports it
+        approx = (width / res) * (height / res)  # a float first: a tiny resolution overflows to inf, not ceil()
+        if not approx * headings <= 1e15:
+            raise InvalidArgument(
+                f"{approx * headings:.3g} states (cells x {headings} headings) is far more than any machine holds:"
+                " plan at a coarser --resolution"
+            )
         cells = math.ceil(width / res - 1e-9) * math.ceil(height / res - 1e-9)
     n = cells * headings
     if limit is not None and n > limit:

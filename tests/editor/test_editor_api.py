@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import hashlib
 import http.client
@@ -178,8 +179,9 @@ def _with_wall(world_json: dict[str, Any], name: str, start: list[float], end: l
     return data
 
 
-def test_edit_save_writes_canonical_text_and_keeps_backup(served: tuple[Client, MapDocument]) -> None:
-    """EDIT-3: a valid save writes the canonical printer's text and keeps the previous file as MAP.bak."""
+def test_edit_save_appends_new_items_and_keeps_backup(served: tuple[Client, MapDocument]) -> None:
+    """EDIT-3, EDIT-10: a save keeps the file's text, adds the new item at the end of the item list, and
+    keeps the previous file as MAP.bak."""
     client, document = served
     original = document.path.read_bytes()
     loaded = client.get("/api/world").json()
@@ -189,7 +191,8 @@ def test_edit_save_writes_canonical_text_and_keeps_backup(served: tuple[Client, 
     assert answer.status == 200, answer.body
     expected = World(**{**_fields(SMALL), "obstacles": (*SMALL.obstacles, Wall("w2", (1.0, 6.0), (3.0, 6.0)))})
     text = document.path.read_text(encoding="utf-8")
-    assert text == print_world(expected)
+    added = "  obstacle w2: wall;\n    extent (1.0, 6.0) to (3.0, 6.0);\n  end;\nend.\n"
+    assert text == original.decode("utf-8").removesuffix("end.\n") + added
     assert parse_world(text) == expected
     assert document.backup.read_bytes() == original
     assert answer.json()["base"] == hashlib.sha256(text.encode()).hexdigest()
@@ -294,10 +297,10 @@ def test_edit_concurrent_saves_are_serialised(served: tuple[Client, MapDocument]
     for t in threads:
         t.join(30)
     assert statuses == [200] * count
-    candidates = {print_world(_world_of(w)) for w in worlds}
-    final = document.path.read_text(encoding="utf-8")
+    candidates = {_world_of(w) for w in worlds}
+    final = parse_world(document.path.read_text(encoding="utf-8"))
     assert final in candidates
-    assert document.backup.read_text(encoding="utf-8") in candidates - {final}
+    assert parse_world(document.backup.read_text(encoding="utf-8")) in candidates - {final}
     assert _dir_listing(document.path) == ["small.ark", "small.ark.bak"]
 
 
@@ -321,7 +324,7 @@ def test_edit_concurrent_saves_on_one_base_let_exactly_one_win(served: tuple[Cli
         t.join(30)
     winners = [i for i, status in results if status == 200]
     assert len(winners) == 1 and sorted(s for _, s in results) == [200] + [409] * (count - 1)
-    assert document.path.read_text(encoding="utf-8") == print_world(_world_of(worlds[winners[0]]))
+    assert parse_world(document.path.read_text(encoding="utf-8")) == _world_of(worlds[winners[0]])
     assert document.backup.read_text(encoding="utf-8") == print_world(SMALL)
 
 
@@ -535,23 +538,20 @@ def test_edit_item_at_line() -> None:
     assert item_at_line(text, 2) is None
 
 
-def test_edit_cli_serves_and_reports_bad_input(small_map: Path, tmp_path: Path) -> None:
-    """EDIT-1: `ark edit MAP --port 0` serves the map on 127.0.0.1; a broken map or a .yaml exits 2."""
+@contextlib.contextmanager
+def _edit_process(path: Path) -> Iterator[tuple[subprocess.Popen[str], str, int]]:
+    """`ark edit PATH --port 0` in a subprocess: the process, its first output line and its port."""
     proc = subprocess.Popen(
-        [sys.executable, "-m", "ark.cli", "edit", str(small_map), "--port", "0"],
+        [sys.executable, "-m", "ark.cli", "edit", str(path), "--port", "0"],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
     )
     try:
-        assert proc.stdout is not None
+        assert proc.stdout is not None and proc.stderr is not None
         line = proc.stdout.readline()
-        assert "http://127.0.0.1:" in line, line + (proc.stderr.read() if proc.stderr else "")
-        port = int(line.split("http://127.0.0.1:")[1].split("/")[0])
-        conn = http.client.HTTPConnection("127.0.0.1", port, timeout=10)
-        conn.request("GET", "/api/world")
-        assert json.loads(conn.getresponse().read())["world"] == world_to_json(SMALL)
-        conn.close()
+        assert "http://127.0.0.1:" in line, line + proc.stderr.read()
+        yield proc, line, int(line.split("http://127.0.0.1:")[1].split("/")[0])
     finally:
         proc.terminate()
         proc.wait(10)
@@ -559,12 +559,37 @@ def test_edit_cli_serves_and_reports_bad_input(small_map: Path, tmp_path: Path) 
             if stream is not None:
                 stream.close()
 
+
+def _get(port: int, path: str) -> Any:
+    conn = http.client.HTTPConnection("127.0.0.1", port, timeout=10)
+    try:
+        conn.request("GET", path)
+        return json.loads(conn.getresponse().read())
+    finally:
+        conn.close()
+
+
+def test_edit_cli_serves_and_reports_bad_input(small_map: Path, tmp_path: Path) -> None:
+    """EDIT-1: `ark edit MAP --port 0` serves the map on 127.0.0.1; a map that is not text or a .yaml exits 2."""
+    with _edit_process(small_map) as (_, _, port):
+        assert _get(port, "/api/world")["world"] == world_to_json(SMALL)
+
     from ark.cli import main
 
-    broken = tmp_path / "broken.ark"
-    broken.write_text(
-        "landscape b;\nwidth 0 to 5;\nheight 0 to 5;\nbegin\n  obstacle w: wall;\nend.\n", encoding="utf-8"
-    )
-    assert main(["edit", str(broken), "--port", "0"]) == 2
+    unreadable = tmp_path / "binary.ark"
+    unreadable.write_bytes(b"landscape \xff;\n")
+    assert main(["edit", str(unreadable), "--port", "0"]) == 2
     assert main(["edit", str(tmp_path / "map.yaml"), "--port", "0"]) == 2
     assert main(["edit", str(small_map), "--port", "70000"]) == 2
+
+
+def test_edit_12_cli_opens_a_map_with_errors_as_text(tmp_path: Path) -> None:
+    """EDIT-12: `ark edit` on a map with a syntax error reports it and serves the text view."""
+    broken = tmp_path / "broken.ark"
+    text = "landscape b;\nwidth 0 to 5;\nheight 0 to 5;\nbegin\n  obstacle w: wall;\nend.\n"
+    broken.write_text(text, encoding="utf-8")
+    with _edit_process(broken) as (proc, line, port):
+        assert "opened as text" in line
+        assert proc.stderr is not None and "broken.ark:6:1: error:" in proc.stderr.readline()
+        body = _get(port, "/api/source")
+        assert body["problems"][0]["line"] == 6 and body["text"] == text
