@@ -14,8 +14,9 @@ from typing import Any
 
 import z3
 
+from ark import doors
 from ark.arbiter import arbiter, governor
-from ark.behaviours import avoid, common, door_transit, escape, move
+from ark.behaviours import avoid, common, escape, move
 from ark.verify.obligation import Obligation, Query, from_queries
 from ark.verify.symbolic import Symbolic, executor_behaviours, executor_world, fresh
 
@@ -44,7 +45,7 @@ def move_state(tag: str) -> tuple[Any, list[Any]]:
 def door_state(tag: str) -> tuple[Any, list[Any]]:
     """A symbolic door-transit state (any mode, any stamp)."""
     mode, since = z3.Reals(f"{tag}_mode {tag}_since")
-    return door_transit.DoorState(mode, since), [z3.Or(*[mode == int(m) for m in door_transit.DoorMode])]
+    return doors.DoorState(mode, since), [z3.Or(*[mode == int(m) for m in doors.DoorMode])]
 
 
 def states_for(s: Symbolic, behaviours: Sequence[common.Behaviour], tag: str) -> tuple[tuple[Any, ...], list[Any]]:
@@ -164,8 +165,8 @@ def _door_queries() -> list[Query]:
     width = Fraction(1)
     clearance = (width - p.exact("base.diameter")) / 2
     v_door = p.exact("motion.max_speed") * min(Fraction(1), clearance / p.exact("behaviour.avoid_distance"))
-    geometry = door_transit.door_geometry(executor_world().doors, p)
-    outside = z3.And(*[z3.Not(door_transit.in_zone(g, inputs.x, inputs.y, ops)) for g in geometry])
+    geometry = doors.door_geometry(executor_world().doors, p)
+    outside = z3.And(*[z3.Not(doors.in_zone(g, inputs.x, inputs.y, ops)) for g in geometry])
     w_max = p.exact("motion.max_turn_rate")
     return [
         Query.valid(f"door transit never reverses and drives at most the door speed ({float(v_door):.3f} m/s, "
@@ -175,12 +176,12 @@ def _door_queries() -> list[Query]:
                                                                                       prop.omega >= -w_max)),
         Query.valid("no goal, or outside every door's zone => door transit is idle",
                     [*hyps, z3.Or(z3.Not(inputs.has_goal), outside)],
-                    z3.And(z3.Not(prop.active), new.mode == int(door_transit.DoorMode.IDLE))),
+                    z3.And(z3.Not(prop.active), new.mode == int(doors.DoorMode.IDLE))),
         Query.valid("WAITING (the doorway ahead is filled) => door transit holds the robot still",
-                    [*hyps, new.mode == int(door_transit.DoorMode.WAITING)],
+                    [*hyps, new.mode == int(doors.DoorMode.WAITING)],
                     z3.And(prop.active, prop.v == 0, prop.omega == 0)),
         Query.witness("door transit may pass (PASSING with forward speed)", hyps,
-                      z3.And(new.mode == int(door_transit.DoorMode.PASSING), prop.v > 0)),
+                      z3.And(new.mode == int(doors.DoorMode.PASSING), prop.v > 0)),
     ]
 
 

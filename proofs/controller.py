@@ -147,7 +147,7 @@ def _cycle_check() -> list[Part]:
     at the winning index, ``clamped`` and the proposal those of the arbitration.
     """
     from ark.arbiter import controller as ctl
-    from ark.executor.controller import controller_for
+    from ark.doors.controller import controller_for
     from ark.types import Percept, Pose
     from ark.verify.ops import FLOAT
     from ark.verify.symbolic import executor_world

@@ -24,9 +24,9 @@ from typing import Any
 
 import z3
 
-from ark import plant
+from ark import doors, plant
 from ark.arbiter import arbiter, governor, progress
-from ark.behaviours import common, door_transit, escape
+from ark.behaviours import common, escape
 from ark.verify import registry
 from ark.verify.obligation import Obligation, Query, from_queries
 from ark.verify.symbolic import Symbolic, enclose, executor_behaviours, executor_world, fresh
@@ -74,8 +74,8 @@ def _live1_queries() -> list[Query]:
     tan0 = enclose(math.tan(p.heading_tolerance))[0]
     idle = [states[names.index("escape")].mode == int(escape.EscapeMode.IDLE),
             states[names.index("avoid")].mode == 0]
-    outside = [z3.Not(door_transit.in_zone(g, inputs.x, inputs.y, ops))
-               for g in door_transit.door_geometry(executor_world().doors, p)]
+    outside = [z3.Not(doors.in_zone(g, inputs.x, inputs.y, ops))
+               for g in doors.door_geometry(executor_world().doors, p)]
     dx, dy = inputs.goal_dx, inputs.goal_dy
     v_max, w_max = p.exact("motion.max_speed"), p.exact("motion.max_turn_rate")
     cruising = [inputs.v >= V_LIVE, inputs.v <= v_max]

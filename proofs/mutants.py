@@ -112,7 +112,7 @@ def _checker_without_triangle() -> AbstractContextManager[None]:
     return swap(certificate, "check", lambda cert, lat, **kw: original(cert, lat, without=frozenset({5})))
 def _executor_order_wrong() -> AbstractContextManager[None]:
     """controller_for slots door transit in just below escape (escape > door_transit > avoid > move)."""
-    from ark.executor import controller as executor_controller
+    from ark.doors import controller as executor_controller
 
     original = executor_controller.with_behaviour
     return swap(executor_controller, "with_behaviour", lambda bs, new, after: original(bs, new, after="escape"))
@@ -146,8 +146,7 @@ def _blanking_ignored() -> Iterator[None]:
 
 def _door_drives_while_waiting() -> AbstractContextManager[None]:
     """door transit proposes the door speed while WAITING at a filled doorway."""
-    from ark.behaviours import door_transit
-    from ark.executor import controller as executor_controller
+    from ark.doors import controller as executor_controller
 
     original = executor_controller.door_transit
 
@@ -156,7 +155,7 @@ def _door_drives_while_waiting() -> AbstractContextManager[None]:
 
         def step(state: Any, inputs: Any, d: Any, ops: Any) -> Any:
             new, prop = b.step(state, inputs, d, ops)
-            waiting = ops.eq(new.mode, door_transit.DoorMode.WAITING)
+            waiting = ops.eq(new.mode, doors.DoorMode.WAITING)
             return new, common.Proposal(prop.active, ops.ite(waiting, d.max_speed, prop.v), prop.omega)
 
         return replace(b, step=step)

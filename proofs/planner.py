@@ -187,7 +187,7 @@ def _model_holds(cert: Any, lat: Any) -> str:
         return "heuristic not consistent"
     starts = set(cert.starts.tolist())
     for s in starts:
-        if np.isfinite(d[s]) and d[s] != 0 or not np.isfinite(d[s]) and h[s] < dstar - tol:
+        if (np.isfinite(d[s]) and d[s] != 0) or (not np.isfinite(d[s]) and h[s] < dstar - tol):
             return "start"
     for a, b, c in edges:
         if np.isfinite(d[a]) and np.isfinite(d[b]) and d[b] > d[a] + c + tol:

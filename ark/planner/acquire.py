@@ -28,7 +28,7 @@ from scipy import ndimage
 
 from ark.errors import InvalidArgument
 from ark.params import load as load_params
-from ark.planner.api import MAX_STATES, Endpoint, PlanResult, _check_size, _resolve
+from ark.planner.api import Endpoint, PlanResult, _check_size, _resolve
 from ark.planner.goalset import move_lengths, solve, to_result
 from ark.planner.grid import Grid
 from ark.planner.label_certificate import LabelCertificate, LabelProblem
@@ -104,7 +104,7 @@ def plan_acquire(
     margin: float = 0.0,
     heading_margin: float = 0.0,
     verify: bool = True,
-    max_states: int = MAX_STATES,
+    max_states: int | None = None,
 ) -> AcquirePlan:
     """Plan from ``start`` to the cheapest lattice state from which ``landmark`` is acquirable (module docstring).
 

@@ -30,7 +30,7 @@ TIMINGS_PATH = ROOT / "proofs" / "timings.json"  # untracked (.gitignore): secon
 #: the files whose code the obligations are about or are built from (globs relative to the source tree)
 PROVED_SOURCES: tuple[str, ...] = (
     "spec/robot.toml", "ark/params.py", "ark/plant.py", "ark/types.py", "ark/behaviours/*.py", "ark/arbiter/*.py",
-    "ark/executor/controller.py", "ark/planner/certificate.py", "ark/verify/*.py", "proofs/*.py",
+    "ark/doors/*.py", "ark/planner/certificate.py", "ark/verify/*.py", "proofs/*.py",
 )
 
 

@@ -17,8 +17,8 @@ from ark import params as params_mod
 from ark.behaviours import common
 
 # imported here, not on first use: a module importing names at load time while a mutant is applied would keep
-# the mutant's objects for good (ark.executor.controller binds DEFAULT_BEHAVIOURS when it is loaded)
-from ark.executor import controller as executor_controller
+# the mutant's objects for good (ark.doors.controller binds DEFAULT_BEHAVIOURS when it is loaded)
+from ark.doors import controller as executor_controller
 from ark.params import RobotParams
 from ark.verify.z3_ops import Z3Ops
 
