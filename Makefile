@@ -1,33 +1,54 @@
-# Every target creates or reuses .venv and installs the project into it; the stamp
-# makes a second run fast when pyproject.toml has not changed.
+# Every target creates or reuses .venv. `make demo` installs only the runtime dependencies; `make test`,
+# `make lint`, `make bench` and `make docs` add the extras they need. Each stamp makes a second run fast
+# while pyproject.toml has not changed. pip shows what it installs (no --quiet): the first run takes a while.
 PY      ?= python3
 VENV    := .venv
 BIN     := $(VENV)/bin
-STAMP   := $(VENV)/.installed
+RUNTIME := $(VENV)/.installed-runtime
+TESTENV := $(VENV)/.installed-test
+DOCSENV := $(VENV)/.installed-docs
+PIP     := $(BIN)/python -m pip install --progress-bar on
 
-.PHONY: demo test lint bench prove clean
+.PHONY: demo test lint bench prove docs clean
 
-$(STAMP): pyproject.toml
-	test -x $(BIN)/python || $(PY) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test,dist]'
-	touch $(STAMP)
+$(BIN)/python:
+	$(PY) -m venv $(VENV)
 
-demo: $(STAMP)
+$(RUNTIME): pyproject.toml | $(BIN)/python
+	@echo "== installing ark and its runtime dependencies into $(VENV)"
+	$(PIP) -e .
+	touch $@
+
+$(TESTENV): $(RUNTIME)
+	@echo "== adding the test and dist extras (pytest, mypy, ruff, playwright, dask)"
+	$(PIP) -e '.[test,dist]'
+	touch $@
+
+$(DOCSENV): $(RUNTIME)
+	@echo "== adding the docs extra (pdoc)"
+	$(PIP) -e '.[docs]'
+	touch $@
+
+demo: $(RUNTIME)
 	$(BIN)/ark demo
 
-test: $(STAMP)
+test: $(TESTENV)
 	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -p no:cacheprovider examples
 
-lint: $(STAMP)
-	$(BIN)/ruff check ark tests bench proofs
+lint: $(TESTENV)
+	$(BIN)/ruff check ark tests bench proofs examples
 	$(BIN)/mypy --strict ark
 
-bench: $(STAMP)
+bench: $(TESTENV)
 	$(BIN)/python -m bench
 
-prove: $(STAMP)
+prove: $(RUNTIME)
 	$(BIN)/ark prove
 
+# the API reference, from the docstrings; any pdoc warning fails the build
+docs: $(DOCSENV)
+	$(BIN)/python -m ark.apidoc docs/api
+
 clean:
-	rm -rf $(VENV) demo-out .pytest_cache .mypy_cache .hypothesis
+	rm -rf $(VENV) demo-out docs/api .pytest_cache .mypy_cache .hypothesis

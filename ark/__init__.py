@@ -15,12 +15,12 @@ if TYPE_CHECKING:
     from ark.behaviours.common import Behaviour, Inputs, Proposal
     from ark.errors import ArkError, InvalidArgument, MapError, ParamError
     from ark.executor.loop import ReactiveLoop
-    from ark.executor.robot import Robot
     from ark.executor.supervisor import Outcome, Supervisor, SupervisorConfig
     from ark.params import RobotParams
     from ark.planner.api import PlanResult as PlanResult
     from ark.planner.api import plan as plan
     from ark.planner.grid import Grid as Grid
+    from ark.robot import Robot
     from ark.sim.runner import SimResult, simulate
     from ark.sim.scenario import Scenario, load_scenario
     from ark.types import Command, Decision, Percept, Pose, Status
@@ -36,7 +36,7 @@ _LAZY: dict[str, str] = {
     "MapError": "ark.errors",
     "ParamError": "ark.errors",
     "RobotParams": "ark.params",
-    "Robot": "ark.executor.robot",
+    "Robot": "ark.robot",
     "ReactiveLoop": "ark.executor.loop",
     "Supervisor": "ark.executor.supervisor",
     "SupervisorConfig": "ark.executor.supervisor",

@@ -1,8 +1,8 @@
-"""The certified executor: the supervisor that plans, watches the reactive layer and replans; the robot seam;
-the reactive loop; the wire protocol's server and client; and the end-to-end demo.
+"""The certified executor: the supervisor that plans, watches the reactive layer and replans; the
+reactive loop over the robot seam (:mod:`ark.robot`); the wire protocol's server and client; the demo.
 
-Modules: :mod:`~ark.executor.robot` (the ``Robot`` protocol), :mod:`~ark.executor.loop` (the reactive loop
-over any robot), :mod:`~ark.executor.supervisor` (plans, deadlines, replans, concurrent replanning),
+Modules: :mod:`~ark.executor.loop` (the reactive loop over any :class:`ark.robot.Robot`),
+:mod:`~ark.executor.supervisor` (plans, deadlines, replans, concurrent replanning),
 :mod:`~ark.executor.planning` (the planner as the supervisor sees it, blockages),
 :mod:`~ark.executor.doorways` (door-crossing waypoints), :mod:`~ark.executor.events` (the JSON-lines log),
 :mod:`~ark.executor.protocol` / :mod:`~ark.executor.server` / :mod:`~ark.executor.client` (the wire

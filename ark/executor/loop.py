@@ -1,4 +1,4 @@
-"""The reactive loop: the same code over any :class:`~ark.executor.robot.Robot`, simulated or real.
+"""The reactive loop: the same code over any :class:`~ark.robot.Robot`, simulated or real.
 
 Each cycle reads the sonar ring and odometry into a percept, asks the controller for a command, sends it,
 and lets one control period pass (``robot.wait``). The loop is also a
@@ -14,8 +14,8 @@ from collections.abc import Callable, Sequence
 from typing import Protocol
 
 from ark.errors import InvalidArgument
-from ark.executor.robot import Robot, read_percept
 from ark.params import RobotParams
+from ark.robot import Robot, read_percept
 from ark.types import STOP, Command, Decision, Percept, Pose, Status
 
 __all__ = ["Controller", "CycleObserver", "ReactiveLoop"]

@@ -1,7 +1,7 @@
 """The reactive layer over the simulator, assembled once for ``ark run``, ``ark serve`` and the demo.
 
 A :class:`SimSession` holds the pymunk world of a :class:`~ark.world.model.World` plus a scenario's extras
-(unmodelled obstacles, people, door schedules), the simulated robot (a :class:`~ark.executor.robot.Robot`),
+(unmodelled obstacles, people, door schedules), the simulated robot (a :class:`~ark.robot.Robot`),
 the reactive controller with door transit slotted between avoid and move, and the reactive loop that runs
 it. It records the true path and the sonar hits that made avoid or escape act, for pictures.
 """

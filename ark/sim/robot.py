@@ -17,8 +17,8 @@ import math
 import numpy as np
 import pymunk
 
-from ark.executor.robot import Odometry, SonarReading
 from ark.params import RobotParams
+from ark.robot import Odometry, SonarReading
 from ark.sim.sonar import ConeReading, SonarRing
 from ark.sim.world import SimWorld
 from ark.types import STOP, Command, Pose
@@ -45,7 +45,7 @@ class Ring:
 
 
 class SimRobot:
-    """A simulated base implementing :class:`ark.executor.robot.Robot` over a :class:`SimWorld`."""
+    """A simulated base implementing :class:`ark.robot.Robot` over a :class:`SimWorld`."""
 
     def __init__(
         self,

@@ -11,9 +11,9 @@ from ark.errors import InvalidArgument
 from ark.executor.events import EventLog, read_events
 from ark.executor.interface import ReactiveLink
 from ark.executor.loop import ReactiveLoop
-from ark.executor.robot import Odometry, Robot, SonarReading, read_percept
 from ark.executor.simsession import SimSession
 from ark.params import RobotParams
+from ark.robot import Odometry, Robot, SonarReading, read_percept
 from ark.types import STOP, Command, Percept, Pose, Status
 from ark.world.model import World
 

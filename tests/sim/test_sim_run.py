@@ -10,8 +10,8 @@ from sim_testkit import CHARGE, blind
 
 import ark.params
 from ark.arbiter.controller import ReactiveController
-from ark.executor.robot import Robot
 from ark.params import RobotParams
+from ark.robot import Robot
 from ark.sim.properties import check, time_bound
 from ark.sim.robot import SimRobot
 from ark.sim.runner import simulate
