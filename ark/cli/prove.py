@@ -15,6 +15,8 @@ import sys
 import time
 from typing import Any
 
+from ark.cli import wrote
+
 __all__ = ["add_arguments", "run"]
 
 
@@ -91,8 +93,12 @@ def run(args: argparse.Namespace) -> int:
         return 2
     start = time.perf_counter()
     results = []
+    # a caller (``ark demo``) may pass ``progress(done, total, obligation, outcome)`` to hear of each result
+    progress = getattr(args, "progress", None)
     for ob in chosen:
         results.append((ob, ob.run()))
+        if progress is not None:
+            progress(len(results), len(chosen), ob, results[-1][1])
     total = time.perf_counter() - start
     ok = all(out.proved for _, out in results)
 
@@ -106,6 +112,7 @@ def run(args: argparse.Namespace) -> int:
         ok = ok and trace_result.ok
 
     stale: tuple[set[Any], set[Any]] | None = None
+    written: list[object] = []
     if not args.only:
         text = report.render(results, total_seconds=total)
         if args.check_report:
@@ -114,6 +121,7 @@ def run(args: argparse.Namespace) -> int:
             ok = ok and not (stale[0] or stale[1])
         else:
             report.REPORT_PATH.write_text(text + "\n", encoding="utf-8")
+            written.append(report.REPORT_PATH)
 
     if args.json:
         payload: dict[str, Any] = {
@@ -131,6 +139,7 @@ def run(args: argparse.Namespace) -> int:
         if stale is not None:
             payload["report_stale"] = bool(stale[0] or stale[1])
         print(json.dumps(payload, indent=2))
+        wrote(*written, json_mode=True)
         return 0 if ok else 1
 
     print(_table([(ob.id, ob.statement, out.result, f"{out.seconds:.3f}") for ob, out in results]))
@@ -158,4 +167,5 @@ def run(args: argparse.Namespace) -> int:
                 print(f"  only in this run: {row.id}: {row.result}: {row.statement}", file=sys.stderr)
         else:
             print("proofs/REPORT.md is current")
+    wrote(*written)
     return 0 if ok else 1
