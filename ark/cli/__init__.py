@@ -11,7 +11,7 @@ import importlib
 import sys
 from collections.abc import Sequence
 
-__all__ = ["VERBS", "main"]
+__all__ = ["VERBS", "main", "wrote"]
 
 # verb -> (module, one-line help). Modules are imported only when their verb runs.
 VERBS: dict[str, tuple[str, str]] = {
@@ -63,6 +63,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         _silence_stdout()
         return 0
     return code
+
+
+def wrote(*paths: object, json_mode: bool = False) -> None:
+    """Tell the user which files a verb wrote, ``wrote PATH`` one a line (on stderr when stdout carries JSON)."""
+    for path in paths:
+        print(f"wrote {path}", file=sys.stderr if json_mode else sys.stdout, flush=True)
 
 
 def _silence_stdout() -> None:

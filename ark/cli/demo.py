@@ -104,7 +104,7 @@ def run(args: argparse.Namespace) -> int:
     width = max(len(r.name) for r in results)
     for r in results:
         if r.ok:
-            print(f"ok    {r.name.ljust(width)}  {r.detail}  -> {r.picture}")
+            print(f"ok    {r.name.ljust(width)}  {r.detail}; wrote {r.picture}")
         else:
             print(f"FAIL  {r.name.ljust(width)}  {r.detail}")
     failed = sum(not r.ok for r in results)

@@ -67,6 +67,9 @@ def run(args: argparse.Namespace) -> int:
     except OSError as err:
         print(f"ark edit: cannot listen on 127.0.0.1:{args.port}: {err.strerror or err}", file=sys.stderr)
         return 2
+    if not path.resolve().parent.is_dir():
+        print(f"ark edit: warning: the folder {path.parent} does not exist, so saving {path.name} will fail "
+              "until it is created", file=sys.stderr, flush=True)
     state = "editing" if initial is None else "new map (written on first save)"
     print(f"ark edit: {path} ({state}) at {server.url}  (Ctrl-C to stop)", flush=True)
     try:

@@ -5,7 +5,8 @@ distributed cluster with ``--scheduler tcp://host:8786``; shrunk failures are wr
 (default ``corpus/``) as scenario JSON, replayable with ``ark sim``. ``--controller module:factory`` fuzzes
 a controller of your own: ``factory(params)`` builds it (see :func:`ark.sim.fuzz.load_factory`); the
 module is looked up from the working folder too, as ``python -m`` would. Prints scenarios, simulated
-hours, contacts by class, the BLOCKED rate and the throughput. Exit 1 on any failure (a sensed contact, a
+hours, each outcome (GOAL, BLOCKED, timeout) and contact class with its share and what it means, and the
+throughput. Exit 1 on any failure (a sensed contact, a
 contact with a person or moving door while moving, a command above the governor's bound), 2 on bad options
 (a ``--controller`` that cannot be imported or called among them).
 """
@@ -16,10 +17,28 @@ import argparse
 import json
 import os
 import sys
+from typing import TYPE_CHECKING
 
+from ark.cli import wrote
 from ark.errors import ArkError
 
-__all__ = ["add_arguments", "run"]
+if TYPE_CHECKING:
+    from ark.sim.fuzz import CampaignResult
+
+__all__ = ["CONTACT_MEANINGS", "OUTCOME_MEANINGS", "add_arguments", "explain", "run"]
+
+# What each outcome and contact class means, printed beside its share so that a rate can be read.
+OUTCOME_MEANINGS = {
+    "GOAL": "reached every goal",
+    "BLOCKED": "said BLOCKED (no progress for blocked_window s): common, as generated walls and shut doors cut "
+               "many goals off and no planner goes round them; not a failure",
+    "timeout": "neither GOAL nor BLOCKED by the scenario's end (its liveness bound); fails --props liveness",
+}
+CONTACT_MEANINGS = {
+    "sensed": "touched something it had sensed in time: the controller's fault; fails sensed-contact",
+    "unsensed": "touched something no sonar saw (or lost to specular reflection): the sensor's limit",
+    "moving": "a person or a moving door touched the robot; fails moving-contact unless the robot had stopped",
+}
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -36,6 +55,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="fuzz your own controller: FACTORY(params) -> controller, importable from MODULE")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def explain(result: CampaignResult) -> str:
+    """The campaign's summary: each outcome's share of the runs and each contact class, with what it means."""
+    n = result.scenarios
+    lines = [f"{n} scenarios, {result.sim_seconds / 3600.0:.3f} simulated hours in {result.wall_seconds:.1f} s "
+             f"({result.throughput:.2f} scenarios/s)", f"outcomes (share of the {n} runs):"]
+    for outcome, meaning in OUTCOME_MEANINGS.items():
+        count = result.outcomes.get(outcome, 0)
+        lines.append(f"  {outcome:<8} {count:>5} {count / n if n else 0.0:>5.0%}  {meaning}")
+    lines.append("contacts (every touch, by class):")
+    for cls, meaning in CONTACT_MEANINGS.items():
+        lines.append(f"  {cls:<8} {result.contacts.get(cls, 0):>5}         {meaning}")
+    return "\n".join(lines)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -65,12 +98,10 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(result.to_json(), indent=1))
     else:
-        c = result.contacts
-        print(f"{result.scenarios} scenarios, {result.sim_seconds / 3600.0:.3f} simulated hours in "
-              f"{result.wall_seconds:.1f} s ({result.throughput:.2f} scenarios/s)")
-        print(f"contacts: {c['sensed']} sensed, {c['unsensed']} unsensed, {c['moving']} moving; "
-              f"BLOCKED rate {result.blocked_rate:.0%} ({result.outcomes['GOAL']} GOAL, "
-              f"{result.outcomes['BLOCKED']} BLOCKED, {result.outcomes['timeout']} timeout)")
+        print(explain(result))
         for f, path in zip(result.failures, result.written or [""] * len(result.failures), strict=True):
-            print(f"FAILED {'; '.join(f['comment'])}" + (f"\n  replay: ark sim {path}" if path else ""))
+            print(f"FAILED {'; '.join(f['comment'])}")
+            if path:
+                wrote(path)
+                print(f"  replay: ark sim {path}")
     return 1 if result.failures else 0

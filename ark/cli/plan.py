@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from ark.cli import wrote
 from ark.errors import InvalidArgument, MapError
 from ark.planner.api import Endpoint, PlanResult, plan
 from ark.planner.lattice import HEADING_COUNTS
@@ -148,8 +149,10 @@ def run(args: argparse.Namespace) -> int:
         if args.plot:
             title = f"{Path(path).stem}: {args.start} to {args.goal} ({args.metric})"
             _plot(map_, result, args.plot, title)
+            wrote(args.plot, json_mode=args.json)
         if args.export_grid:
             _export(result, args.export_grid)
+            wrote(args.export_grid, json_mode=args.json)
     except (OSError, ValueError) as err:
         print(f"ark plan: error: cannot write output: {err}", file=sys.stderr)
         return 2

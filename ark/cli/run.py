@@ -14,6 +14,7 @@ import argparse
 import json
 import sys
 
+from ark.cli import wrote
 from ark.errors import ArkError
 
 __all__ = ["add_arguments", "run"]
@@ -94,4 +95,5 @@ def run(args: argparse.Namespace) -> int:
                   f"{b['cells_removed']} cells removed")
         print(f"  {len(r.replans)} replans (bound {r.replan_bound}), robot time {r.robot_time:.1f} s, "
               f"wall time {r.wall_time:.2f} s")
+    wrote(*(p for p in (args.log, args.plot) if p), json_mode=args.json)
     return 0 if task.result.outcome is Outcome.SUCCESS else 1

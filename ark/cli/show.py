@@ -10,6 +10,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from ark.cli import wrote
 from ark.cli.check import format_error
 from ark.errors import MapError
 from ark.world.loading import load_map
@@ -42,5 +43,5 @@ def run(args: argparse.Namespace) -> int:
     except OSError as exc:
         print(f"ark show: error: cannot write {out}: {exc.strerror or exc}", file=sys.stderr)
         return 2
-    print(f"{args.map}: rendered to {written}")
+    wrote(written)
     return 0

@@ -11,6 +11,7 @@ import argparse
 import json
 import sys
 
+from ark.cli import wrote
 from ark.errors import ArkError
 
 __all__ = ["add_arguments", "run"]
@@ -49,12 +50,14 @@ def run(args: argparse.Namespace) -> int:
         if args.duration is not None and not args.duration > 0:
             raise ArkError(f"--duration must be positive, got {args.duration}")
         result = simulate(scenario, duration=args.duration)
+        written: list[object] = []
         if args.trace:
             result.trace.write(args.trace)
+            written.append(args.trace)
         if args.plot:
             from ark.sim.plot import plot_result
 
-            plot_result(result, args.plot)
+            written.append(plot_result(result, args.plot))
     except ArkError as exc:
         print(_format_error(exc, args.scenario), file=sys.stderr)
         return 2
@@ -75,4 +78,5 @@ def run(args: argparse.Namespace) -> int:
             print(f"  contact t={c.time:.2f} s with {c.kind} {c.obstacle!r} ({c.cls}) at v={c.v:.3f} m/s")
         for f in failures:
             print(f"  FAILED {f}")
+    wrote(*written, json_mode=args.json)
     return 0 if result.outcome == "GOAL" and not failures else 1

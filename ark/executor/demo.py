@@ -163,7 +163,8 @@ def run_demo(out_dir: str | Path = "demo-out") -> int:
     print(f"demo: {doc['outcome']} ({doc['reason']}); {doc['replans']} replan(s) "
           f"[{', '.join(b['door'] or b['kind'] for b in doc['blockages'])}], "
           f"{doc['robot_time_s']:.0f} s simulated in {doc['total_wall_s']:.1f} s; proofs: {doc['proofs']}")
-    print(f"demo: wrote {figure}, {out / 'events.jsonl'}, {out / 'report.md'}")
+    for path in (figure, out / "events.jsonl", out / "report.md", out / "report.json"):
+        print(f"wrote {path}")
     return 0 if doc["outcome"] == "SUCCESS" else 1
 
 

@@ -19,7 +19,7 @@ def test_rend3_show_ark_png_and_svg(tmp_path: Path, capsys: pytest.CaptureFixtur
     assert (tmp_path / "y.png").read_bytes()[:4] == b"\x89PNG"
     assert main(["show", str(MAPS / "maze.ark"), "-o", str(tmp_path / "m.svg"), "--title", "Maze"]) == 0
     assert "<svg" in (tmp_path / "m.svg").read_text()[:2000]
-    assert "rendered to" in capsys.readouterr().out
+    assert f"wrote {tmp_path / 'm.svg'}" in capsys.readouterr().out
 
 
 def test_ros9_show_takes_ros_yaml(tmp_path: Path) -> None:
