@@ -14,10 +14,15 @@ The exit code is 1 if any map fails or the task does not succeed, 2 if the maps 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
+import re
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from ark.errors import MapError
 from ark.world.model import World
@@ -68,26 +73,58 @@ def _summary(loaded: object) -> str:
     return f"{cols} x {rows} cells at {loaded.resolution:g} m"
 
 
-def render_all(maps_dir: Path, out_dir: Path) -> list[MapResult]:
-    """Load and render each bundled map; a failure is recorded, never raised."""
+def render_all(maps_dir: Path, out_dir: Path, on_result: Callable[[MapResult], None] | None = None
+               ) -> list[MapResult]:
+    """Load and render each bundled map; a failure is recorded, never raised (``on_result`` hears of each)."""
     from ark.cli.check import format_error
     from ark.world.loading import load_map
     from ark.world.render import render_map
 
-    results: list[MapResult] = []
-    for name, path in bundled_maps(maps_dir):
+    def one(name: str, path: Path) -> MapResult:
         try:
             loaded = load_map(path)
         except MapError as err:
-            results.append(MapResult(path, name, False, format_error(err)))
-            continue
+            return MapResult(path, name, False, format_error(err))
         try:
             picture = render_map(loaded, out_dir / f"{name}.png")
         except (OSError, ValueError) as exc:  # an unwritable folder, or a map matplotlib cannot draw
-            results.append(MapResult(path, name, False, f"cannot render: {exc}"))
-            continue
-        results.append(MapResult(path, name, True, _summary(loaded), picture))
+            return MapResult(path, name, False, f"cannot render: {exc}")
+        return MapResult(path, name, True, _summary(loaded), picture)
+
+    results: list[MapResult] = []
+    for name, path in bundled_maps(maps_dir):
+        results.append(one(name, path))
+        if on_result is not None:
+            on_result(results[-1])
     return results
+
+
+def _step(number: int, total: int, what: str) -> None:
+    print(f"\n[{number}/{total}] {what}", flush=True)
+
+
+def _prove_with_progress() -> int:
+    """``ark prove --check-report``, printing each obligation's result as it comes (they take half a minute)."""
+    from ark.cli import prove
+
+    parser = argparse.ArgumentParser()
+    prove.add_arguments(parser)
+    args = parser.parse_args(["--check-report"])
+    started = time.perf_counter()
+    terminal = sys.stdout  # progress goes here while prove's own table is captured below
+
+    def progress(done: int, total: int, obligation: Any, outcome: Any) -> None:
+        print(f"  [{done:>2}/{total}] {obligation.id:<22} {outcome.result:<8} "
+              f"{time.perf_counter() - started:5.1f} s", file=terminal, flush=True)
+
+    args.progress = progress
+    table = io.StringIO()
+    with contextlib.redirect_stdout(table):  # the per-obligation lines above already say what the table says
+        code = prove.run(args)
+    lines = table.getvalue().splitlines()
+    summary = next((i for i, line in enumerate(lines) if re.match(r"\d+/\d+ obligations proved", line)), 0)
+    print("\n".join(lines if code != 0 else lines[summary:]), flush=True)  # all of it when something failed
+    return code
 
 
 def run(args: argparse.Namespace) -> int:
@@ -96,17 +133,22 @@ def run(args: argparse.Namespace) -> int:
     if not maps_dir.is_dir():
         print(f"ark demo: error: no maps folder at {maps_dir}", file=sys.stderr)
         return 2
-    start = time.perf_counter()
-    results = render_all(maps_dir, args.out)
-    if not results:
+    steps = 1 if args.maps_only else 2 if args.no_proofs else 3
+    found = bundled_maps(maps_dir)
+    if not found:
         print(f"ark demo: error: no maps (*.ark, ros/*/*.yaml) in {maps_dir}", file=sys.stderr)
         return 1
-    width = max(len(r.name) for r in results)
-    for r in results:
+    _step(1, steps, f"validate and render the {len(found)} bundled maps")
+    width = max(len(name) for name, _ in found)
+
+    def show(r: MapResult) -> None:
         if r.ok:
-            print(f"ok    {r.name.ljust(width)}  {r.detail}; wrote {r.picture}")
+            print(f"ok    {r.name.ljust(width)}  {r.detail}; wrote {r.picture}", flush=True)
         else:
-            print(f"FAIL  {r.name.ljust(width)}  {r.detail}")
+            print(f"FAIL  {r.name.ljust(width)}  {r.detail}", flush=True)
+
+    start = time.perf_counter()
+    results = render_all(maps_dir, args.out, show)
     failed = sum(not r.ok for r in results)
     print(f"{len(results) - failed}/{len(results)} maps valid and rendered in {time.perf_counter() - start:.1f} s "
           f"(pictures in {args.out})")
@@ -115,13 +157,12 @@ def run(args: argparse.Namespace) -> int:
     if args.maps_only:
         return 0
     if not args.no_proofs:
-        from ark.cli import main as ark_main
-
-        print("\nark prove --check-report", flush=True)
-        if ark_main(["prove", "--check-report"]) != 0:
+        _step(2, steps, "discharge the proof obligations (ark prove --check-report)")
+        if _prove_with_progress() != 0:
             print("ark demo: the proofs did not all hold (see above)", file=sys.stderr)
             return 1
-        print(flush=True)
+    _step(steps, steps, "the York lab task: plan, drive past a railing and a person, wait at the shut fire door, "
+                        "replan")
     from ark.executor.demo import run_demo
 
     return run_demo(args.out / "task")
