@@ -85,17 +85,16 @@ def _summary(result: PlanResult, start: str, goal: str, smooth: bool) -> str:
 
 
 def _plot(map_: World | OccupancyRaster, result: PlanResult, out: str, title: str) -> None:
-    from ark.world.render import make_figure, save_figure  # matplotlib only when asked for
+    from ark.world.render import finish_legend, line, make_figure, points, save_figure  # matplotlib when asked
 
     fig, ax = make_figure(map_, title=title)
     if result.poses:
-        ax.plot([p.x for p in result.poses], [p.y for p in result.poses], color="#d62728", linewidth=1.6, zorder=5,
-                label="plan")
+        line(ax, "plan", [p.x for p in result.poses], [p.y for p in result.poses])
         goals = result.subgoals()
-        ax.plot([p.x for p in goals], [p.y for p in goals], linestyle="", marker="o", markersize=3.5,
-                color="#d62728", markeredgecolor="black", markeredgewidth=0.4, zorder=6)
-        ax.plot([result.poses[0].x], [result.poses[0].y], marker="s", color="#2ca02c", markersize=7, zorder=7)
-        ax.plot([result.poses[-1].x], [result.poses[-1].y], marker="*", color="#ff7f0e", markersize=11, zorder=7)
+        points(ax, "subgoal", [p.x for p in goals], [p.y for p in goals])
+        points(ax, "start", [result.poses[0].x], [result.poses[0].y])
+        points(ax, "goal", [result.poses[-1].x], [result.poses[-1].y])
+        finish_legend(ax)
     save_figure(fig, out)
 
 

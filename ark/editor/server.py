@@ -23,6 +23,7 @@ from typing import Any
 from urllib.parse import unquote, urlsplit
 
 from ark.editor.api import MapDocument, Reply
+from ark.style import editor_css
 
 __all__ = ["MAX_BODY", "EditorServer", "start_server", "static_files"]
 
@@ -40,13 +41,15 @@ _BAD_SEGMENT = re.compile(r"(^|/)\.{1,2}(/|$)")
 
 
 def static_files() -> dict[str, bytes]:
-    """The shipped page files by name (``index.html``, ``editor.js``, ``editor.css``, ...)."""
+    """The page files by name (``index.html``, ``editor.js``, ``editor.css``, ``palette.css``, ...)."""
     folder = resources.files("ark.editor").joinpath("static")
-    return {
+    files = {
         entry.name: entry.read_bytes()
         for entry in folder.iterdir()
         if entry.is_file() and entry.name.rsplit(".", 1)[-1] in {t[1:] for t in _TYPES}
     }
+    files["palette.css"] = editor_css().encode("utf-8")  # the colours of every other ark picture (ark.style)
+    return files
 
 
 def _is_traversal(raw_path: str) -> bool:

@@ -63,43 +63,43 @@ def draw_task(run: TaskRun, out: str | Path, *, title: str | None = None) -> Pat
     """Draw an in-process task as the paper's Figure 8 (map, planned and actual paths, sonar hits, blockages)."""
     from matplotlib.patches import Circle
 
+    from ark.style import MARKS
     from ark.world.model import Wall
-    from ark.world.render import make_figure, save_figure
+    from ark.world.render import finish_legend, line, make_figure, points, save_figure
 
     session = run.session
     result = run.result
     fig, ax = make_figure(session.world, title=title or f"{session.world.landscape}: {result.outcome.value}, "
                                                         f"{len(result.replans)} replan(s)")
     for rail in session.scenario.railings:
-        ax.plot([rail.start[0], rail.end[0]], [rail.start[1], rail.end[1]], color="#b5651d", lw=2.5,
-                label="unmodelled railing")
+        line(ax, "obstacle", [rail.start[0], rail.end[0]], [rail.start[1], rail.end[1]])
     for person in session.scenario.people:
         xs, ys = zip(*person.path, strict=True)
-        ax.plot(xs, ys, color="#9b59b6", lw=1.0, ls=":", label="person's walk")
-    styles = [("#1f77b4", "first plan"), ("#2ca02c", "replanned")]
-    for i, route in enumerate(r for r in result.routes if r.ok):
-        color, label = styles[min(i, 1)]
-        ax.plot([p.x for p in route.poses], [p.y for p in route.poses], ls="--", lw=1.2, color=color,
-                label=label if i < 2 else None)
+        line(ax, "person", xs, ys)
+    routes = [r for r in result.routes if r.ok]
+    for i, route in enumerate(routes):
+        line(ax, "plan" if i == 0 else "replan", [p.x for p in route.poses], [p.y for p in route.poses])
+    blockage = MARKS["blockage"]
     for replan in result.replans:
         item = replan.blockage.item
         if isinstance(item, Wall):
-            ax.plot([item.start[0], item.end[0]], [item.start[1], item.end[1]], color="red", lw=3,
-                    label="blockage added")
+            line(ax, blockage, [item.start[0], item.end[0]], [item.start[1], item.end[1]])
         else:
-            ax.add_patch(Circle(item.center, item.radius, color="red", label="blockage added"))
+            ax.add_patch(Circle(item.center, item.radius, facecolor=blockage.fill, edgecolor=blockage.color,
+                                zorder=blockage.z, label=blockage.label))
     if session.path:
-        ax.plot([p[1] for p in session.path], [p[2] for p in session.path], color="black", lw=1.4,
-                label="actual path")
+        line(ax, "driven", [p[1] for p in session.path], [p[2] for p in session.path])
     if session.avoid_hits:
         xs, ys = zip(*session.avoid_hits, strict=True)
-        ax.scatter(xs, ys, s=4, color="black", label="sonar hits (avoid)")
+        points(ax, "hit-avoid", xs, ys)
     if session.escape_hits:
         xs, ys = zip(*session.escape_hits, strict=True)
-        ax.scatter(xs, ys, s=30, facecolors="none", edgecolors="black", label="sonar hits (escape)")
-    handles, labels = ax.get_legend_handles_labels()
-    unique = dict(zip(labels, handles, strict=True))
-    ax.legend(unique.values(), unique.keys(), loc="upper right", fontsize=7)
+        points(ax, "hit-escape", xs, ys)
+    if routes and routes[0].poses:
+        first = routes[0].poses
+        points(ax, "start", [first[0].x], [first[0].y])
+        points(ax, "goal", [first[-1].x], [first[-1].y])
+    finish_legend(ax)
     return save_figure(fig, out)
 
 

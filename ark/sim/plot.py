@@ -1,7 +1,7 @@
 """Pictures of a simulated run, as the paper's Figures 5 and 8.
 
 The map (drawn by :func:`ark.world.render.draw_world`), the unmodelled obstacles and people's paths, the
-sweep of every hinged door (dotted arc, the open panel solid), the planned path (dashed), the actual path,
+sweep of every hinged door (dotted arc, the open panel solid), the planned path, the driven path,
 the sonar hits that triggered avoid (dots) and escape (circles), and the contacts (crosses).
 """
 
@@ -10,12 +10,10 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from matplotlib.patches import Polygon
-
 from ark.sim.runner import SimResult
 from ark.sim.trace import Row
 from ark.sim.world import hinged_sweep
-from ark.world.render import make_figure, save_figure
+from ark.world.render import area, finish_legend, line, make_figure, points, save_figure
 
 __all__ = ["hit_points", "plot_result"]
 
@@ -37,27 +35,23 @@ def plot_result(result: SimResult, out_path: str | Path, *, title: str | None = 
                                                       f"after {result.time:.1f} s")
     s = result.scenario
     for box in s.boxes:
-        ax.add_patch(Polygon(box.corners(), closed=True, facecolor="#8e6c3a", edgecolor="black", alpha=0.7))
+        area(ax, "obstacle", box.corners())
     for rail in s.railings:
-        ax.plot([rail.start[0], rail.end[0]], [rail.start[1], rail.end[1]], color="#8e6c3a", linewidth=2.5)
+        line(ax, "obstacle", [rail.start[0], rail.end[0]], [rail.start[1], rail.end[1]])
     for person in s.people:
-        ax.plot([q[0] for q in person.path], [q[1] for q in person.path], color="#7d3c98", linestyle=":",
-                linewidth=1.2)
+        line(ax, "person", [q[0] for q in person.path], [q[1] for q in person.path])
     doors = {d.name: d for d in result.world.doors}
     for schedule in s.doors:
         if schedule.kind == "hinged" and schedule.door in doors:
             # the panel's sweep: the quarter circle it turns through, and where it stands fully open
             (hx, hy), length, shut, sign = hinged_sweep(doors[schedule.door], schedule)
             arc = [shut + sign * (math.pi / 2) * k / 24 for k in range(25)]
-            ax.plot([hx + length * math.cos(a) for a in arc], [hy + length * math.sin(a) for a in arc],
-                    color="#d68910", linestyle=":", linewidth=1.0)
-            ax.plot([hx, hx + length * math.cos(arc[-1])], [hy, hy + length * math.sin(arc[-1])], color="#d68910",
-                    linewidth=1.5, label="door swing" if schedule is s.doors[0] else None)
+            line(ax, "door-swing", [hx + length * math.cos(a) for a in arc], [hy + length * math.sin(a) for a in arc])
+            line(ax, "door-panel", [hx, hx + length * math.cos(arc[-1])], [hy, hy + length * math.sin(arc[-1])])
     if result.planned:
-        ax.plot([q[0] for q in result.planned], [q[1] for q in result.planned], color="#2874a6", linestyle="--",
-                linewidth=1.0, label="planned")
+        line(ax, "plan", [q[0] for q in result.planned], [q[1] for q in result.planned])
     rows = result.trace.rows
-    ax.plot([r.x for r in rows], [r.y for r in rows], color="#c0392b", linewidth=1.4, label="actual")
+    line(ax, "driven", [r.x for r in rows], [r.y for r in rows])
     avoid: list[tuple[float, float]] = []
     escape: list[tuple[float, float]] = []
     for prev, row in zip([None, *rows[:-1]], rows, strict=True):
@@ -69,15 +63,15 @@ def plot_result(result: SimResult, out_path: str | Path, *, title: str | None = 
                 else p.escape_distance
             (avoid if row.winner == "avoid" else escape).extend(hit_points(row, p.sonar_bearings, p.radius, threshold))
     if avoid:
-        ax.plot([q[0] for q in avoid], [q[1] for q in avoid], "o", color="black", markersize=2.5, label="avoid hits")
+        points(ax, "hit-avoid", [q[0] for q in avoid], [q[1] for q in avoid])
     if escape:
-        ax.plot([q[0] for q in escape], [q[1] for q in escape], "o", markerfacecolor="none", color="black",
-                markersize=6, label="escape hits")
+        points(ax, "hit-escape", [q[0] for q in escape], [q[1] for q in escape])
     if result.contacts:
-        ax.plot([c.pose.x for c in result.contacts], [c.pose.y for c in result.contacts], "x", color="red",
-                markersize=9, label="contacts")
-    ax.plot([result.start.x], [result.start.y], "s", color="#2874a6", markersize=5)
-    for g in result.goals:
-        ax.plot([g.x], [g.y], "*", color="#2874a6", markersize=8)
-    ax.legend(loc="lower left", bbox_to_anchor=(1.01, 0.0), fontsize=7, frameon=False)
+        points(ax, "contact", [c.pose.x for c in result.contacts], [c.pose.y for c in result.contacts])
+    points(ax, "start", [result.start.x], [result.start.y])
+    if len(result.goals) > 1:
+        points(ax, "subgoal", [g.x for g in result.goals[:-1]], [g.y for g in result.goals[:-1]])
+    if result.goals:
+        points(ax, "goal", [result.goals[-1].x], [result.goals[-1].y])
+    finish_legend(ax)
     return save_figure(fig, out_path)

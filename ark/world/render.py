@@ -13,53 +13,82 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING
 
 import numpy as np
+from matplotlib.artist import Artist
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Patch, Polygon
+from matplotlib.patheffects import withStroke
 from matplotlib.ticker import MultipleLocator
 
 from ark.errors import InvalidArgument
+from ark.style import HALO, MARKS, Z_LABEL, Mark
 from ark.world.model import DoorState, World
 from ark.world.raster import OccupancyRaster
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-__all__ = ["DOOR_STYLES", "FORMATS", "WALL_STYLE", "LineStyle", "draw_grid", "draw_raster", "draw_world",
-           "make_figure", "render_map", "save_figure"]
+__all__ = ["DOOR_STYLES", "FORMATS", "WALL_STYLE", "area", "draw_grid", "draw_raster", "draw_world", "finish_legend",
+           "label", "line", "make_figure", "points", "render_map", "save_figure"]
 
 FORMATS = (".png", ".svg")
 
-@dataclass(frozen=True, slots=True)
-class LineStyle:
-    """How a kind of line (a wall, a door in some state) is drawn."""
-
-    color: str
-    linestyle: Literal["-", "--", ":"] | tuple[float, tuple[float, ...]]
-    linewidth: float
-
-    def line(self, xs: Sequence[float], ys: Sequence[float], *, label: str | None = None, zorder: float = 3) -> Line2D:
-        """A ``Line2D`` in this style (not yet on any axes)."""
-        return Line2D(xs, ys, color=self.color, linestyle=self.linestyle, linewidth=self.linewidth, label=label,
-                      solid_capstyle="round", zorder=zorder)
+# One mark per door state (ark.style), so open, closed and unknown doors read apart even in greyscale.
+DOOR_STYLES: dict[DoorState, Mark] = {state: MARKS[f"door-{state}"] for state in ("open", "closed", "unknown")}
+WALL_STYLE = MARKS["wall"]
+_HALO = [withStroke(linewidth=HALO[1], foreground=HALO[0])]
 
 
-# One line style per door state, so open, closed and unknown doors read apart even in greyscale.
-DOOR_STYLES: dict[DoorState, LineStyle] = {
-    "open": LineStyle("#2e8b3d", (0, (2, 2)), 2.0),
-    "closed": LineStyle("#c0392b", "-", 4.0),
-    "unknown": LineStyle("#e08e0b", (0, (1, 1.5)), 3.0),
-}
-WALL_STYLE = LineStyle("black", "-", 1.6)
-_REGION_FACE = {"ramp": "#f4d03f", "rough": "#a0a0a0"}
-_REGION_HATCH = {"ramp": "//", "rough": "xx"}
+def line(ax: Axes, mark: str | Mark, xs: Sequence[float], ys: Sequence[float], *, label: str | None = None) -> Line2D:
+    """Draw a polyline as ``mark`` (a name in :data:`ark.style.MARKS`), labelled for the legend."""
+    m = MARKS[mark] if isinstance(mark, str) else mark
+    artist = Line2D(xs, ys, color=m.color, linestyle=m.linestyle, linewidth=m.width, alpha=m.alpha, zorder=m.z,
+                    label=m.label if label is None else label, solid_capstyle="round")
+    ax.add_line(artist)
+    return artist
+
+
+def points(ax: Axes, mark: str | Mark, xs: Sequence[float], ys: Sequence[float]) -> Line2D:
+    """Draw point marks (no joining line) as ``mark``, labelled for the legend."""
+    m = MARKS[mark] if isinstance(mark, str) else mark
+    artist = Line2D(xs, ys, linestyle="", marker=m.marker, markersize=m.size, color=m.color,
+                    markerfacecolor=m.fill, markeredgecolor=m.edge or m.color, markeredgewidth=m.width,
+                    zorder=m.z, label=m.label)
+    ax.add_line(artist)
+    return artist
+
+
+def area(ax: Axes, mark: str | Mark, polygon: Sequence[tuple[float, float]], *, label: str | None = None) -> Polygon:
+    """Draw a filled polygon as ``mark`` (regions, boxes, blockages), labelled for the legend."""
+    m = MARKS[mark] if isinstance(mark, str) else mark
+    patch = Polygon(polygon, closed=True, facecolor=m.fill, edgecolor=m.color, hatch=m.hatch or None, alpha=m.alpha,
+                    linewidth=m.width, zorder=m.z, label=m.label if label is None else label)
+    ax.add_patch(patch)
+    return patch
+
+
+def label(ax: Axes, text: str, xy: tuple[float, float], *, color: str, fontsize: float,
+          offset: tuple[float, float] = (4, 3), center: bool = False, bold: bool = False) -> None:
+    """Write ``text`` at ``xy`` above every mark, on a white halo (readable over sonar hits and paths)."""
+    ax.annotate(text, xy, xytext=(0, 0) if center else offset, textcoords="offset points", fontsize=fontsize,
+                color=color, weight="bold" if bold else "normal", zorder=Z_LABEL, path_effects=_HALO,
+                ha="center" if center else "left", va="center" if center else "baseline")
+
+
+def finish_legend(ax: Axes, *, extra: Sequence[Artist] = ()) -> None:
+    """One legend entry per label drawn on ``ax`` (plus ``extra`` proxies), beside the map."""
+    handles, labels = ax.get_legend_handles_labels()
+    unique: dict[str, Artist] = {}
+    for handle, text in [*zip(handles, labels, strict=True), *((h, h.get_label()) for h in extra)]:
+        unique.setdefault(text, handle)
+    ax.legend(list(unique.values()), list(unique.keys()), loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7,
+              frameon=False)
 
 
 def _grid_steps(span: float) -> tuple[float, float]:
@@ -94,50 +123,35 @@ def draw_world(ax: Axes, world: World, *, labels: bool = True) -> None:
     font = 7 if span <= 30 else 6 if span <= 60 else 5
 
     for region in world.regions:
-        ax.add_patch(Polygon(region.polygon, closed=True, facecolor=_REGION_FACE.get(region.kind, "#d7bde2"),
-                             edgecolor="#7f6a00", alpha=0.55, hatch=_REGION_HATCH.get(region.kind, ".."),
-                             linewidth=0.6, zorder=1))
+        kind = region.kind if region.kind in ("ramp", "rough") else "other"
+        area(ax, f"region-{kind}", region.polygon, label=None if kind != "other" else f"{region.kind} (region)")
         if labels:
             cx = sum(p[0] for p in region.polygon) / len(region.polygon)
             cy = sum(p[1] for p in region.polygon) / len(region.polygon)
-            ax.text(cx, cy, f"{region.kind}\n×{region.cost:g}", ha="center", va="center", fontsize=font - 1,
-                    color="#5b4a00", zorder=5)
+            label(ax, f"{region.kind} ×{region.cost:g}", (cx, cy), color=MARKS[f"region-{kind}"].color,
+                  fontsize=font - 1, center=True)
 
     for wall in world.walls:
-        ax.add_line(WALL_STYLE.line([wall.start[0], wall.end[0]], [wall.start[1], wall.end[1]]))
+        line(ax, WALL_STYLE, [wall.start[0], wall.end[0]], [wall.start[1], wall.end[1]])
+    pillar = MARKS["cylinder"]
     for cyl in world.cylinders:
-        ax.add_patch(Circle(cyl.center, cyl.radius, facecolor="#555555", edgecolor="black", linewidth=0.8, zorder=3))
+        ax.add_patch(Circle(cyl.center, cyl.radius, facecolor=pillar.fill, edgecolor=pillar.color,
+                            linewidth=pillar.width, zorder=pillar.z, label=pillar.label))
 
     for door in world.doors:
-        ax.add_line(DOOR_STYLES[door.state].line([door.start[0], door.end[0]], [door.start[1], door.end[1]], zorder=4))
+        line(ax, DOOR_STYLES[door.state], [door.start[0], door.end[0]], [door.start[1], door.end[1]])
 
-    for mark in world.landmarks:
-        ax.plot(*mark.position, marker="*", markersize=8, color="#8e44ad", markeredgecolor="black",
-                markeredgewidth=0.4, zorder=6)
+    for m in world.landmarks:
+        points(ax, "landmark", [m.position[0]], [m.position[1]])
         if labels:
-            ax.annotate(f"{mark.name} ({mark.kind})", mark.position, xytext=(4, -8), textcoords="offset points",
-                        fontsize=font - 1, color="#6c3483", zorder=6)
+            label(ax, f"{m.name} ({m.kind})", m.position, color=MARKS["landmark"].color, fontsize=font - 1,
+                  offset=(4, -8))
 
     for place in world.places:
-        ax.plot(place.x, place.y, marker="o", markersize=4, color="#1f4e9e", zorder=7)
+        points(ax, "place", [place.x], [place.y])
         if labels:
-            ax.annotate(place.name, (place.x, place.y), xytext=(4, 3), textcoords="offset points", fontsize=font,
-                        color="#1f4e9e", weight="bold", zorder=7)
-
-    handles: list[Line2D | Patch] = [WALL_STYLE.line([], [], label="wall")]
-    handles += [style.line([], [], label=f"door ({state})")
-                for state, style in DOOR_STYLES.items() if any(d.state == state for d in world.doors)]
-    handles += [Patch(facecolor=_REGION_FACE.get(k, "#d7bde2"), hatch=_REGION_HATCH.get(k, ".."), alpha=0.55,
-                      label=k) for k in dict.fromkeys(r.kind for r in world.regions)]
-    if world.cylinders:
-        handles.append(Line2D([], [], linestyle="", marker="o", markersize=8, color="#555555",
-                              markeredgecolor="black", label="cylinder"))
-    if world.landmarks:
-        handles.append(Line2D([], [], linestyle="", marker="*", markersize=8, color="#8e44ad",
-                              markeredgecolor="black", markeredgewidth=0.4, label="landmark"))
-    if world.places:
-        handles.append(Line2D([], [], linestyle="", marker="o", markersize=4, color="#1f4e9e", label="place"))
-    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
+            label(ax, place.name, (place.x, place.y), color=MARKS["place"].color, fontsize=font, bold=True)
+    finish_legend(ax)
 
 
 def draw_raster(ax: Axes, raster: OccupancyRaster) -> None:
@@ -151,9 +165,8 @@ def draw_raster(ax: Axes, raster: OccupancyRaster) -> None:
     draw_grid(ax, (x0, x1), (y0, y1))
     ax.grid(which="both", color="#7fa7d6", linewidth=0.3, alpha=0.6)
     ax.set_axisbelow(False)  # the image would hide a grid drawn beneath it
-    ax.legend(handles=[Patch(facecolor=c, edgecolor="black", label=n) for c, n in
-                       (("white", "free"), ("#b4b4b4", "unknown"), ("black", "occupied"))],
-              loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
+    finish_legend(ax, extra=[Patch(facecolor=c, edgecolor="black", label=n) for c, n in
+                             (("white", "free"), ("#b4b4b4", "unknown"), ("black", "occupied"))])
 
 
 def make_figure(map_: World | OccupancyRaster, *, title: str | None = None) -> tuple[Figure, Axes]:
@@ -182,7 +195,7 @@ def save_figure(fig: Figure, out_path: str | Path) -> Path:
     if out.suffix.lower() not in FORMATS:
         raise InvalidArgument(f"output must end in .png or .svg, got {out.name!r}")
     out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, format=out.suffix.lower()[1:])
+    fig.savefig(out, format=out.suffix.lower()[1:], bbox_inches="tight")  # keeps the legend beside the map
     return out
 
 

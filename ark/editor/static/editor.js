@@ -376,6 +376,13 @@
     for (const col of COLLECTIONS) {
       (w[col] || []).forEach((item, idx) => drawItem(col, idx, item));
     }
+    for (const r of w.regions || []) {
+      // kind x cost at the corners' mean, as `ark show` writes it
+      const cx = r.polygon.reduce((a, p) => a + p[0], 0) / r.polygon.length;
+      const cy = r.polygon.reduce((a, p) => a + p[1], 0) / r.polygon.length;
+      const t = el("text", { x: sx(cx), y: sy(cy), class: "label region-label" }, layers.items);
+      t.textContent = `${r.kind} ×${r.cost}`;
+    }
     for (const m of w.landmarks || []) label(`${m.name} (${m.kind})`, m.position[0], m.position[1], "landmark-label");
     for (const p of w.places || []) label(p.name, p.x, p.y, "place-label");
   }
