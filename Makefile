@@ -34,7 +34,7 @@ demo: $(RUNTIME)
 
 test: $(TESTENV)
 	$(BIN)/python -m pytest
-	$(BIN)/python -m pytest -p no:cacheprovider examples
+	$(BIN)/python -m pytest -p no:cacheprovider examples --ark-fuzz 12   # a user's controller, checked by the plugin
 
 lint: $(TESTENV)
 	$(BIN)/ruff check ark tests bench proofs examples
