@@ -48,7 +48,7 @@ prove: $(RUNTIME)
 
 # the API reference, from the docstrings; any pdoc warning fails the build
 docs: $(DOCSENV)
-	$(BIN)/python -m ark.apidoc docs/api
+	$(BIN)/python docs/apidoc.py docs/api
 
 clean:
 	rm -rf $(VENV) demo-out docs/api .pytest_cache .mypy_cache .hypothesis
