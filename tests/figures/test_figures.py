@@ -96,6 +96,7 @@ FIGURES: dict[str, Callable[[Path], list[str]]] = {
 @pytest.mark.parametrize("kind", FIGURES)
 def test_every_mark_of_every_figure_is_in_its_legend(kind: str, saved: list[Figure], tmp_path: Path,
                                                      capsys: pytest.CaptureFixture[str]) -> None:
+    """DOC-2: each figure kind labels every mark in its legend, with text above the marks."""
     main(FIGURES[kind](tmp_path))
     capsys.readouterr()
     assert len(saved) == 1 and (tmp_path / "f.png").is_file()
@@ -115,6 +116,7 @@ def test_the_run_figure_shows_start_goal_plans_and_the_blockage(saved: list[Figu
 
 
 def test_line_marks_never_share_a_colour_and_dash_pattern() -> None:
+    """DOC-2: doors, blockages, paths and plans read apart."""
     looks = [(to_hex(style.MARKS[k].color), style.MARKS[k].dashes) for k in style.LINE_MARKS]
     assert len(set(looks)) == len(looks)
     # doors, blockages and paths do not even share a colour
@@ -140,6 +142,7 @@ def _served(name: str) -> str:
 
 
 def test_the_editor_page_draws_with_the_style_modules_colours() -> None:
+    """DOC-2: the editor's colours are ark/style.py's."""
     page = _served("index.html")
     assert page.index("/static/editor.css") < page.index("/static/palette.css")  # the palette has the last word
     palette = _css_rules(_served("palette.css"))

@@ -66,6 +66,7 @@ def test_the_plugin_is_a_pytest11_entry_point() -> None:
 
 
 def test_the_plugin_fails_a_bad_controller_with_a_replayable_scenario(tmp_path: Path) -> None:
+    """DOC-3: a controller that ignores its sonars fails the user's test, naming the replayable scenario."""
     (tmp_path / "bad_robot.py").write_text(BAD, encoding="utf-8")
     (tmp_path / "test_bad.py").write_text(TEST, encoding="utf-8")
     corpus = tmp_path / "corpus"
@@ -82,6 +83,7 @@ def test_the_plugin_fails_a_bad_controller_with_a_replayable_scenario(tmp_path: 
 
 
 def test_the_plugin_needs_a_controller_and_can_be_switched_off(tmp_path: Path) -> None:
+    """DOC-3: no controller is a failure with its reason; --ark-fuzz 0 skips."""
     (tmp_path / "test_bad.py").write_text(TEST, encoding="utf-8")
     missing = _pytest(tmp_path, "--ark-fuzz", "2")
     assert missing.returncode == 1 and "no controller" in missing.stdout

@@ -248,8 +248,8 @@ def test_world_public_entry_points() -> None:
 
 
 def test_world_readme_example_parses() -> None:
-    """WORLD-2: the README's example (in feet) parses, converted to metres."""
-    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    """WORLD-2: the documented example (in feet, docs/MAPS.md) parses, converted to metres."""
+    readme = (ROOT / "docs" / "MAPS.md").read_text(encoding="utf-8")
     start = readme.index("landscape lab;")
     w = parse_world(readme[start : readme.index("end.\n", start) + 4])
     assert w.x_range == (0.0, 40 * 0.3048) and w.source_unit == "foot"
