@@ -102,7 +102,8 @@ def _line_matches(expected: str, actual: str, tol: float) -> bool:
     """Text equal (``…`` matching anything), numbers within ``tol`` (relative) or the precision shown."""
     pattern = ""
     for part in re.split(r"(…|-?\d+(?:\.\d+)?)", expected):
-        pattern += "(.*?)" if part == "…" else r"(-?\d+(?:\.\d+)?)" if NUMBER.fullmatch(part or "x") else re.escape(part)
+        is_number = NUMBER.fullmatch(part or "x") is not None
+        pattern += "(.*?)" if part == "…" else r"(-?\d+(?:\.\d+)?)" if is_number else re.escape(part)
     m = re.fullmatch(pattern, actual.rstrip())
     if m is None:
         return False
@@ -127,7 +128,8 @@ def matches(expected: list[str], actual: list[str], tol: float) -> bool:
 
 
 def _run(sample: Sample, scratch: Path) -> str:
-    env = {**os.environ, "MPLBACKEND": "Agg", "PYTHONPATH": os.pathsep.join([str(REPO), os.environ.get("PYTHONPATH", "")])}
+    path = os.pathsep.join([str(REPO), os.environ.get("PYTHONPATH", "")])
+    env = {**os.environ, "MPLBACKEND": "Agg", "PYTHONPATH": path}
     if sample.kind == "python":
         done = subprocess.run([sys.executable, "-c", sample.code], cwd=REPO, capture_output=True, text=True,
                               timeout=600, env=env)
