@@ -76,3 +76,26 @@ def test_edit_warns_before_serving_into_a_missing_folder(tmp_path: Path) -> None
         for stream in (proc.stdout, proc.stderr):
             if stream is not None:
                 stream.close()
+
+
+def test_prove_reports_each_obligation_to_a_progress_callback(capsys: pytest.CaptureFixture[str]) -> None:
+    import argparse
+
+    from ark.cli import prove
+
+    parser = argparse.ArgumentParser()
+    prove.add_arguments(parser)
+    args = parser.parse_args(["--only", "SAFE-3"])
+    heard: list[tuple[int, int, str, str]] = []
+    args.progress = lambda done, total, ob, out: heard.append((done, total, ob.id, out.result))
+    assert prove.run(args) == 0
+    capsys.readouterr()
+    assert heard == [(1, 1, "SAFE-3/top-speed", "proved")]
+
+
+def test_demo_announces_its_steps_and_each_map(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["demo", "--maps-only", "--out", str(tmp_path)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert any(line.startswith("[1/1] validate and render the ") for line in lines)
+    rendered = [line for line in lines if line.startswith("ok ")]
+    assert rendered and all("; wrote " in line for line in rendered)
