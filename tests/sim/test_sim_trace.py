@@ -14,6 +14,7 @@ from ark.sim.plot import hit_points, plot_result
 from ark.sim.runner import simulate
 from ark.sim.scenario import Box, Scenario
 from ark.sim.trace import Row, Trace
+from ark.style import MARKS
 from ark.world.model import Wall, World
 
 P = ark.params.load()
@@ -61,4 +62,4 @@ def test_plot_marks_behaviour_takeovers(tmp_path: Path) -> None:
     assert any(r.winner == "avoid" for r in result.trace.rows)
     out = plot_result(result, tmp_path / "run.svg")
     text = out.read_text()
-    assert "avoid hits" in text and "planned" in text and "actual" in text
+    assert all(MARKS[k].label in text for k in ("hit-avoid", "plan", "driven"))
