@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from ark.cli import wrote
 from ark.errors import InvalidArgument, MapError
 from ark.params import load as load_params
 from ark.planner.api import Endpoint, PlanResult, plan
@@ -95,17 +96,16 @@ def _summary(result: PlanResult, start: str, goal: str, smooth: bool) -> str:
 
 
 def _plot(map_: World | OccupancyRaster, result: PlanResult, out: str, title: str) -> None:
-    from ark.world.render import make_figure, save_figure  # matplotlib only when asked for
+    from ark.world.render import finish_legend, line, make_figure, points, save_figure  # matplotlib when asked
 
     fig, ax = make_figure(map_, title=title)
     if result.poses:
-        ax.plot([p.x for p in result.poses], [p.y for p in result.poses], color="#d62728", linewidth=1.6, zorder=5,
-                label="plan")
+        line(ax, "plan", [p.x for p in result.poses], [p.y for p in result.poses])
         goals = result.subgoals()
-        ax.plot([p.x for p in goals], [p.y for p in goals], linestyle="", marker="o", markersize=3.5,
-                color="#d62728", markeredgecolor="black", markeredgewidth=0.4, zorder=6)
-        ax.plot([result.poses[0].x], [result.poses[0].y], marker="s", color="#2ca02c", markersize=7, zorder=7)
-        ax.plot([result.poses[-1].x], [result.poses[-1].y], marker="*", color="#ff7f0e", markersize=11, zorder=7)
+        points(ax, "subgoal", [p.x for p in goals], [p.y for p in goals])
+        points(ax, "start", [result.poses[0].x], [result.poses[0].y])
+        points(ax, "goal", [result.poses[-1].x], [result.poses[-1].y])
+        finish_legend(ax)
     save_figure(fig, out)
 
 
@@ -177,8 +177,10 @@ def run(args: argparse.Namespace) -> int:
         if args.plot:
             title = f"{Path(path).stem}: {args.start} to {args.goal} ({args.metric})"
             _plot(map_, result, args.plot, title)
+            wrote(args.plot, json_mode=args.json)
         if args.export_grid:
             _export(result, args.export_grid)
+            wrote(args.export_grid, json_mode=args.json)
     except (OSError, ValueError) as err:
         print(f"ark plan: error: cannot write output: {err}", file=sys.stderr)
         return 2

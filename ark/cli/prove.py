@@ -17,6 +17,8 @@ import sys
 import time
 from typing import Any
 
+from ark.cli import wrote
+
 __all__ = ["add_arguments", "run"]
 
 
@@ -100,7 +102,13 @@ def run(args: argparse.Namespace) -> int:
     code = gate.code_hash()
     start = time.perf_counter()
     jobs = args.jobs if args.jobs > 0 else api.default_jobs()
-    results = list(zip(chosen, api.run_obligations(chosen, jobs=jobs), strict=True))
+    results = []
+    # a caller (``ark demo``) may pass ``progress(done, total, obligation, outcome)`` to hear of each result
+    progress = getattr(args, "progress", None)
+    for ob, outcome in zip(chosen, api.run_obligations(chosen, jobs=jobs), strict=True):
+        results.append((ob, outcome))
+        if progress is not None:
+            progress(len(results), len(chosen), ob, outcome)
     total = time.perf_counter() - start
     ok = all(out.proved for _, out in results)
     if not args.only:  # the run-time gate then finds the bundled robot proved (ark.verify.gate)
@@ -117,6 +125,7 @@ def run(args: argparse.Namespace) -> int:
 
     stale: tuple[set[Any], set[Any]] | None = None
     moved: list[str] = []
+    written: list[object] = []
     if not args.only and (args.check_report or args.write_report):
         pinned = report.pins(symbolic.robot())
         if args.check_report:
@@ -128,6 +137,7 @@ def run(args: argparse.Namespace) -> int:
             report.REPORT_PATH.write_text(report.render(results, pinned) + "\n", encoding="utf-8")
             report.TIMINGS_PATH.write_text(report.timings_json(results, total_seconds=total) + "\n",
                                            encoding="utf-8")
+            written.append(report.REPORT_PATH)
 
     if args.json:
         payload: dict[str, Any] = {
@@ -146,6 +156,7 @@ def run(args: argparse.Namespace) -> int:
             payload["report_stale"] = bool(stale[0] or stale[1] or moved)
             payload["pins_changed"] = moved
         print(json.dumps(payload, indent=2))
+        wrote(*written, json_mode=True)
         return 0 if ok else 1
 
     print(_table([(ob.id, ob.statement, out.result, f"{out.seconds:.3f}") for ob, out in results]))
@@ -175,4 +186,5 @@ def run(args: argparse.Namespace) -> int:
                 print(f"  only in this run: {row.id}: {row.result}: {row.statement}", file=sys.stderr)
         else:
             print("proofs/REPORT.md is current")
+    wrote(*written)
     return 0 if ok else 1

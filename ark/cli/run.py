@@ -16,7 +16,7 @@ import json
 import sys
 from typing import Any
 
-from ark.cli import gating
+from ark.cli import gating, wrote
 from ark.errors import ArkError
 
 __all__ = ["add_arguments", "run"]
@@ -118,6 +118,7 @@ def run(args: argparse.Namespace) -> int:
         if report["time_ratio"] is not None:
             print(f"  time to goal {r.robot_time:.1f} s = {report['time_ratio']:.2f} x the lower bound "
                   f"{report['time_lower_bound_s']:.1f} s (planned length / max speed)")
+    wrote(*(p for p in (args.log, args.plot) if p), json_mode=args.json)
     return 0 if task.result.outcome is Outcome.SUCCESS else 1
 
 
