@@ -21,13 +21,15 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from ark.executor.doorways import through_doors
+from ark.doors.approach import through_doors
 from ark.executor.events import EventLog
-from ark.executor.planning import Blockage, GridRoutePlanner, Route, RoutePlanner, route_from_result
+from ark.executor.evidence import Echo
+from ark.executor.planning import Blockage, GridRoutePlanner, Route, route_from_result
 from ark.executor.supervisor import Outcome, Supervisor, SupervisorConfig, TaskResult
 from ark.params import RobotParams
 from ark.planner.acquire import AcquirePlan, plan_acquire
@@ -68,29 +70,50 @@ class AcquireRoutePlanner:
         end = answer.plan.poses[-1]
         goals = list(route.subgoals) or [end]
         goals[-1] = Pose(goals[-1].x, goals[-1].y, end.theta)  # arrive facing as planned: the pan stops need it
-        doors = [d for d in self.inner.doors if d.name not in self.inner.blocked]
+        closed = self.inner._closed_doors()
+        doors = [d for d in self.inner.doors if d.name not in closed]
         return replace(route, subgoals=through_doors(tuple(goals), route.poses, doors, self.inner.params,
-                                                     self.inner.is_free))
+                                                     self.inner.clearance))
 
     def free_cells(self) -> int:
         """Cells free for at least one heading."""
         return self.inner.free_cells()
 
-    def blockage_key(self, pose: Pose, route: Route) -> Any:
-        """As for a place goal (see :class:`~ark.executor.planning.GridRoutePlanner`)."""
-        return self.inner.blockage_key(pose, route)
+    def places(self, size: float) -> int:
+        """Places (squares of side ``size``) holding a free cell, as for a place goal."""
+        return self.inner.places(size)
 
-    def blocked_ahead(self, pose: Pose, route: Route) -> tuple[RoutePlanner, Blockage]:
-        """The same planner with the blockage ahead of ``pose`` added to its grid."""
-        inner, blockage = self.inner.blocked_ahead(pose, route)
+    def echoes(self, pose: Pose, ranges: Sequence[float], bearings: Sequence[float]) -> tuple[Echo, ...]:
+        """The readings the map does not explain, as for a place goal."""
+        return self.inner.echoes(pose, ranges, bearings)
+
+    def evidence_key(self, pose: Pose, echoes: Sequence[Echo], route: Route) -> Any:
+        """As for a place goal (see :class:`~ark.executor.planning.GridRoutePlanner`)."""
+        return self.inner.evidence_key(pose, echoes, route)
+
+    def sensed(self, pose: Pose, echoes: Sequence[Echo],
+               expires_at: float | None) -> tuple[AcquireRoutePlanner, Blockage]:
+        """The same planner with the sensed obstacle added to its grid, as for a place goal."""
+        inner, blockage = self.inner.sensed(pose, echoes, expires_at)
         return replace(self, inner=inner), blockage
 
+    def stalled(self, pose: Pose, route: Route, stalls: int) -> tuple[AcquireRoutePlanner, Blockage]:
+        """The same planner with the untraversed cells ahead closed after ``stalls`` stalls, as for a place goal."""
+        inner, blockage = self.inner.stalled(pose, route, stalls)
+        return replace(self, inner=inner), blockage
+
+    def expire(self, t: float) -> AcquireRoutePlanner:
+        """The same planner without the transient blockages that have lapsed by robot time ``t``."""
+        return replace(self, inner=self.inner.expire(t))
+
     def with_blockages(self, result: TaskResult) -> AcquireRoutePlanner:
-        """This planner with every blockage a finished supervisor run added (its replans), for the next round."""
+        """This planner with every permanent blockage a finished supervisor run added, for the next round (the
+        transient ones have lapsed or will: the next round's evidence adds them again if they are still there)."""
         inner = self.inner
         for r in result.replans:
-            inner = replace(inner, grid=inner.grid.with_obstacle(r.blockage.item),
-                            blocked=(*inner.blocked, r.blockage.door) if r.blockage.door else inner.blocked)
+            if r.blockage.expires_at is not None:
+                continue
+            inner = inner._with(r.blockage.items, r.blockage.door, None)[0]
         return replace(self, inner=inner)
 
     def without(self, pose: Pose) -> AcquireRoutePlanner:
