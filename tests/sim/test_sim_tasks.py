@@ -285,7 +285,8 @@ def test_task_campaign_counts_the_same_in_process_over_workers_and_on_dask(monke
 
     def tally(**how: Any) -> dict[str, Any]:
         doc = run_task_campaign(2, seed=4, static=True, corpus=None, max_rooms=1, shrink_runs=0, **how).to_json()
-        return {k: v for k, v in doc.items() if k not in ("wall_seconds", "throughput", "corpus")}
+        timings = ("wall_seconds", "throughput", "corpus", "executor_seconds_per_task")
+        return {k: v for k, v in doc.items() if k not in timings}
 
     one = tally()
     assert one == tally(workers=2)
