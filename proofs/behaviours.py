@@ -195,14 +195,23 @@ def _blanking_queries() -> list[Query]:
         side = "behind" if backwards else "ahead"
         free = common.free_distance(ranges, terms, d, ops)
         v, w, u = s.real("blk_v"), s.real("blk_w"), s.real("blk_u")
+        blanked = z3.Or(*[ranges[t.index] <= d.blanking for t in terms])
+        queries.append(Query.valid(
+            f"a corridor sonar ({side}: {', '.join(str(t.index) for t in terms)}) at or below the minimum range "
+            f"=> free distance {side} 0", [*s.hyps, blanked], free == 0))
+        limit = d.max_reverse_speed if backwards else d.max_speed
         for passive in (False, True):
+            tag = " (passive)" if passive else ""
             g = governor.govern(v, w, ranges, d, ops, passive=passive, speed=u)
-            blanked = z3.Or(*[ranges[t.index] <= d.blanking for t in terms])
+            corridor = ops.min(limit, governor.max_safe_speed(free, d, ops, passive=passive))  # govern's own root
             travel = -g.v if backwards else g.v
-            queries.append(Query.valid(
-                f"a corridor sonar ({side}: {', '.join(str(t.index) for t in terms)}) at or below the minimum range "
-                f"=> free distance {side} 0 and no travel {side}{' (passive)' if passive else ''}",
-                [*s.all_hyps(), blanked], z3.And(free == 0, travel <= 0)))
+            z = fresh(f"blz{'b' if backwards else 'f'}{'p' if passive else ''}")
+            at_zero = governor.max_safe_speed(z.ops.const(0), z.d, z.ops, passive=passive)
+            queries += [
+                Query.valid(f"no free distance allows no speed{tag}", z.all_hyps(), at_zero == 0),
+                Query.valid(f"a corridor bound of 0 {side} => no travel {side}{tag}", [*s.hyps, corridor == 0],
+                            travel <= 0),
+            ]
         pterms = d.passive_behind if backwards else d.passive_ahead
         speed = governor.passive_speed(ranges, pterms, d, ops)
         queries.append(Query.valid(f"any sonar at or below the minimum range => passive speed {side} 0",

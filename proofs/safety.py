@@ -87,10 +87,14 @@ def _govern_facts(s: Symbolic, u: Any, c: Any, free: Any, backwards: bool, passi
     distance in ``free``; a current speed that does not fit gets a command with no travel that way.
     """
     sign = -1 if backwards else 1
+    p = s.p
     stop_c = governor.stop_distance(sign * c, s.d, s.ops, passive=passive)
     stop_u = governor.stop_distance(sign * u, s.d, s.ops, passive=passive)
     p = s.p
-    return [z3.Implies(sign * c > 0, stop_c <= free), z3.Implies(z3.And(sign * u > 0, stop_u > free), sign * c <= 0),
+    slower = p.exact("motion.max_brake") * p.exact("timing.reaction_latency")
+    return [z3.Implies(sign * c > 0, stop_c <= free),
+            z3.Implies(z3.And(sign * u > 0, stop_u > free),
+                       sign * c <= z3.If(sign * u - slower > 0, sign * u - slower, 0)),
             c <= p.exact("motion.max_speed"), c >= -p.exact("motion.max_reverse_speed")]
 
 
@@ -175,9 +179,12 @@ def _brake_queries() -> list[Query]:
             stop_u = governor.stop_distance(sign * u, s.d, s.ops, passive=passive)
             side = ("behind" if backwards else "ahead") + (", passive" if passive else "")
             hyps = list(s.hyps)  # the roots' side conditions left out: a stronger statement, and linear
+            slower = s.p.exact("motion.max_brake") * s.p.exact("timing.reaction_latency")
             queries += [
-                Query.valid(f"govern ({side}): a current speed above the corridor bound gets no travel that way",
-                            [*hyps, sign * u > corridor], sign * g.v <= 0),
+                Query.valid(f"govern ({side}): a current speed above the corridor bound gets a command at most "
+                            "max(0, speed - b tau) that way (the base brakes at b all cycle)",
+                            [*hyps, sign * u > corridor],
+                            sign * g.v <= z3.If(sign * u - slower > 0, sign * u - slower, 0)),
                 Query.valid(f"govern ({side}): a command with travel that way is within the corridor bound",
                             [*hyps, sign * g.v > 0], sign * g.v <= corridor),
                 Query.valid(f"the corridor bound ({side}): a speed whose stop distance exceeds the free distance is "
@@ -389,9 +396,9 @@ def obligations() -> list[Obligation]:
                      "max_safe_speed(free) is the largest speed whose stop distance fits in free",
                      "0 <= free <= sonar max range", lambda: _root_queries(False)),
         from_queries("SAFE-1/brake", ["SAFE-1", "SAFE-7"],
-                     "the governor's command at a speed it no longer allows has no travel that way, a command with "
-                     "travel is within the corridor bound (whose stop distance fits, SAFE-1/root), and the shipped "
-                     "plant then brakes at b to a stop (ahead, behind, static and passive)",
+                     "the governor's command at a speed it no longer allows is below it by b tau (no reversal), a "
+                     "command with travel is within the corridor bound (whose stop distance fits, SAFE-1/root), and "
+                     "the shipped plant then brakes at b all cycle (ahead, behind, static and passive)",
                      "any sonar ranges within the sensor's range; any proposal; any current speed", _brake_queries),
         from_queries("SAFE-1/forward", ["SAFE-1", "SAFE-7"],
                      "static safety ahead over the shipped plant: Init => Inv, Inv and one cycle of ark.plant under "

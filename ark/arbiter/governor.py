@@ -19,11 +19,12 @@ obstacle at that echo (standing still, or with ``passive`` closing at ``V``) rea
 displacement towards the echo along a path that turns.
 A reading at or below the sonar's minimum range counts as range 0 in both bounds.
 
-Given the base's current ``speed``, a speed the bound no longer allows (the obstacle came nearer than the
-robot can stop from that speed) makes the bound of that direction 0: the command is then below the current
-speed, and the drive (:mod:`ark.plant`) brakes at ``b`` until the robot stops, which is exactly the braking
-branch of the safety proofs. Without it the base would brake only down to a smaller positive command and
-then hold that speed, a plant the stopping-distance argument does not cover.
+Given the base's current ``speed``, a speed the corridor bound no longer allows (the obstacle came nearer than the
+robot can stop from that speed) lowers the bound of that direction to at most ``speed - b tau`` (and at
+least 0): the command is then so far below the current speed that the drive (:mod:`ark.plant`) brakes at
+``b`` for the whole cycle (a command holds for at most ``tau``, TIME-1), which is exactly the braking branch
+of the safety proofs. Without it the base could brake down to a slightly smaller command within the cycle
+and then hold that speed, a plant the stopping-distance argument does not cover.
 """
 
 from __future__ import annotations
@@ -92,12 +93,14 @@ def govern(v: R, omega: R, ranges: tuple[R, ...], d: Derived[R], ops: Ops[R, B],
                                                   passive=passive))
     v_behind = ops.min(d.max_reverse_speed, max_safe_speed(free_distance(ranges, d.behind_terms, d, ops), d, ops,
                                                            passive=passive))
+    if speed is not None:  # brake a speed the corridor bound no longer allows at b all cycle (module docstring)
+        slower = ops.mul(d.max_brake, d.tau)
+        v_ahead = ops.ite(ops.gt(speed, v_ahead), ops.max(d.zero, ops.min(v_ahead, ops.sub(speed, slower))), v_ahead)
+        v_behind = ops.ite(ops.gt(ops.neg(speed), v_behind),
+                           ops.max(d.zero, ops.min(v_behind, ops.sub(ops.neg(speed), slower))), v_behind)
     # a path that turns leaves the straight corridor: every sonar bounds the speed too (still or moving obstacles)
     v_ahead = ops.min(v_ahead, passive_speed(ranges, d.passive_ahead if passive else d.static_ahead, d, ops))
     v_behind = ops.min(v_behind, passive_speed(ranges, d.passive_behind if passive else d.static_behind, d, ops))
-    if speed is not None:
-        v_ahead = ops.ite(ops.gt(speed, v_ahead), d.zero, v_ahead)
-        v_behind = ops.ite(ops.gt(ops.neg(speed), v_behind), d.zero, v_behind)
     v_out = clamp(v, ops.neg(v_behind), v_ahead, ops)
     omega_out = clamp(omega, ops.neg(d.max_turn_rate), d.max_turn_rate, ops)
     clamped = ops.or_(ops.not_(ops.eq(v_out, v)), ops.not_(ops.eq(omega_out, omega)))

@@ -53,7 +53,7 @@ def proofs_status(path: Path = PROOF_REPORT) -> str:
     """The headline of the latest ``ark prove`` report, or a note that none is available."""
     if not path.exists():
         return "not available (run `ark prove`)"
-    match = re.search(r"\*\*(\d+) of (\d+) obligations proved\*\*", path.read_text(encoding="utf-8"))
+    match = re.search(r"\*\*(\d+) of (\d+) obligations proved", path.read_text(encoding="utf-8"))
     if match is None:
         return f"unreadable ({path.name} has no summary line)"
     return f"{match.group(1)} of {match.group(2)} obligations proved ({path.parent.name}/{path.name})"
