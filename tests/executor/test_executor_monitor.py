@@ -93,7 +93,7 @@ def test_a_tripped_monitor_stops_the_loop_and_the_trace_says_why() -> None:
 
 
 def test_the_shipped_controller_never_trips_it_over_a_fuzz_campaign() -> None:
-    """MON-1: generated scenarios (people, doors, boxes) run with the monitor silent (a campaign of 3; `ark fuzz` runs larger ones)."""
+    """MON-1: generated scenarios (people, doors, boxes) run with the monitor silent (3 here; `ark fuzz`: more)."""
     from ark.sim.fuzz import run_campaign
 
     result = run_campaign(3, seed=11, corpus=None)
