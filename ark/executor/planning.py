@@ -69,7 +69,8 @@ def route_from_result(result: PlanResult, plan_ms: float) -> Route:
         ok=result.ok,
         reason=result.reason,
         poses=tuple(result.poses),
-        subgoals=tuple(result.subgoals()) if result.ok else (),
+        # a start already in the goal's cell has no move: its one subgoal is where it stands
+        subgoals=(tuple(result.subgoals()) or tuple(result.poses[-1:])) if result.ok else (),
         cost=float(result.cost),
         length_m=float(result.length_m),
         certificate=summary,

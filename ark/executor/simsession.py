@@ -46,7 +46,8 @@ class SimSession:
                unproved: bool = False, controller: Controller | None = None) -> SimSession:
         """A session with the robot at ``start``; the controller is told ``start`` with SETPOS.
 
-        With people in the scenario the governor allows for them (passive safety), as the simulator does.
+        With people or scheduled doors in the scenario the governor allows for them (passive safety), as the
+        simulator does.
         The parameters pass the proof gate (``unproved``: see :class:`~ark.executor.loop.ReactiveLoop`).
         ``controller`` replaces the shipped one (a user's controller, guarded or not: ``ark.guard``).
         A start outside the map or in collision raises ``InvalidArgument`` (``check_endpoints``).
@@ -56,7 +57,7 @@ class SimSession:
         sim = SimWorld(world, scen)
         robot = SimRobot(sim, params, start, seed=scen.seed, noise=scen.noise, specular_deg=scen.specular_deg,
                          odometry_drift=scen.odometry_drift, substeps=scen.substeps)
-        ctl = controller if controller is not None else controller_for(world, params, passive=bool(scen.people))
+        ctl = controller if controller is not None else controller_for(world, params, passive=bool(scen.people or scen.doors))
         ctl.setpos(start)
         loop = ReactiveLoop(robot, ctl, params, unproved=unproved)
         session = cls(world, scen, params, sim, robot, ctl, loop)
