@@ -3,11 +3,13 @@
 Run as ``python -m bench.bench_acquire [START ...]`` (default BayCentre, LoadingAnnex, ToolCrib). For each
 (start, landmark) prints the outcome, the rounds, the replans, the robot time and the planner's certificate, then the
 totals: SUCCESS (the simulator confirmed the view), CANNOT_COMPLETE with a checked certificate (justified), and any
-other ending (unjustified), against the planner's own verdict from the start as the ground truth.
+other ending (unjustified), against the ground truth: ``ark.plan_acquire`` on the true world, where a door the map
+leaves ``unknown`` is shut (as the simulator has it; the robot is not told).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import time
 from collections import Counter
@@ -25,6 +27,8 @@ MAP = Path(__file__).resolve().parents[1] / "maps" / "industrial-bay.ark"
 def main(starts: list[str]) -> None:
     """Run the campaign and print the table."""
     world = load_world(MAP)
+    true_world = dataclasses.replace(world, doors=tuple(
+        dataclasses.replace(d, state="closed") if d.state == "unknown" else d for d in world.doors))
     params = load()
     totals: Counter[str] = Counter()
     print(f"{'start':>13} {'landmark':>14} {'truth':>7} {'outcome':>16} {'rounds':>6} {'replans':>7} {'t s':>6} "
@@ -32,7 +36,7 @@ def main(starts: list[str]) -> None:
     for name in starts:
         place = world.place(name)
         for lm in world.landmarks:
-            truth = ark.plan_acquire(world, name, lm.name, resolution=0.1, metric="clearance")
+            truth = ark.plan_acquire(true_world, name, lm.name, resolution=0.1, metric="clearance")
             t = time.perf_counter()
             report, _ = run_acquire(world, Pose(place.x, place.y, 0.0), lm.name, params, resolution=0.1)
             doc = report.to_json()
