@@ -191,9 +191,6 @@ def _cell_heuristic(  # pragma: no cover
         done[v] = True
         if v == start_cell:
             bound = key * beyond + slack
-            if not n:
-                last = key
-                stopped = True
         d = h[v]
         r = v // W
         c = v - r * W

@@ -170,9 +170,11 @@ def t13(result: ark.PlanResult) -> Iterator[Certificate]:
 
 
 def t14(result: ark.PlanResult) -> Iterator[Certificate]:
-    """A heuristic raised far above its neighbours at one cell (it could hide a cheaper route)."""
+    """A heuristic raised far above its neighbours at a cell the plan drives through (it could hide a cheaper
+    route)."""
     h = result.certificate.heuristic.copy()  # type: ignore[union-attr]
-    h.reshape(-1)[np.argmax(h)] += 100.0
+    path = np.asarray(result.certificate.path)
+    h.reshape(-1)[int(path[len(path) // 2]) % h.size] += 100.0
     yield dataclasses.replace(result.certificate, heuristic=h)
 
 
