@@ -117,14 +117,21 @@ def pipeline(world: ark.World, resolution: float, metric: str = "shortest") -> a
 
 
 def rss_per_state(setup: str, call: str) -> float:
-    """Peak resident bytes one plan adds, per lattice state, measured in a fresh process: ``setup`` builds the
+    """Peak resident bytes one plan adds, per lattice state, sampled in a fresh process: ``setup`` builds the
     input (and warms the JIT on a small map), then ``call`` (an expression giving a PlanResult) runs once."""
+    # The JIT's cache load peaks above a plan's own memory, so the high-water mark cannot be used: a thread
+    # samples the resident set every millisecond while the plan runs (the kernels release the GIL).
     code = (
-        "import resource, ark\n" + setup + "\n"
-        "before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss\n"
+        "import threading, time, ark\n" + setup + "\n"
+        "rss = lambda: int(open('/proc/self/statm').read().split()[1]) * 4096\n"
+        "before, peak, done = rss(), [0], threading.Event()\n"
+        "def sample():\n"
+        "    while not done.is_set():\n"
+        "        peak[0] = max(peak[0], rss()); time.sleep(0.001)\n"
+        "t = threading.Thread(target=sample); t.start()\n"
         f"result = {call}\n"
-        "after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss\n"
-        "print((after - before) * 1024 / result.grid.n_states)\n"
+        "done.set(); t.join()\n"
+        "print((max(peak[0], rss()) - before) / result.grid.n_states)\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT)
     return float(out.stdout.strip().splitlines()[-1])
@@ -202,11 +209,12 @@ def big_map(york_ms: float, york_states: int) -> None:
         "import sys; sys.path.insert(0, '.')\nfrom bench.bench_planner import big_raster\n"
         f"r = big_raster(); a, b = {a!r}, {b!r}; ark.plan(r, a, b, resolution=0.3)",
         "ark.plan(r, a, b, headings=16)")
-    print(f"  peak memory: {mem:.1f} bytes per lattice state (RSS delta of one plan in a fresh process)")
+    print(f"  peak memory: {mem:.1f} bytes per lattice state (resident-set growth during one plan, sampled)")
     for res in (0.09, 0.12):
         best, sp_ms, sp_n = scipy_raster(raster, res, a, b)
         ark_ms, coarse = _median_ms(lambda r=res: ark.plan(raster, a, b, resolution=r, headings=16), runs=3)  # type: ignore[misc]
-        agree = "same" if abs(best - coarse.cost) <= 1e-9 * max(1.0, best) else f"DIFFERENT (scipy {best})"
+        same = best == coarse.cost or abs(best - coarse.cost) <= 1e-9 * max(1.0, best)
+        agree = "same" if same else f"DIFFERENT (scipy {best})"
         print(f"  at {res} m ({sp_n} states): ark {ark_ms:.0f} ms, scipy {sp_ms:.0f} ms, ratio {sp_ms / ark_ms:.1f}x, "
               f"cost {coarse.cost:.3f} ({agree})")
 
