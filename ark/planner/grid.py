@@ -196,16 +196,22 @@ def _free_space(occupied: BoolArray, kernels: list[list[tuple[int, int]]], outsi
     return np.stack([~_blocked(occupied, k, outside) for k in kernels])
 
 
+def _overlaps(n_fine: int, fine: float, coarse: float) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
+    """Along one axis of ``n_fine`` cells of size ``fine``: for each cell of size ``coarse`` (same start), the
+    fine cells [lo, hi) it overlaps with positive length (hi may run past the raster)."""
+    n = max(1, math.ceil(n_fine * fine / coarse - 1e-9))
+    edges = np.arange(n + 1, dtype=np.float64) * (coarse / fine)
+    return np.floor(edges[:-1] + 1e-9).astype(np.int64), np.ceil(edges[1:] - 1e-9).astype(np.int64)
+
+
 def _resample_max(values: FloatArray, fine: float, coarse: float, beyond: float) -> FloatArray:
     """As :func:`resample` for numbers: a coarse cell takes the largest value of the fine cells it overlaps
     (``beyond`` where it reaches past the raster)."""
     out = values
     for axis in (0, 1):
         n_fine = out.shape[axis]
-        n = max(1, math.ceil(n_fine * fine / coarse - 1e-9))
-        edges = np.arange(n + 1, dtype=np.float64) * (coarse / fine)
-        lo = np.floor(edges[:-1] + 1e-9).astype(np.int64)
-        hi = np.ceil(edges[1:] - 1e-9).astype(np.int64)
+        lo, hi = _overlaps(n_fine, fine, coarse)
+        n = len(lo)
         moved = np.moveaxis(out, axis, 0)
         merged = np.empty((n, *moved.shape[1:]))
         for i in range(n):
@@ -226,10 +232,7 @@ def resample(occupied: BoolArray, fine: float, coarse: float) -> BoolArray:
     out = occupied
     for axis in (0, 1):
         n_fine = out.shape[axis]
-        n = max(1, math.ceil(n_fine * fine / coarse - 1e-9))
-        edges = np.arange(n + 1, dtype=np.float64) * (coarse / fine)
-        lo = np.floor(edges[:-1] + 1e-9).astype(np.int64)
-        hi = np.ceil(edges[1:] - 1e-9).astype(np.int64)  # fine cells [lo, hi) overlap coarse cell i
+        lo, hi = _overlaps(n_fine, fine, coarse)
         beyond = hi > n_fine
         moved = np.moveaxis(out, axis, 0)
         counts = np.concatenate([np.zeros((1, *moved.shape[1:]), dtype=np.int64), np.cumsum(moved, axis=0)])

@@ -149,10 +149,12 @@ def _cell_heuristic(  # pragma: no cover
     path projects onto a cell path of its forward moves (turns cost >= 0), so exact distances here never
     overestimate. Its heuristic is ``lam`` times the straight-line distance (in cells) to the start cell,
     ``lam`` the least cost per cell of length of any move, so it settles only cells that can lie on a path
-    to the start no dearer than the start's own distance, and stops once the start cell is settled (key
-    ``f``, then goes on to ``beyond * f + slack``). A cell it did not settle gets ``max(0, f - lam * |c - start|)``: every such cell has true distance
-    at least that (A* settles in order of key), and the bound stays consistent with its settled neighbours
-    (their keys are at most ``f``, and a move costs at least ``lam`` per cell it spans). Goal cells keep 0.
+    to the start no dearer than the start's own distance; once the start cell is settled (key ``f``) it goes
+    on to ``beyond * f + slack`` and stops at the first key ``F`` above that. A cell it did not settle gets
+    ``max(0, F - lam * |c - start|)``: every such cell has true distance at least that (A* settles in order of
+    key), and the bound stays consistent with its settled neighbours (their keys are at most ``F``, and a move
+    costs at least ``lam`` per cell it spans). Goal cells keep 0; when the queue runs dry first, the cells left
+    are unreachable and keep ``inf``.
     """
     K = vectors.shape[0]
     kf = 1 if free.shape[0] > 1 else 0

@@ -318,24 +318,30 @@ def classify(grey: npt.NDArray[np.float64], translucent: npt.NDArray[np.bool_],
     return occupied, unknown
 
 
+def _read(yaml_path: str | Path, what: str) -> tuple[MapYaml, npt.NDArray[np.float64], npt.NDArray[np.bool_]]:
+    """A map_server YAML file (a ``what``: map or mask) and its image: (metadata, grey values, translucent)."""
+    path = str(yaml_path)
+    try:
+        text = Path(yaml_path).read_bytes().decode("utf-8")
+    except OSError as exc:
+        raise MapError(f"cannot read {what}: {exc.strerror or exc}", path=path) from None
+    except UnicodeDecodeError as exc:
+        raise MapError(f"{what} YAML is not UTF-8 text (byte {exc.start})", path=path) from None
+    meta = parse_yaml(text, path)
+    if not meta.image.is_file():
+        v = _split(text, path)["image"]
+        raise MapError(f"image file not found: {meta.image}", path=path, line=v.line, column=v.column)
+    grey, translucent = read_image(meta.image)
+    return meta, grey, translucent
+
+
 def load(yaml_path: str | Path) -> OccupancyRaster:
     """Load a map_server YAML file and its image into an ``OccupancyRaster`` (row 0 = bottom of the map).
 
     Every problem (unreadable or malformed YAML, missing or bad image) is a ``MapError`` naming the file,
     with the YAML line and column where one applies.
     """
-    path = str(yaml_path)
-    try:
-        text = Path(yaml_path).read_bytes().decode("utf-8")
-    except OSError as exc:
-        raise MapError(f"cannot read map: {exc.strerror or exc}", path=path) from None
-    except UnicodeDecodeError as exc:
-        raise MapError(f"map YAML is not UTF-8 text (byte {exc.start})", path=path) from None
-    meta = parse_yaml(text, path)
-    if not meta.image.is_file():
-        v = _split(text, path)["image"]
-        raise MapError(f"image file not found: {meta.image}", path=path, line=v.line, column=v.column)
-    grey, translucent = read_image(meta.image)
+    meta, grey, translucent = _read(yaml_path, "map")
     occupied, unknown = classify(grey, translucent, meta)
     x, y, yaw = meta.origin
     return OccupancyRaster(
@@ -344,7 +350,7 @@ def load(yaml_path: str | Path) -> OccupancyRaster:
         resolution=meta.resolution,
         origin=(x, y),
         yaw=yaw,
-        source=path,
+        source=str(yaml_path),
     )
 
 
@@ -383,18 +389,7 @@ class FilterMask:
 
 def load_mask(yaml_path: str | Path) -> FilterMask:
     """Load a map_server YAML file and its image as a :class:`FilterMask` (errors as :func:`load`)."""
-    path = str(yaml_path)
-    try:
-        text = Path(yaml_path).read_bytes().decode("utf-8")
-    except OSError as exc:
-        raise MapError(f"cannot read mask: {exc.strerror or exc}", path=path) from None
-    except UnicodeDecodeError as exc:
-        raise MapError(f"mask YAML is not UTF-8 text (byte {exc.start})", path=path) from None
-    meta = parse_yaml(text, path)
-    if not meta.image.is_file():
-        v = _split(text, path)["image"]
-        raise MapError(f"image file not found: {meta.image}", path=path, line=v.line, column=v.column)
-    grey, translucent = read_image(meta.image)
+    meta, grey, translucent = _read(yaml_path, "mask")
     values = grid_values(grey, translucent, meta)
     x, y, _ = meta.origin
-    return FilterMask(np.ascontiguousarray(values[::-1]), meta.resolution, (x, y), path)
+    return FilterMask(np.ascontiguousarray(values[::-1]), meta.resolution, (x, y), str(yaml_path))
