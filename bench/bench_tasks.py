@@ -1,7 +1,7 @@
 """Task campaigns: whole navigation tasks through the executor, judged against ground truth (``make campaign``).
 
 Run as ``python -m bench.bench_tasks [--static N] [--mixed N] [--workers W] [--seed S] [--shrink-runs K]
-[--small]``; ``python -m bench`` runs it at full size. Two campaigns of :func:`ark.sim.tasks.run_task_campaign`:
+[--small]``; ``python -m bench`` runs it at full size. Two campaigns of :func:`ark.executor.tasks.run_task_campaign`:
 
 * **static** (``--static N``, default 1,000 tasks): floor plans with unmodelled boxes, no people, no door
   schedules. Targets: 0 unjustified failures and 0 phantom blockages;
@@ -23,8 +23,8 @@ import os
 import sys
 from typing import Any
 
+from ark.executor.tasks import run_task_campaign, summary_table
 from ark.sim.fuzz import progress_bar
-from ark.sim.tasks import run_task_campaign, summary_table
 
 STATIC, MIXED, SMALL = 1000, 500, 5
 

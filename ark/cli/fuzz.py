@@ -10,7 +10,7 @@ throughput. Exit 1 on any failure (a sensed contact, a
 contact with a person or moving door while moving, a command above the governor's bound), 2 on bad options
 (a ``--controller`` that cannot be imported or called among them).
 
-``--tasks [--static]`` fuzzes whole tasks through the executor instead (:mod:`ark.sim.tasks`) and prints the
+``--tasks [--static]`` fuzzes whole tasks through the executor instead (:mod:`ark.executor.tasks`) and prints the
 table of classes; ``--tasks --replay FILE [--plot OUT]`` judges one task file again. Exit 1 on any
 counterexample (a crash, a sensed contact, an unjustified failure, a phantom blockage).
 """
@@ -138,8 +138,8 @@ def run(args: argparse.Namespace) -> int:
 
 def _run_tasks(args: argparse.Namespace) -> int:
     """``ark fuzz --tasks``: a task campaign, or one task replayed with ``--replay``."""
+    from ark.executor.tasks import replay_task, run_task_campaign, summary_table
     from ark.sim.fuzz import progress_bar
-    from ark.sim.tasks import replay_task, run_task_campaign, summary_table
 
     if args.controller is not None:
         print("ark fuzz: error: --controller fuzzes the reactive layer; --tasks runs the shipped executor",

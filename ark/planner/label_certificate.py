@@ -64,6 +64,10 @@ class LabelProblem:
     fix: BoolArray
     length: FloatArray
 
+    def __post_init__(self) -> None:
+        # the checker reads free space per heading; a circular footprint's lattice shares one plane for all
+        object.__setattr__(self, "lattice", self.lattice.per_heading())
+
 
 @dataclass(frozen=True, eq=False)
 class LabelCertificate:

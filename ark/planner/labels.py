@@ -243,6 +243,7 @@ def search(
     (both needed by ``MINIMAX`` and ``BOUNDED``); ``FIELD`` uses ``lattice.bottleneck``. Labels beyond
     ``max_labels`` raise :class:`InvalidArgument` (use a coarser grid).
     """
+    lattice = lattice.per_heading()
     shape = lattice.free.shape
     if goal.shape != shape:
         raise InvalidArgument(f"goal mask of shape {goal.shape}, lattice of {shape}")

@@ -15,7 +15,7 @@ certificate checker re-derives every edge from, so the two share data but no cod
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import numpy.typing as npt
@@ -201,6 +201,12 @@ class LatticeSpec:
         if self.free.shape[0] == self.headings:
             return self.free
         return np.broadcast_to(self.free, (self.headings, *self.shape))
+
+    def per_heading(self) -> LatticeSpec:
+        """This lattice with ``free`` as a contiguous (K, rows, cols) array, for kernels that index every heading."""
+        if self.free.shape[0] == self.headings:
+            return self
+        return replace(self, free=np.ascontiguousarray(self.is_free()))
 
     def restricted(self, limit: float, *, strict: bool) -> LatticeSpec:
         """The sub-lattice whose cells have ``bottleneck < limit`` (strict) or ``<= limit``, as a plain lattice."""

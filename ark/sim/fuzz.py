@@ -43,7 +43,7 @@ class _PropertyFailed(Exception):
 def chunk_settings(examples: int, *, shrink: bool = True) -> settings:
     """The Hypothesis settings of one chunk: ``examples`` examples, no database, no deadline, shrinking or not.
 
-    Shared by every campaign (reactive scenarios here, whole tasks in :mod:`ark.sim.tasks`), so that a chunk
+    Shared by every campaign (reactive scenarios here, whole tasks in :mod:`ark.executor.tasks`), so that a chunk
     is reproducible from its seed alone.
     """
     phases = (Phase.generate, Phase.shrink) if shrink else (Phase.generate,)

@@ -3,7 +3,7 @@
 Every coordinate is drawn as a whole number of centimetres or decimetres, so a shrunk failure reads like
 a hand-written scenario: a small room, one box, one goal. :func:`scenarios` drives the reactive layer
 through a goal list; :func:`tasks` are whole navigation tasks (a floor plan of rooms, a corridor and doors;
-one goal the executor plans to) for :mod:`ark.sim.tasks`. Bounds are keyword-only and validated eagerly
+one goal the executor plans to) for :mod:`ark.executor.tasks`. Bounds are keyword-only and validated eagerly
 (:class:`ark.errors.InvalidArgument`).
 
     from hypothesis import given

@@ -130,9 +130,14 @@ class Verdict:
                 "code_hash": cert.code_hash[:16], "cached": self.cached}
 
 
+# sections no obligation reads (the camera serves landmark acquisition, which the planner certifies per plan)
+_UNGATED_SECTIONS = ("camera.",)
+
+
 def params_hash(p: RobotParams) -> str:
-    """SHA-256 over every numeric parameter as an exact fraction (the name and file path do not count)."""
-    keys = sorted(p._exact)
+    """SHA-256 over every numeric parameter the proofs read, as an exact fraction (the name, the file path and
+    the sections in ``_UNGATED_SECTIONS`` do not count)."""
+    keys = sorted(k for k in p._exact if not k.startswith(_UNGATED_SECTIONS))
     text = ";".join(f"{k}={p.exact(k)}" for k in keys)
     return hashlib.sha256(text.encode()).hexdigest()
 

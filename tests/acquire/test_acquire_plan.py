@@ -56,7 +56,7 @@ def test_acq_3_optimal_over_the_goal_set(metric: str) -> None:
     lat = answer.plan.lattice
     assert lat is not None
     goal = acquire_goals(answer.plan.grid, answer.landmark, CAMERA)
-    free = lat.free
+    free = lat.is_free()
     if metric == "uncertainty-bound":
         assert answer.plan.bottleneck is not None
         free = free & (lat.bottleneck <= answer.plan.bottleneck)[None]  # type: ignore[operator]
@@ -77,9 +77,9 @@ def _exact_oracle(problem: LabelProblem, res: float, cost_limit: float | None) -
     held exactly as counts of straight and diagonal moves: the least largest uncertainty (``cost_limit`` None) or
     the least cost among paths whose uncertainty stays <= ``cost_limit``."""
     lat = problem.lattice
-    _K, H, W = lat.free.shape
+    _K, H, W = lat.is_free().shape
     out: dict[int, list[tuple[int, float, int, int]]] = {}
-    for u, v, w in edges(lat.free, lat.weight, lat.step_cost, lat.turn_cost):
+    for u, v, w in edges(lat.is_free(), lat.weight, lat.step_cost, lat.turn_cost):
         (ru, cu), (rv, cv) = divmod(u % (H * W), W), divmod(v % (H * W), W)
         moved = (ru, cu) != (rv, cv)
         diag = moved and ru != rv and cu != cv
@@ -138,15 +138,15 @@ def test_acq_5_exact_uncertainty_matches_a_product_graph_oracle() -> None:
     lat = result.lattice
     assert lat is not None
     grid = result.grid
-    goal = np.zeros(lat.free.shape, dtype=bool)
+    goal = np.zeros(lat.is_free().shape, dtype=bool)
     cell = grid.cell_of(5.5, 0.5)
     assert cell is not None
     goal[:, cell[0], cell[1]] = True
     cell_a = grid.cell_of(0.5, 0.5)
     assert cell_a is not None
     starts = np.array([(k * grid.shape[0] + cell_a[0]) * grid.shape[1] + cell_a[1] for k in range(8)
-                       if lat.free[k, cell_a[0], cell_a[1]]])
-    problem = LabelProblem(lat, starts, goal & lat.free, fix_states(grid), np.zeros(8))
+                       if lat.is_free()[k, cell_a[0], cell_a[1]]])
+    problem = LabelProblem(lat, starts, goal & lat.is_free(), fix_states(grid), np.zeros(8))
     oracle_b = _exact_oracle(problem, grid.resolution, None)
     assert result.bottleneck == pytest.approx(oracle_b, rel=1e-9)
     oracle_cost = _exact_oracle(problem, grid.resolution, oracle_b)

@@ -116,8 +116,8 @@ def test_acq_11_blockages_replan_as_for_place_goals() -> None:
     start = Pose(1.0, 3.0, math.pi / 2)
     route = planner.plan(start)
     assert route.ok and route.certificate["checked"]
-    blocked, blockage = planner.blocked_ahead(start, route)
-    _, same = inner.blocked_ahead(start, route)
+    blocked, blockage = planner.stalled(start, route, 3)  # the cells ahead closed after three stalls here
+    _, same = inner.stalled(start, route, 3)
     assert isinstance(blocked, AcquireRoutePlanner) and blockage == same and blockage.cells_removed > 0
     assert blocked.free_cells() == planner.free_cells() - blockage.cells_removed
     again = blocked.plan(start)

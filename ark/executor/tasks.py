@@ -219,11 +219,12 @@ def _crashed(scenario: Scenario, world: World, start: Pose, goal: Pose, p: Robot
 
 
 def judge(scenario: Scenario, params: RobotParams | None = None, *, max_replans: int = MAX_REPLANS,
-          log_path: str | Path | None = None) -> tuple[Judgement, TaskRun | None]:
+          log_path: str | Path | None = None, blockages: str = "transient") -> tuple[Judgement, TaskRun | None]:
     """Run ``scenario`` as a task through the whole executor and judge it against ground truth.
 
     ``scenario`` needs one planner goal (``goal``); it runs with its own metric, the background replanner
-    off, at most ``max_replans`` replans. Returns the judgement and the executor's run (for plots and logs), or
+    off, at most ``max_replans`` replans, and ``blockages`` (``transient`` or ``permanent``, see
+    :class:`~ark.executor.supervisor.SupervisorConfig`). Returns the judgement and the executor's run (for plots and logs), or
     None when the executor raised: that is judged a ``CRASHED`` outcome, the ``crash`` counterexample, on the
     world as it was at the start.
     """
@@ -233,7 +234,7 @@ def judge(scenario: Scenario, params: RobotParams | None = None, *, max_replans:
     world = scenario.resolve_world()
     start = target_pose(world, scenario.start, "start")
     goal = target_pose(world, scenario.goal, "goal")
-    config = SupervisorConfig(concurrent=False, max_replans=max_replans)
+    config = SupervisorConfig(concurrent=False, max_replans=max_replans, blockages=blockages)
     t0 = time.perf_counter()
     try:
         run: TaskRun | None = run_in_process(world, start, goal, p, scenario=scenario, metric=scenario.metric,

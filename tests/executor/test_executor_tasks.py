@@ -13,16 +13,12 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-import ark.sim.tasks as tasks_module
+import ark.executor.tasks as tasks_module
 from ark.cli import main
 from ark.errors import InvalidArgument
 from ark.executor.supervisor import Outcome
 from ark.executor.task import TaskRun
-from ark.params import load as load_params
-from ark.planner.api import plan
-from ark.sim.scenario import Box, DoorSchedule, Person, Scenario, scenario_to_json
-from ark.sim.strategies import floorplans, tasks
-from ark.sim.tasks import (
+from ark.executor.tasks import (
     COUNTEREXAMPLES,
     GroundTruth,
     free_cells,
@@ -32,6 +28,10 @@ from ark.sim.tasks import (
     run_task_chunk,
     true_world,
 )
+from ark.params import load as load_params
+from ark.planner.api import plan
+from ark.sim.scenario import Box, DoorSchedule, Person, Scenario, scenario_to_json
+from ark.sim.strategies import floorplans, tasks
 from ark.world.model import Door, Wall, World
 
 P = load_params()
@@ -174,7 +174,8 @@ def test_replans_record_the_cells_their_blockage_occupied() -> None:
     occupied: free in the grid before, occupied in the grid its new route was planned on."""
     world = _room(partition="open")
     seal = Box("seal", (2.5, 1.5), (0.3, 1.3))
-    _, run = judge(_task(world, (1.0, 1.5, 0.0), (4.0, 1.5), boxes=(seal,)))
+    # permanent blockages: each grid then holds every earlier one (an expiring one would leave it again)
+    _, run = judge(_task(world, (1.0, 1.5, 0.0), (4.0, 1.5), boxes=(seal,)), blockages="permanent")
     assert run is not None and run.result.replans
     before = run.planner.grid
     for r in run.result.replans:
