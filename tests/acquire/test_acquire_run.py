@@ -78,7 +78,10 @@ def test_term_1_a_landmark_never_in_view_ends_cannot_complete_in_finite_time() -
                             metric="shortest")
     assert report.outcome is Outcome.CANNOT_COMPLETE, report.reason
     assert len(report.rounds) >= 2
-    assert report.plan is not None and report.plan.checked and report.plan.certificate.kind == "unreachable"
+    # the last plan's checked certificate: no acquiring pose reachable, or (after the blockages sensed round the
+    # crate have closed in on the robot) no free cell to start from
+    assert report.plan is not None and report.plan.checked
+    assert report.plan.certificate.kind in ("unreachable", "endpoint")
 
 
 @pytest.fixture(scope="module")
