@@ -13,7 +13,7 @@ process over the simulator:
    If not, the cell the robot stopped in is removed from the goal set and the task goes on from 1.
 
 Termination: every round either ends the task or removes at least one cell from the goal set (which is finite),
-and each supervisor run is itself finite (its replans are bounded by the grid's free cells, each removing one);
+and each supervisor run is itself finite (its failures are bounded as ``spec/SPEC.md`` EXEC-4 states);
 so the task ends with SUCCESS or CANNOT_COMPLETE (or FAILED, a lost reactive layer) after finitely many rounds.
 """
 
