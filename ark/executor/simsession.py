@@ -57,7 +57,8 @@ class SimSession:
         sim = SimWorld(world, scen)
         robot = SimRobot(sim, params, start, seed=scen.seed, noise=scen.noise, specular_deg=scen.specular_deg,
                          odometry_drift=scen.odometry_drift, substeps=scen.substeps)
-        ctl = controller if controller is not None else controller_for(world, params, passive=bool(scen.people or scen.doors))
+        moving = bool(scen.people or scen.doors)  # people, and doors that move on a schedule
+        ctl = controller if controller is not None else controller_for(world, params, passive=moving)
         ctl.setpos(start)
         loop = ReactiveLoop(robot, ctl, params, unproved=unproved)
         session = cls(world, scen, params, sim, robot, ctl, loop)
