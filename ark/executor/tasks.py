@@ -225,8 +225,8 @@ def judge(scenario: Scenario, params: RobotParams | None = None, *, max_replans:
     ``scenario`` needs one planner goal (``goal``); it runs with its own metric, the background replanner
     off, at most ``max_replans`` replans, and ``blockages`` (``transient`` or ``permanent``, see
     :class:`~ark.executor.supervisor.SupervisorConfig`). Returns the judgement and the executor's run (for plots
-    and logs), or None when the executor raised: that is judged a ``CRASHED`` outcome, the ``crash`` counterexample, on the
-    world as it was at the start.
+    and logs), or None when the executor raised: that is judged a ``CRASHED`` outcome, the ``crash``
+    counterexample, on the world as it was at the start.
     """
     p = params if params is not None else load_params()
     if scenario.goal is None:
