@@ -2,7 +2,8 @@
 
 "Whatever every behaviour outputs": the shipped ``arbitrate`` runs over stand-in behaviours whose
 proposals are free z3 variables (active flag, v, omega), so the theorems hold for any behaviour a user
-adds; the default priority list is checked to be escape > avoid > move.
+adds; the default priority list is checked to be escape > avoid > move, and the executor's (``controller_for``
+for a world with a door) escape > door_hold > avoid > door_transit > move.
 """
 
 from __future__ import annotations
@@ -16,6 +17,9 @@ from ark.arbiter import arbiter, governor
 from ark.behaviours import common
 from ark.verify.obligation import Obligation, Query, from_queries
 from ark.verify.symbolic import Symbolic, executor_behaviours, fresh
+
+#: the priority list the executor runs in a world with a door (spec ARB-1), highest first
+EXECUTOR_ORDER = ("escape", "door_hold", "avoid", "door_transit", "move")
 
 
 def free_behaviours(n: int, tag: str) -> tuple[tuple[common.Behaviour, ...], list[tuple[Any, Any, Any]]]:
@@ -59,9 +63,9 @@ def _priority_queries() -> list[Query]:
     queries.append(Query.valid(f"with_behaviour(..., after='avoid') gives {' > '.join(order)}", [],
                                z3.BoolVal(order == ("escape", "avoid", "door_transit", "move"))))
     executor = tuple(b.name for b in executor_behaviours())
-    queries.append(Query.valid("the executor's list for a world with a door (controller_for) is escape > avoid > "
-                               f"door_transit > move (it is {' > '.join(executor)})", [],
-                               z3.BoolVal(executor == ("escape", "avoid", "door_transit", "move"))))
+    queries.append(Query.valid("the executor's list for a world with a door (controller_for) is escape > door_hold > "
+                               f"avoid > door_transit > move (it is {' > '.join(executor)})", [],
+                               z3.BoolVal(executor == EXECUTOR_ORDER)))
     names = tuple(b.name for b in arbiter.DEFAULT_BEHAVIOURS)
     queries.append(Query.valid(f"the default priority list is escape > avoid > move (it is {' > '.join(names)})",
                                [], z3.BoolVal(names == ("escape", "avoid", "move"))))
@@ -151,7 +155,7 @@ def obligations() -> list[Obligation]:
         from_queries("ARB-1/priority", ["ARB-1", "ARB-4"],
                      "the highest-priority active behaviour wins (3 or 4 behaviours); none active: stop; "
                      "the default order is escape > avoid > move, the executor's (controller_for, a world with a door) "
-                     "escape > avoid > door_transit > move", anything, _priority_queries),
+                     "escape > door_hold > avoid > door_transit > move", anything, _priority_queries),
         from_queries("ARB-2/total", ["ARB-2"],
                      "arbitration is total and deterministic: exactly one outcome, a winner index in 0..n, "
                      "equal inputs give equal commands", anything, _totality_queries),

@@ -1,4 +1,5 @@
-"""Behaviour invariants: the shipped escape, avoid and move transitions over every state and percept.
+"""Behaviour invariants: the shipped escape, avoid, move, door-transit and door-hold transitions over every state
+and percept.
 
 States are symbolic (every mode, every stored value), inputs free, sonar ranges anywhere in the sensor's
 range. Thresholds in the hypotheses come from ``robot.toml``, not from the code's derived constants, so a
@@ -18,7 +19,7 @@ from ark import doors
 from ark.arbiter import arbiter, governor
 from ark.behaviours import avoid, common, escape, move
 from ark.verify.obligation import Obligation, Query, from_queries
-from ark.verify.symbolic import Symbolic, executor_behaviours, executor_world, fresh
+from ark.verify.symbolic import Symbolic, enclose, executor_behaviours, executor_world, fresh
 
 
 def escape_state(s: Symbolic, tag: str) -> tuple[Any, list[Any]]:
@@ -43,7 +44,7 @@ def move_state(tag: str) -> tuple[Any, list[Any]]:
 
 
 def door_state(tag: str) -> tuple[Any, list[Any]]:
-    """A symbolic door-transit state (any mode, any stamp)."""
+    """A symbolic door-transit (or door-hold: the same state) state (any mode, any stamp)."""
     mode, since = z3.Reals(f"{tag}_mode {tag}_since")
     return doors.DoorState(mode, since), [z3.Or(*[mode == int(m) for m in doors.DoorMode])]
 
@@ -51,7 +52,8 @@ def door_state(tag: str) -> tuple[Any, list[Any]]:
 def states_for(s: Symbolic, behaviours: Sequence[common.Behaviour], tag: str) -> tuple[tuple[Any, ...], list[Any]]:
     """Symbolic states (every mode, every stored value) for a priority list, by behaviour name."""
     makers = {"escape": lambda: escape_state(s, f"{tag}e"), "avoid": lambda: avoid_state(f"{tag}a"),
-              "move": lambda: move_state(f"{tag}m"), "door_transit": lambda: door_state(f"{tag}d")}
+              "move": lambda: move_state(f"{tag}m"), "door_transit": lambda: door_state(f"{tag}d"),
+              "door_hold": lambda: door_state(f"{tag}h")}
     states, hyps = [], []
     for b in behaviours:
         st, ok = makers[b.name]()
@@ -101,7 +103,7 @@ def _avoid_queries() -> list[Query]:
     p, d, ops = s.p, s.d, s.ops
     ranges = s.ranges()
     inputs = s.inputs(ranges)
-    listed = executor_behaviours()  # escape > avoid > door_transit > move, as the executor runs it
+    listed = executor_behaviours()  # escape > door_hold > avoid > door_transit > move, as the executor runs it
     states, ok = states_for(s, listed, "avd")
     _, arb = arbiter.arbitrate(listed, states, inputs, d, ops)
     ahead = common.free_distance(ranges, d.ahead_terms, d, ops)
@@ -185,6 +187,67 @@ def _door_queries() -> list[Query]:
     ]
 
 
+def _approach(inputs: Any, p: Any, slack: Fraction) -> Any:
+    """The robot on a door's approach in :func:`executor_world` (EXEC-22), from the world's doors and robot.toml:
+    ``|along| <= h - R``, ``R + margin <= |normal| <= width + R + margin + avoid_distance``, widened by ``slack``."""
+    r = p.exact("base.diameter") / 2
+    margin, avoid_d = p.exact("safety.governor_margin"), p.exact("behaviour.avoid_distance")
+    on = []
+    for door in executor_world().doors:
+        (ax, ay), (bx, by) = (tuple(map(Fraction, door.start)), tuple(map(Fraction, door.end)))
+        width = Fraction(math.dist(door.start, door.end))
+        ux, uy = (bx - ax) / width, (by - ay) / width  # exact for the world's axis-aligned door
+        rx, ry = inputs.x - (ax + bx) / 2, inputs.y - (ay + by) / 2
+        along, normal = ux * rx + uy * ry, ux * ry - uy * rx
+        dist = z3.If(normal >= 0, normal, -normal)
+        on.append(z3.And(along <= width / 2 - r + slack, -along <= width / 2 - r + slack, dist >= r + margin - slack,
+                         dist <= width + r + margin + avoid_d + slack))
+    return z3.Or(*on)
+
+
+def _door_hold_queries() -> list[Query]:
+    s = fresh("hold")
+    p, d, ops = s.p, s.d, s.ops
+    ranges = s.ranges()
+    inputs = s.inputs(ranges)
+    listed = executor_behaviours()
+    names = [b.name for b in listed]
+    states, ok = states_for(s, listed, "hold")
+    at = names.index("door_hold")
+    new, prop = listed[at].step(states[at], inputs, d, ops)
+    _, arb = arbiter.arbitrate(listed, states, inputs, d, ops)
+    hyps = [*s.all_hyps(), *ok]
+    waiting, idle = new.mode == int(doors.DoorMode.WAITING), new.mode == int(doors.DoorMode.IDLE)
+    inactive = z3.And(z3.Not(prop.active), idle)
+    tol = p.exact("behaviour.goal_tolerance")
+    reached = inputs.goal_dx * inputs.goal_dx + inputs.goal_dy * inputs.goal_dy <= tol * tol
+    # beyond move's drive cone (pi/4), or the goal's theta more than twice the heading tolerance off (floats: +1e-12)
+    cone, square = enclose(math.pi / 4)[1], enclose(2 * p.heading_tolerance)[1]
+    not_ahead = z3.Or(inputs.goal_bearing > cone, inputs.goal_bearing < -cone, inputs.goal_dtheta > square,
+                      inputs.goal_dtheta < -square)
+    slack = Fraction(1, 10**9)  # the code's geometry is in floats
+    escape_i = names.index("escape")
+    return [
+        Query.valid("door hold active => it proposes speed 0 and turn 0, in mode WAITING", [*hyps, prop.active],
+                    z3.And(prop.v == 0, prop.omega == 0, waiting)),
+        Query.valid("door hold inactive => mode IDLE", [*hyps, z3.Not(prop.active)], idle),
+        Query.valid("avoid sees no threat => door hold is inactive", [*hyps, z3.Not(avoid.threat(ranges, d, ops))],
+                    inactive),
+        Query.valid("no goal, or the goal within goal_tolerance => door hold is inactive",
+                    [*hyps, z3.Or(z3.Not(inputs.has_goal), reached)], inactive),
+        Query.valid("the goal not ahead (bearing beyond pi/4, or its theta beyond twice heading_tolerance) => door "
+                    "hold is inactive", [*hyps, not_ahead], inactive),
+        Query.valid("outside every door's approach (to 1e-9 m) => door hold is inactive",
+                    [*hyps, z3.Not(_approach(inputs, p, slack))], inactive),
+        Query.witness("door hold may hold (active on a door's approach with a threat)", hyps, prop.active),
+        Query.valid(f"door hold active => the executor's list ({' > '.join(names)}) gives escape's command or the "
+                    "stop (door hold wins over avoid; the governor keeps it 0)", [*s.hyps, *ok, prop.active],
+                    z3.Or(arb.winner == escape_i,
+                          z3.And(arb.winner == at, arb.v == 0, arb.omega == 0, arb.governed.v == 0,
+                                 arb.governed.omega == 0))),
+    ]
+
+
 def _blanking_queries() -> list[Query]:
     """A reading at or below the minimum range counts as no room in every corridor bound."""
     queries = []
@@ -236,6 +299,12 @@ def obligations() -> list[Obligation]:
                      "door transit (as the executor builds it for a world with a door) never reverses, drives at "
                      "most the door speed, turns within max_turn_rate, is idle without a goal or outside every "
                      "door's zone, and holds the robot still while WAITING", anything, _door_queries),
+        from_queries("BEH/door-hold", ["BEH-10", "EXEC-22"],
+                     "door hold (as the executor builds it for a world with a door) proposes speed 0 and turn 0 "
+                     "(WAITING) whenever active, and is inactive (IDLE) when avoid sees no threat, without a goal or "
+                     "with it reached, with the goal not ahead, or outside every door's approach; active, it wins "
+                     "over avoid and the executor's command is the stop unless escape acts", anything,
+                     _door_hold_queries),
         from_queries("SAFE-4/blanking", ["SAFE-4", "SAFE-8"],
                      "a reading at or below the minimum range counts as no room in every bound: the free distance "
                      "ahead and behind is 0 and the governed command has no travel that way (static and passive), "

@@ -162,15 +162,19 @@ def _cycle_check() -> list[Part]:
     checked = mismatches = clamped = 0
     winners: set[str] = set()
     first_bad = ""
-    makers = (lambda: ctl.ReactiveController(p, fast=False), lambda: ctl.ReactiveController(p, passive=True),
-              lambda: controller_for(executor_world(), p))
-    for make in makers:
+    room = (Pose(1.0, 1.0, 0.0),)
+    # the executor's also from a door's approach (0.6 m before the door of executor_world, square and centred):
+    # with a threat and no escape there door hold wins
+    makers = ((lambda: ctl.ReactiveController(p, fast=False), room),
+              (lambda: ctl.ReactiveController(p, passive=True), room),
+              (lambda: controller_for(executor_world(), p), (*room, Pose(2.4, 2.0, 0.0))))
+    for make, starts in makers:
         proto = make()
         cfg = proto.config
-        for goal in goals:
+        for start, goal in ((s, g) for s in starts for g in goals):
             c = make()
-            c.setpos(Pose(1.0, 1.0, 0.0))
-            c.setgoal(Pose(1.0 + goal.x, 1.0 + goal.y, 0.0))
+            c.setpos(start)
+            c.setgoal(Pose(start.x + goal.x, start.y + goal.y, 0.0))
             base = c.state
             for ranges in patterns:
                 for v in speeds:
@@ -195,7 +199,8 @@ def _cycle_check() -> list[Part]:
                         first_bad = first_bad or (f"ranges {ranges}, v {v}: cycle {decision.command} "
                                                   f"{decision.winner}, arbitrate ({g.v}, {g.omega}) {name}")
     return [
-        Part("vacuity: clamped and unclamped cycles, several winners", 0 < clamped < checked and len(winners) >= 3,
+        Part("vacuity: clamped and unclamped cycles, several winners, door hold among them",
+             0 < clamped < checked and len(winners) >= 3 and "door_hold" in winners,
              f"{checked} cycles, {clamped} clamped, winners {', '.join(sorted(winners))}"),
         Part("cycle's command, winner and clamped flag are the proved arbitration's", mismatches == 0,
              "all equal" if not mismatches else f"{mismatches} differ, e.g. {first_bad}"),
@@ -222,7 +227,8 @@ def obligations() -> list[Obligation]:
                    "ReactiveController.cycle's command, winner and clamped flag are bit-identical to the proved "
                    "arbitrate's (with the governor and the current speed) on a grid of percepts, for the default "
                    "and the executor's priority lists, static and passive",
-                   "a grid: each sonar alone and all together at 6 range levels, 4 speeds, 4 goals; 3 controllers",
+                   "a grid: each sonar alone and all together at 6 range levels, 4 speeds, 4 goals; 3 controllers, the "
+                   "executor's also on a door's approach",
                    _cycle_check),
         from_queries("CTL-LIVE/latch", ["CTL-LIVE", "CTL-6"],
                      "BLOCKED stays until progress or new goals; new goals clear it when there is room",

@@ -22,38 +22,51 @@ def _queries(passive: bool) -> list[Query]:
     ranges = s.ranges()
     v, omega = s.real("proposal_v"), s.real("proposal_omega")
     g = guard.guard_step(v, omega, ranges, d, ops, passive=passive)
-    ahead = common.free_distance(ranges, d.ahead_terms, d, ops)
-    behind = common.free_distance(ranges, d.behind_terms, d, ops)
-    stop_ahead = governor.stop_distance(g.v, d, ops)
-    stop_behind = governor.stop_distance(-g.v, d, ops)
     limits = z3.And(g.v <= p.exact("motion.max_speed"), g.v >= -p.exact("motion.max_reverse_speed"),
                     g.omega <= p.exact("motion.max_turn_rate"), g.omega >= -p.exact("motion.max_turn_rate"))
+    kind = "passive" if passive else "static"
+    # the square roots' side conditions are left out (s.hyps): fewer hypotheses, a stronger theorem, and linear
+    # queries (as in ARB-3): the roots are the governor's own variables, their meaning is the root lemma below
+    queries = [
+        Query.valid(f"{kind}: the command is within the command limits", s.hyps, limits),
+        Query.valid(f"{kind}: the command is within the governor's bounds", s.hyps,
+                    z3.And(g.v <= g.v_ahead, g.v >= -g.v_behind)),
+    ]
     if passive:
-        # the square roots' side conditions are left out (s.hyps): fewer hypotheses, a stronger theorem,
-        # and the per-sonar bounds need none (as in ARB-3/passive)
-        queries = [
-            Query.valid("passive: the command is within the command limits", s.hyps, limits),
-            Query.valid("passive: the command is within the governor's bounds", s.hyps,
-                        z3.And(g.v <= g.v_ahead, g.v >= -g.v_behind)),
-        ]
         for side, terms, sign in (("ahead", d.passive_ahead, 1), ("behind", d.passive_behind, -1)):
             for t in terms:
                 queries.append(Query.valid(f"passive: travel {side} within sonar {t.index}'s passive_speed", s.hyps,
                                            sign * g.v <= governor.passive_speed(ranges, (t,), d, ops)))
         return queries
-    queries = [
-        Query.valid("static: the command is within the command limits", s.all_hyps(), limits),
-        Query.valid("static: the command is within the governor's bounds", s.all_hyps(),
-                    z3.And(g.v <= g.v_ahead, g.v >= -g.v_behind)),
-        Query.valid("static: forward, the stop distance fits in the free distance ahead", [*s.all_hyps(), g.v > 0],
-                    stop_ahead <= ahead),
-        Query.valid("static: reverse, the stop distance fits in the free distance behind", [*s.all_hyps(), g.v < 0],
-                    stop_behind <= behind),
-        Query.valid("static: a proposal within the bounds passes unchanged", [*s.all_hyps(),
+    for side, terms, sign in (("ahead", d.ahead_terms, 1), ("behind", d.behind_terms, -1)):
+        free = common.free_distance(ranges, terms, d, ops)
+        bound = governor.max_safe_speed(free, d, ops)  # the governor's own root (the same variable)
+        queries.append(Query.valid(f"static: travel {side} is within max_safe_speed of the free distance {side}",
+                                   [*s.hyps, sign * g.v > 0], sign * g.v <= bound))
+    queries += [
+        _root_lemma(),
+        Query.valid("static: a proposal within the bounds passes unchanged", [*s.hyps,
                     v <= g.v_ahead, v >= -g.v_behind, omega <= d.max_turn_rate, omega >= -d.max_turn_rate],
                     z3.And(g.v == v, g.omega == omega, z3.Not(g.clamped))),
     ]
     return queries
+
+
+def _root_lemma() -> Query:
+    """For every free distance ``f`` in the sensor's range: a speed in ``(0, max_safe_speed(f)]`` stops within ``f``.
+
+    With the query before it (travel within ``max_safe_speed`` of the free distance that way, the same root), this
+    is the stop distance of the command fitting in the free distance ahead and behind: the lemma holds for every
+    ``f`` and ``w``, so for the free distance and the command's speed. Split so, each query is small: the whole
+    statement in one query (twelve ranges, both roots, the clamp) is non-linear and took z3 tens of seconds.
+    """
+    s = fresh("guard_root")
+    free = s.real("guard_root_free", lo=0, hi=s.d.max_range)
+    w = s.real("guard_root_w", lo=0)
+    bound = governor.max_safe_speed(free, s.d, s.ops)
+    stop = governor.stop_distance(w, s.d, s.ops)
+    return Query.valid("static: a speed within max_safe_speed(f) (f any free distance) has its stop distance within f",
+                       [*s.all_hyps(), w > 0, w <= bound], stop <= free)
 
 
 def obligations() -> list[Obligation]:
@@ -61,8 +74,10 @@ def obligations() -> list[Obligation]:
     return [
         from_queries("GUARD-1/dominance", ["GUARD-1"],
                      "whatever an untrusted controller proposes, the guard's command is within the command limits, "
-                     "the governor's bounds and stop distances ahead and behind, and (passive) every sonar's passive "
-                     "bound; a proposal within them passes unchanged",
-                     "any real proposal (v, omega); any sonar ranges within the sensor's range",
+                     "the governor's bounds and stop distances ahead and behind (travel within max_safe_speed of the "
+                     "free distance, whose stop distance fits), and (passive) every sonar's passive bound; a "
+                     "proposal within them passes unchanged",
+                     "any real proposal (v, omega); any sonar ranges within the sensor's range; the corridor bound's "
+                     "square roots left free except in the root lemma",
                      lambda: [*_queries(False), *_queries(True)]),
     ]

@@ -4,9 +4,9 @@
 ``escape_distance`` too), the robot is in
 no door's zone, escape and avoid are idle. *A subgoal ahead*: at least ``D0`` away, its bearing within
 ``heading_tolerance`` of the heading. *Cruising*: the base's speed is between ``V_LIVE`` and ``max_speed``.
-Under the executor's priority list (``controller_for``, escape > avoid > door_transit > move):
+Under the executor's priority list (``controller_for``, escape > door_hold > avoid > door_transit > move):
 
-* LIVE-1: move wins, the governor leaves its command unchanged (no clamp), the command is at least
+* LIVE-1: door hold is inactive (it needs avoid's threat, which open space never shows), move wins, the governor leaves its command unchanged (no clamp), the command is at least
   ``V_LIVE``, and one control period of the shipped plant brings the robot ``DELTA`` nearer the subgoal.
   The geometric step allows turning at up to ``max_turn_rate`` during the period: the path's direction stays
   within ``heading_tolerance + max_turn_rate * T`` of the subgoal's, the displacement is at most the path
@@ -85,7 +85,11 @@ def _live1_queries() -> list[Query]:
     dist = ops.sqrt(dx * dx + dy * dy)  # move's own root of the squared distance (the same variable)
     # only move's root is needed: the governor's roots are left free, which makes the statement stronger
     hyps = [*s.hyps, dist >= 0, dist * dist == dx * dx + dy * dy, *ok, *_open(s, ranges), *idle, *outside, *ahead]
+    at = names.index("door_hold")
+    _, hold = listed[at].step(states[at], inputs, d, ops)
     queries = [
+        Query.valid("open space => door hold is inactive (avoid sees no threat), whatever the door approach",
+                    [*s.hyps, *ok, *_open(s, ranges)], z3.Not(hold.active)),
         Query.valid(f"open space, subgoal ahead: move wins ({' > '.join(names)}) and proposes between "
                     f"{float(V_LIVE)} m/s and max_speed, turning within max_turn_rate", hyps,
                     z3.And(arb.winner == names.index("move"), arb.v >= V_LIVE, arb.v <= v_max,
@@ -186,7 +190,7 @@ def obligations() -> list[Obligation]:
            f"[{float(V_LIVE)}, max_speed]; one control period; turning at most max_turn_rate")
     return [
         from_queries("LIVE-1/progress", ["LIVE-1"],
-                     f"in open space with a subgoal ahead, move wins, the governor does not clamp (command >= "
+                     f"in open space with a subgoal ahead, door hold is inactive and move wins, the governor does not clamp (command >= "
                      f"{float(V_LIVE)} m/s), and the distance to the subgoal falls by >= {float(DELTA)} m a cycle "
                      "under the shipped plant", env, _live1_queries),
         from_queries("LIVE-2/no-blocked", ["LIVE-2"],

@@ -111,7 +111,7 @@ def _checker_without_triangle() -> AbstractContextManager[None]:
     original = certificate.check
     return swap(certificate, "check", lambda cert, lat, **kw: original(cert, lat, without=frozenset({5})))
 def _executor_order_wrong() -> AbstractContextManager[None]:
-    """controller_for slots door transit in just below escape (escape > door_transit > avoid > move)."""
+    """controller_for slots door transit in just below escape (escape > door_transit > door_hold > avoid > move)."""
     from ark.doors import controller as executor_controller
 
     original = executor_controller.with_behaviour
@@ -144,23 +144,39 @@ def _blanking_ignored() -> Iterator[None]:
         yield
 
 
-def _door_drives_while_waiting() -> AbstractContextManager[None]:
-    """door transit proposes the door speed while WAITING at a filled doorway."""
+def _drives_while_waiting(builder: str, speed: Callable[[Any, Any], Any]) -> AbstractContextManager[None]:
+    """``controller_for``'s ``builder`` (door_transit, door_hold) makes a behaviour that proposes ``speed(world
+    doors, params)`` (a constant speed) while WAITING."""
+    from ark.doors import DoorMode
     from ark.doors import controller as executor_controller
 
-    original = executor_controller.door_transit
+    original = getattr(executor_controller, builder)
 
-    def build(doors: Any, params: Any, **kw: Any) -> Any:
-        b = original(doors, params, **kw)
+    def build(world_doors: Any, params: Any, **kw: Any) -> Any:
+        b = original(world_doors, params, **kw)
+        v = speed(world_doors, params)
 
         def step(state: Any, inputs: Any, d: Any, ops: Any) -> Any:
             new, prop = b.step(state, inputs, d, ops)
-            waiting = ops.eq(new.mode, doors.DoorMode.WAITING)
-            return new, common.Proposal(prop.active, ops.ite(waiting, d.max_speed, prop.v), prop.omega)
+            waiting = ops.eq(new.mode, DoorMode.WAITING)
+            return new, common.Proposal(prop.active, ops.ite(waiting, ops.const(v), prop.v), prop.omega)
 
         return replace(b, step=step)
 
-    return swap(executor_controller, "door_transit", build)
+    return swap(executor_controller, builder, build)
+
+
+def _door_speed(world_doors: Any, params: Any) -> float:
+    from ark.doors import door_geometry
+
+    return door_geometry(world_doors, params)[0].speed
+
+
+def _door_hold_without_threat() -> AbstractContextManager[None]:
+    """door hold no longer asks avoid's threat: it stops whoever is square on a door's approach."""
+    from ark.doors import transit
+
+    return swap(transit, "threat", lambda ranges, d, ops: ops.true)
 
 
 def _period_equals_tau() -> AbstractContextManager[None]:
@@ -246,14 +262,18 @@ def mutants() -> list[Mutant]:
                _skip_closure, ("PLAN-CERT/checker",)),
         Mutant("top-speed-too-high", "a top speed (0.5 m/s) above what the latency allows",
                _faster_robot, ("SAFE-3/top-speed",)),
-        Mutant("executor-order-wrong", "controller_for builds escape > door_transit > avoid > move",
+        Mutant("executor-order-wrong", "controller_for builds escape > door_transit > door_hold > avoid > move",
                _executor_order_wrong, ("ARB-1/priority", "BEH/avoid")),
         Mutant("avoid-in-open-space", "avoid reacts to anything within twice its distance (it acts in open space)",
                _avoid_in_open_space, ("LIVE-1/progress",)),
         Mutant("blanking-ignored-in-corridor", "the corridor bound reads a blanked sonar as its minimum range",
                _blanking_ignored, ("SAFE-4/blanking",)),
         Mutant("door-drives-while-waiting", "door transit proposes speed while waiting at a filled doorway",
-               _door_drives_while_waiting, ("BEH/door",)),
+               lambda: _drives_while_waiting("door_transit", lambda doors, p: p.max_speed), ("BEH/door",)),
+        Mutant("door-hold-drives", "door hold proposes the door speed while WAITING (it creeps into the doorway)",
+               lambda: _drives_while_waiting("door_hold", _door_speed), ("BEH/door-hold",)),
+        Mutant("door-hold-without-threat", "door hold stops the robot on a door's approach without any threat",
+               _door_hold_without_threat, ("BEH/door-hold", "LIVE-1/progress")),
         Mutant("period-equals-tau", "control_period = reaction_latency: no time left for the reading's age",
                _period_equals_tau, ("TIME-1/chain",)),
         Mutant("governor-ignores-speed", "the governor does not brake a current speed its bound no longer allows",
