@@ -6,8 +6,9 @@ no door's zone, escape and avoid are idle. *A subgoal ahead*: at least ``D0`` aw
 ``heading_tolerance`` of the heading. *Cruising*: the base's speed is between ``V_LIVE`` and ``max_speed``.
 Under the executor's priority list (``controller_for``, escape > door_hold > avoid > door_transit > move):
 
-* LIVE-1: door hold is inactive (it needs avoid's threat, which open space never shows), move wins, the governor leaves its command unchanged (no clamp), the command is at least
-  ``V_LIVE``, and one control period of the shipped plant brings the robot ``DELTA`` nearer the subgoal.
+* LIVE-1: door hold is inactive (it needs avoid's threat, which open space never shows), move wins, the
+  governor leaves its command unchanged (no clamp), the command is at least ``V_LIVE``, and one control period
+  of the shipped plant brings the robot ``DELTA`` nearer the subgoal.
   The geometric step allows turning at up to ``max_turn_rate`` during the period: the path's direction stays
   within ``heading_tolerance + max_turn_rate * T`` of the subgoal's, the displacement is at most the path
   length (sound polynomial bounds, no trigonometry in z3).
@@ -190,9 +191,9 @@ def obligations() -> list[Obligation]:
            f"[{float(V_LIVE)}, max_speed]; one control period; turning at most max_turn_rate")
     return [
         from_queries("LIVE-1/progress", ["LIVE-1"],
-                     f"in open space with a subgoal ahead, door hold is inactive and move wins, the governor does not clamp (command >= "
-                     f"{float(V_LIVE)} m/s), and the distance to the subgoal falls by >= {float(DELTA)} m a cycle "
-                     "under the shipped plant", env, _live1_queries),
+                     "in open space with a subgoal ahead, door hold is inactive and move wins, the governor does not "
+                     f"clamp (command >= {float(V_LIVE)} m/s), and the distance to the subgoal falls by >= "
+                     f"{float(DELTA)} m a cycle under the shipped plant", env, _live1_queries),
         from_queries("LIVE-2/no-blocked", ["LIVE-2"],
                      "the BLOCKED rule cannot fire in open space: not boxed in, no escape counted, and with progress "
                      f">= {float(DELTA)} m a cycle the window resets before blocked_window (inductive)",

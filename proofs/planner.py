@@ -180,7 +180,8 @@ def _model_holds(cert: Any, lat: Any) -> str:
         if not free[k if free.shape[0] > 1 else 0, cell // W, cell % W]:
             continue
         for m in range(3):
-            k2, r2, c2, cost = C._step(free, swept, swept_n, weight, step_cost, turn, vectors, k, cell // W, cell % W, m)
+            k2, r2, c2, cost = C._step(free, swept, swept_n, weight, step_cost, turn, vectors, k, cell // W,
+                                       cell % W, m)
             if cost >= 0:
                 edges.append((s, (k2 * H + r2) * W + c2, cost))
     if any(h[a] > c + h[b] + tol for a, b, c in edges) or any(h[g] != 0 for g in goals):

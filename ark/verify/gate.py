@@ -20,13 +20,13 @@ directory; ``ARK_CACHE_DIR`` overrides both. Only this module's proving path imp
 
 from __future__ import annotations
 
-import contextlib
 import hashlib
+import itertools
 import json
 import os
 import tempfile
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from fractions import Fraction
 from pathlib import Path
@@ -43,10 +43,10 @@ UNPROVED = "UNPROVED"
 """The mark every output of a run with unproved parameters carries."""
 
 _SOURCE_ROOT = Path(__file__).resolve().parents[2]
-# What the obligations are about: the transitions, the governor, the proof library, the parameters, the
-# plant the simulator drives (ark/plant.py once the drive model has its own module), and the proofs.
-_PROVED_CODE = ("ark/arbiter", "ark/behaviours", "ark/verify", "ark/params.py", "ark/types.py", "ark/plant.py",
-                "ark/sim/robot.py", "proofs")
+# What the obligations are about: the transitions (door transit and door hold included), the governor, the proof
+# library, the parameters, the drive model (ark/plant.py) and the simulator's robot that runs it, and the proofs.
+_PROVED_CODE = ("ark/arbiter", "ark/behaviours", "ark/doors", "ark/verify", "ark/params.py", "ark/types.py",
+                "ark/plant.py", "ark/sim/robot.py", "proofs")
 # Obligation ID prefixes tried first: the parameter limits (timing, top speed), then the safety proofs.
 _FIRST = ("TIME-", "SAFE-3", "SAFE-1", "SAFE-2", "SAFE-4", "SAFE-5", "SAFE-")
 _UNITS = {"timing": "s", "max_speed": "m/s", "max_reverse_speed": "m/s", "person_speed": "m/s", "max_accel": "m/s^2",
@@ -185,44 +185,40 @@ def _changed(p: RobotParams) -> tuple[str, ...]:
     return tuple(out)
 
 
-@contextlib.contextmanager
-def _proving_for(p: RobotParams) -> Iterator[None]:
-    """Point the proofs' robot (``ark.verify.symbolic.robot()``) at ``p`` for the block."""
-    from ark.verify import symbolic
-
-    saved = list(symbolic._ROBOT)
-    symbolic._ROBOT[:] = [p]
-    try:
-        yield
-    finally:
-        symbolic._ROBOT[:] = saved
-
-
 def _order(ob_id: str) -> int:
     return next((i for i, prefix in enumerate(_FIRST) if ob_id.startswith(prefix)), len(_FIRST))
 
 
-def prove_params(p: RobotParams) -> Certificate:
-    """Prove the robot-dependent obligations for ``p``; stops at the first failure.
+def prove_params(p: RobotParams, *, jobs: int = 1) -> Certificate:
+    """Prove the robot-dependent obligations for ``p`` (through :func:`ark.verify.api.prove_all`, the one path every
+    proof run takes); stops at the first failure.
 
-    This is the one place the gate asks the proofs: everything else reads the certificate it returns.
+    This is the one place the gate asks the proofs: everything else reads the certificate it returns. With
+    ``jobs = 1`` (the default: a run may call this from a threaded server, where forking workers is unsafe) the
+    obligations run one at a time and the first failure ends the run; with more, a priority group of
+    :data:`_FIRST` at a time runs in that many worker processes, and the first failure in order ends it after its
+    group.
     """
-    from ark.verify import registry
+    from ark.verify import api, registry
 
     start = time.perf_counter()
     ch = code_hash()  # before proving: the certificate is about the code that was proved
     obligations = [ob for ob in registry.load_obligations() if _gated(ob.spec_ids)]
     obligations.sort(key=lambda ob: _order(ob.id))  # stable: definition order within a group
+    if jobs <= 1:
+        batches = [[ob] for ob in obligations]
+    else:
+        batches = [list(group) for _, group in itertools.groupby(obligations, key=lambda ob: _order(ob.id))]
     run: list[str] = []
     failure: Failure | None = None
-    with _proving_for(p):
-        for ob in obligations:
-            out = ob.run()
-            run.append(ob.id)
-            if not out.proved:
-                first = out.failures()[0]
-                failure = Failure(ob.id, tuple(ob.spec_ids), first.name, first.detail[:300])
-                break
+    for batch in batches:
+        outcomes = api.prove_all(p, only=[ob.id for ob in batch], jobs=jobs)
+        run += [ob.id for ob in batch]
+        bad = next((ob for ob in batch if not outcomes[ob.id].proved), None)
+        if bad is not None:
+            first = outcomes[bad.id].failures()[0]
+            failure = Failure(bad.id, tuple(bad.spec_ids), first.name, first.detail[:300])
+            break
     return Certificate(params_hash(p), ch, failure is None, tuple(run), failure, _changed(p),
                        round(time.perf_counter() - start, 3))
 

@@ -153,3 +153,25 @@ def test_a_whole_ark_prove_seeds_the_gate(tmp_path: Path, monkeypatch: pytest.Mo
     v = gate.check()
     assert v.cached and v.proved and "GUARD-1/dominance" in v.certificate.obligations
     assert not any(o.startswith("PLAN") for o in v.certificate.obligations)
+
+
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_prove_params_goes_through_prove_all_and_stops_at_the_first_failure(
+        jobs: int, fast_robot: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """GATE-1, GATE-2: the gate proves through ``ark.verify.api.prove_all`` (timing first, then the top speed) and the
+    first failed obligation ends the run and is what the certificate names."""
+    from ark.verify import api
+
+    asked: list[list[str]] = []
+    original = api.prove_all
+
+    def recording(params: object, *, only: list[str], jobs: int) -> dict[str, object]:
+        asked.append(list(only))
+        return original(params, only=only, jobs=jobs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(api, "prove_all", recording)
+    cert = gate.prove_params(load(fast_robot), jobs=jobs)
+    assert not cert.proved and cert.failure is not None and cert.failure.obligation == "SAFE-3/top-speed"
+    assert [ids[0].split("-")[0] for ids in asked] == ["TIME", "SAFE"] and asked[-1] == ["SAFE-3/top-speed"]
+    assert cert.obligations == tuple(i for ids in asked for i in ids)
+    assert "motion.max_speed = 1.5 m/s" in cert.changed
