@@ -55,6 +55,12 @@ BYTES_PER_CELL = 4
 
 QUEUED, SETTLED = 1, 2
 
+# A 3-D heap entry holds the state number in its low STATE_BITS bits and a tie-break rank (the heuristic,
+# quantised to TIE_LEVELS levels) above them; the rank only orders entries of equal key.
+STATE_BITS = 40
+STATE_MASK = (1 << STATE_BITS) - 1
+TIE_LEVELS = 1 << 22
+
 # The 2-D bound keeps settling cells past the start cell's key f, up to HEURISTIC_BEYOND * f plus
 # HEURISTIC_TURNS turns: the lattice optimum exceeds f by its turns, and cells left unsettled get a bound of at
 # least that key, so the 3-D search does not wander into them.
@@ -89,11 +95,13 @@ def _grown(a: Any, size: int) -> Any:  # pragma: no cover (one numba specialisat
 
 @numba.njit(cache=True, inline="always")
 def _push(hk: FloatArray, hs: IntArray, n: int, key: float, s: int) -> None:  # pragma: no cover
-    """Add (key, s) to the heap of ``n`` entries (the caller makes room)."""
+    """Add (key, s) to the heap of ``n`` entries (the caller makes room). Entries are ordered by key, then by
+    ``s`` (the 3-D search packs a tie-break rank into its high bits)."""
     i = n
     while i > 0:
         parent = (i - 1) >> 1
-        if hk[parent] <= key:
+        pk = hk[parent]
+        if pk < key or (pk == key and hs[parent] <= s):
             break
         hk[i] = hk[parent]
         hs[i] = hs[parent]
@@ -116,9 +124,11 @@ def _pop(hk: FloatArray, hs: IntArray, n: int) -> tuple[float, int]:  # pragma: 
             child = 2 * i + 1
             if child >= n:
                 break
-            if child + 1 < n and hk[child + 1] < hk[child]:
+            if child + 1 < n and (hk[child + 1] < hk[child] or (hk[child + 1] == hk[child]
+                                                                and hs[child + 1] < hs[child])):
                 child += 1
-            if hk[child] >= key:
+            ck = hk[child]
+            if ck > key or (ck == key and hs[child] >= s):
                 break
             hk[i] = hk[child]
             hs[i] = hs[child]
@@ -271,6 +281,7 @@ def _search(  # pragma: no cover
     mode: int,
     hcell: FloatArray,
     cellslot: Int32Array,
+    tie_scale: float,
 ) -> tuple[int, int, int, IntArray, FloatArray, CodeArray, CodeArray]:
     """Settle states until a goal is settled.
 
@@ -278,7 +289,9 @@ def _search(  # pragma: no cover
     last three flat over ``slot * K + k``. mode 0: additive costs, ordered by g + h (A*, ``hcell`` the per-cell
     bound, turned heading-aware per touched cell); mode 1: bottleneck labels (the max of ``cellval`` over every
     visited cell), no heuristic. Lazy deletion: an improved label pushes a new heap entry and stale entries
-    are skipped when popped.
+    are skipped when popped. Among equal keys the state of least heuristic (the deepest) comes first: its rank
+    ``h * tie_scale`` sits in the heap entry's bits above ``STATE_BITS``, so on a plateau of ties (``steps``,
+    unit costs) the search runs down to the goal instead of settling the plateau.
     """
     K = vectors.shape[0]
     kf = 1 if free.shape[0] > 1 else 0
@@ -294,44 +307,48 @@ def _search(  # pragma: no cover
     hk = np.empty(1024, dtype=np.float64)
     hs = np.empty(1024, dtype=np.int64)
     n = 0
-    for t in starts:
-        k2 = t // HW
-        cell2 = t - k2 * HW
-        nd = cellval[cell2 // W, cell2 % W] if mode == 1 else 0.0
-        if used == len(scell):
-            scell, sdist, sh = _grown(scell, 2 * used), _grown(sdist, 2 * used * K), _grown(sh, 2 * used * K)
-            spred, sflag = _grown(spred, 2 * used * K), _grown(sflag, 2 * used * K)
-        better, used = _relax(
-            free, kf, swept, swept_n, weight, step_cost, turn_cost, vectors, hcell, goal_bits, mode,
-            cellslot, used, scell, sdist, sh, spred, sflag, k2, cell2, nd, FROM_START,
-        )
-        if better:
-            if n == len(hk):
-                hk, hs = _grown(hk, 2 * n), _grown(hs, 2 * n)
-            _push(hk, hs, n, nd + sh[cellslot[cell2] * K + k2], t)
-            n += 1
     count = 0
-    while n > 0:
-        _, s = _pop(hk, hs, n)
-        n -= 1
-        k = s // HW
-        cell = s - k * HW
-        idx = cellslot[cell] * K + k
-        if sflag[idx] == SETTLED:
-            continue
-        sflag[idx] = SETTLED
-        count += 1
-        if (goal_bits[cell] >> k) & 1:
-            return s, count, used, scell, sdist, spred, sflag
-        d = sdist[idx]
-        r = cell // W
-        c = cell - r * W
-        for m in range(3):
-            if m < 2:  # rotations: m 0 turns to k - 1 (reached "from k + 1", code 1), m 1 to k + 1 (code 0)
+    n_starts = len(starts)
+    si = 0
+    k = 0
+    r = 0
+    c = 0
+    d = 0.0
+    # The start states are offered first (one "move" each, code FROM_START), then settled states are expanded
+    # (turn down, turn up, forward): one relaxation below serves both.
+    while si < n_starts or n > 0:
+        if si < n_starts:
+            moves = 1
+        else:
+            _, s = _pop(hk, hs, n)
+            n -= 1
+            s &= STATE_MASK
+            k = s // HW
+            cell = s - k * HW
+            idx = cellslot[cell] * K + k
+            if sflag[idx] == SETTLED:
+                continue
+            sflag[idx] = SETTLED
+            count += 1
+            if (goal_bits[cell] >> k) & 1:
+                return s, count, used, scell, sdist, spred, sflag
+            d = sdist[idx]
+            r = cell // W
+            c = cell - r * W
+            moves = 3
+        for m in range(moves):
+            if moves == 1:
+                t = starts[si]
+                si += 1
+                k2 = t // HW
+                cell2 = t - k2 * HW
+                nd = cellval[cell2 // W, cell2 % W] if mode == 1 else 0.0
+                code = FROM_START
+            elif m < 2:  # rotations: m 0 turns to k - 1 (reached "from k + 1", code 1), m 1 to k + 1 (code 0)
                 k2 = (k - 1 if k > 0 else K - 1) if m == 0 else (k + 1 if k + 1 < K else 0)
                 if not free[k2 * kf, r, c]:
                     continue
-                cell2 = cell
+                cell2 = r * W + c
                 code = 1 - m
                 nd = d + turn_cost if mode == 0 else d
             else:  # forward
@@ -350,74 +367,39 @@ def _search(  # pragma: no cover
                         v = cellval[r + swept[k, j, 1], c + swept[k, j, 0]]
                         if v > nd:
                             nd = v
-            if used == len(scell):
-                scell, sdist, sh = _grown(scell, 2 * used), _grown(sdist, 2 * used * K), _grown(sh, 2 * used * K)
-                spred, sflag = _grown(spred, 2 * used * K), _grown(sflag, 2 * used * K)
-            better, used = _relax(
-                free, kf, swept, swept_n, weight, step_cost, turn_cost, vectors, hcell, goal_bits, mode,
-                cellslot, used, scell, sdist, sh, spred, sflag, k2, cell2, nd, code,
-            )
-            if better:
-                if n == len(hk):
-                    hk, hs = _grown(hk, 2 * n), _grown(hs, 2 * n)
-                _push(hk, hs, n, nd + sh[cellslot[cell2] * K + k2], k2 * HW + cell2)
-                n += 1
+            # relax: give the cell a slot when first reached, then offer the label
+            slot = cellslot[cell2]
+            if slot < 0:
+                if used == len(scell):
+                    scell, sdist, sh = _grown(scell, 2 * used), _grown(sdist, 2 * used * K), _grown(sh, 2 * used * K)
+                    spred, sflag = _grown(spred, 2 * used * K), _grown(sflag, 2 * used * K)
+                slot = used
+                used += 1
+                cellslot[cell2] = slot
+                scell[slot] = cell2
+                base = slot * K
+                for j in range(K):
+                    sdist[base + j] = np.inf
+                    sflag[base + j] = 0
+                    spred[base + j] = FROM_START
+                if mode == 0 and goal_bits[cell2] == 0:
+                    _turn_bound(free, kf, swept, swept_n, weight, step_cost, turn_cost, vectors, hcell,
+                                cell2 // W, cell2 % W, sh[base : base + K])
+                else:
+                    for j in range(K):
+                        sh[base + j] = 0.0
+            idx2 = slot * K + k2
+            if sflag[idx2] == SETTLED or not nd < sdist[idx2]:
+                continue
+            sdist[idx2] = nd
+            spred[idx2] = code
+            sflag[idx2] = QUEUED
+            if n == len(hk):
+                hk, hs = _grown(hk, 2 * n), _grown(hs, 2 * n)
+            hv = sh[idx2]
+            _push(hk, hs, n, nd + hv, (min(int(hv * tie_scale), TIE_LEVELS - 1) << STATE_BITS) | (k2 * HW + cell2))
+            n += 1
     return -1, count, used, scell, sdist, spred, sflag
-
-
-@numba.njit(cache=True, inline="always")
-def _relax(  # pragma: no cover
-    free: BoolArray,
-    kf: int,
-    swept: IntArray,
-    swept_n: IntArray,
-    weight: FloatArray,
-    step_cost: FloatArray,
-    turn_cost: float,
-    vectors: IntArray,
-    hcell: FloatArray,
-    goal_bits: Int32Array,
-    mode: int,
-    cellslot: Int32Array,
-    used: int,
-    scell: IntArray,
-    sdist: FloatArray,
-    sh: FloatArray,
-    spred: CodeArray,
-    sflag: CodeArray,
-    k2: int,
-    cell2: int,
-    nd: float,
-    code: int,
-) -> tuple[bool, int]:
-    """Offer label ``nd`` (reached by move ``code``) to state (k2, cell2), giving its cell a slot if needed
-    (the caller makes room for one more slot); returns (whether the label improved, slots used)."""
-    K = vectors.shape[0]
-    W = free.shape[2]
-    slot = cellslot[cell2]
-    if slot < 0:
-        slot = used
-        used += 1
-        cellslot[cell2] = slot
-        scell[slot] = cell2
-        base = slot * K
-        for j in range(K):
-            sdist[base + j] = np.inf
-            sflag[base + j] = 0
-            spred[base + j] = FROM_START
-        if mode == 0 and goal_bits[cell2] == 0:
-            _turn_bound(free, kf, swept, swept_n, weight, step_cost, turn_cost, vectors, hcell,
-                        cell2 // W, cell2 % W, sh[base : base + K])
-        else:
-            for j in range(K):
-                sh[base + j] = 0.0
-    idx = slot * K + k2
-    if sflag[idx] == SETTLED or not nd < sdist[idx]:
-        return False, used
-    sdist[idx] = nd
-    spred[idx] = code
-    sflag[idx] = QUEUED
-    return True, used
 
 
 class SearchOutput:
@@ -535,9 +517,14 @@ def _run(lattice: LatticeSpec, starts: IntArray, goals: IntArray, mode: int) -> 
                         lattice.vectors, goal_bits, start_cell, HEURISTIC_BEYOND,
                         HEURISTIC_TURNS * float(lattice.turn_cost), hcell)
     cellslot = np.full(H * W, -1, dtype=np.int32)
+    if lattice.n_states > STATE_MASK:
+        raise InvalidArgument(f"{lattice.n_states} states is more than the search's {STATE_BITS}-bit state numbers")
+    top = float(hcell[int(starts[0]) % (H * W)]) if mode == 0 and len(starts) else 0.0
+    top += lattice.headings * float(lattice.turn_cost)
+    tie_scale = (TIE_LEVELS - 1) / top if math.isfinite(top) and top > 0 else 0.0
     goal, count, used, scell, sdist, spred, sflag = _search(
         lattice.free, lattice.swept, lattice.swept_n, lattice.weight, cellval, lattice.step_cost,
-        float(lattice.turn_cost), lattice.vectors, starts, goal_bits, mode, hcell, cellslot,
+        float(lattice.turn_cost), lattice.vectors, starts, goal_bits, mode, hcell, cellslot, tie_scale,
     )
     return SearchOutput(lattice, int(goal), int(count), int(used), scell, sdist, spred, sflag, cellslot,
                         hcell.reshape(H, W))
