@@ -335,9 +335,21 @@ def _check_labels(  # pragma: no cover
         if not start_flag[pos[i]]:
             needed += 1
         for m in range(3):
-            k2, r2, c2, cost = _step(free, swept, swept_n, weight, step_cost, turn_cost, vectors, k, r, c, m)
-            if cost < 0.0:
-                continue
+            # move m as in _step, written out: the inlined call costs more than the move check itself here
+            if m < 2:
+                k2 = (k + 1 if k + 1 < K else 0) if m == 0 else (k - 1 if k > 0 else K - 1)
+                r2 = r
+                c2 = c
+                if not free[k2 if Kf > 1 else 0, r, c]:
+                    continue
+                cost = turn_cost
+            else:
+                k2 = k
+                r2 = r + vectors[k, 1]
+                c2 = c + vectors[k, 0]
+                if not _fwd(free, swept, swept_n, k, r, c):
+                    continue
+                cost = step_cost[k] * (weight[r, c] + weight[r2, c2]) * 0.5
             cell2 = r2 * W + c2
             t = k2 * HW + cell2
             slot = cellslot[cell2]
