@@ -243,7 +243,9 @@ def search(
     (both needed by ``MINIMAX`` and ``BOUNDED``); ``FIELD`` uses ``lattice.bottleneck``. Labels beyond
     ``max_labels`` raise :class:`InvalidArgument` (use a coarser grid).
     """
-    shape = lattice.free.shape
+    # this exact search keeps (K, rows, cols) tables anyway: it reads free space per heading
+    free = np.ascontiguousarray(lattice.is_free())
+    shape = free.shape
     if goal.shape != shape:
         raise InvalidArgument(f"goal mask of shape {goal.shape}, lattice of {shape}")
     fix_arr = np.zeros(shape, dtype=bool) if fix is None else np.ascontiguousarray(fix, dtype=bool)
@@ -254,12 +256,12 @@ def search(
         fwdval = swept_max(lattice.bottleneck, lattice.swept, lattice.swept_n)
     else:
         fwdval = np.zeros((1, 1, 1))
-    fwd = forward_legal(lattice.free, lattice.swept, lattice.swept_n)
+    fwd = forward_legal(free, lattice.swept, lattice.swept_n)
     tol = 1e-9 * max(1.0, limit) if np.isfinite(limit) else 0.0
     flat_goal = np.ascontiguousarray(goal, dtype=bool).reshape(-1)
     cap = min(max_labels, max(1024, lattice.n_states // 8 + 2 * len(starts)))
     g, n, a, x, st, par, done = _search(
-        lattice.free, fwd, lattice.weight, fwdval, lattice.step_cost, float(lattice.turn_cost), lattice.vectors,
+        free, fwd, lattice.weight, fwdval, lattice.step_cost, float(lattice.turn_cost), lattice.vectors,
         len_arr, fix_arr, flat_goal, np.asarray(starts, dtype=np.int64), mode, float(limit), tol, cap, max_labels,
     )
     if g == -2:
