@@ -54,6 +54,7 @@ BYTES_PER_TOUCHED_STATE = 8 + 8 + 1 + 1 + 2 * 16
 BYTES_PER_CELL = 4
 
 QUEUED, SETTLED = 1, 2
+NEED_ROOM = -3  # the 3-D search stopped for more table room (see _search)
 
 # A 3-D heap entry holds the state number in its low STATE_BITS bits and a tie-break rank (the heuristic,
 # quantised to TIE_LEVELS levels) above them; the rank only orders entries of equal key.
@@ -282,11 +283,23 @@ def _search(  # pragma: no cover
     hcell: FloatArray,
     cellslot: Int32Array,
     tie_scale: float,
-) -> tuple[int, int, int, IntArray, FloatArray, CodeArray, CodeArray]:
+    scell: IntArray,
+    sdist: FloatArray,
+    sh: FloatArray,
+    spred: CodeArray,
+    sflag: CodeArray,
+    hk: FloatArray,
+    hs: IntArray,
+    ctr: IntArray,
+) -> int:
     """Settle states until a goal is settled.
 
-    Returns (goal state or -1, states settled, slots used, slot -> cell, labels, predecessors, flags), the
-    last three flat over ``slot * K + k``. mode 0: additive costs, ordered by g + h (A*, ``hcell`` the per-cell
+    Returns the goal state, -1 when none is reachable, or NEED_ROOM when the slot tables (``scell``: slot ->
+    cell; labels ``sdist``, bounds ``sh``, predecessors ``spred``, flags ``sflag``, flat over ``slot * K + k``)
+    or the heap (``hk``, ``hs``) could not take one more expansion: the caller grows them and calls again,
+    and the search resumes where it stopped (``ctr``: heap entries, slots used, states settled, starts
+    offered). The tables are arguments, never reassigned here, so the compiled loop keeps no reference
+    counting of its own. mode 0: additive costs, ordered by g + h (A*, ``hcell`` the per-cell
     bound, turned heading-aware per touched cell); mode 1: bottleneck labels (the max of ``cellval`` over every
     visited cell), no heuristic. Lazy deletion: an improved label pushes a new heap entry and stale entries
     are skipped when popped. Among equal keys the state of least heuristic (the deepest) comes first: its rank
@@ -297,19 +310,11 @@ def _search(  # pragma: no cover
     kf = 1 if free.shape[0] > 1 else 0
     _, H, W = free.shape
     HW = H * W
-    cap = 1024
-    scell = np.empty(cap, dtype=np.int64)
-    sdist = np.empty(cap * K, dtype=np.float64)
-    sh = np.empty(cap * K, dtype=np.float64)
-    spred = np.empty(cap * K, dtype=np.int8)
-    sflag = np.empty(cap * K, dtype=np.int8)
-    used = 0
-    hk = np.empty(1024, dtype=np.float64)
-    hs = np.empty(1024, dtype=np.int64)
-    n = 0
-    count = 0
+    n = ctr[0]
+    used = ctr[1]
+    count = ctr[2]
+    si = ctr[3]
     n_starts = len(starts)
-    si = 0
     k = 0
     r = 0
     c = 0
@@ -317,6 +322,9 @@ def _search(  # pragma: no cover
     # The start states are offered first (one "move" each, code FROM_START), then settled states are expanded
     # (turn down, turn up, forward): one relaxation below serves both.
     while si < n_starts or n > 0:
+        if used + 3 > len(scell) or n + 3 > len(hk):
+            ctr[0], ctr[1], ctr[2], ctr[3] = n, used, count, si
+            return NEED_ROOM
         if si < n_starts:
             moves = 1
         else:
@@ -331,7 +339,8 @@ def _search(  # pragma: no cover
             sflag[idx] = SETTLED
             count += 1
             if (goal_bits[cell] >> k) & 1:
-                return s, count, used, scell, sdist, spred, sflag
+                ctr[0], ctr[1], ctr[2], ctr[3] = n, used, count, si
+                return s
             d = sdist[idx]
             r = cell // W
             c = cell - r * W
@@ -370,9 +379,6 @@ def _search(  # pragma: no cover
             # relax: give the cell a slot when first reached, then offer the label
             slot = cellslot[cell2]
             if slot < 0:
-                if used == len(scell):
-                    scell, sdist, sh = _grown(scell, 2 * used), _grown(sdist, 2 * used * K), _grown(sh, 2 * used * K)
-                    spred, sflag = _grown(spred, 2 * used * K), _grown(sflag, 2 * used * K)
                 slot = used
                 used += 1
                 cellslot[cell2] = slot
@@ -394,12 +400,11 @@ def _search(  # pragma: no cover
             sdist[idx2] = nd
             spred[idx2] = code
             sflag[idx2] = QUEUED
-            if n == len(hk):
-                hk, hs = _grown(hk, 2 * n), _grown(hs, 2 * n)
             hv = sh[idx2]
             _push(hk, hs, n, nd + hv, (min(int(hv * tie_scale), TIE_LEVELS - 1) << STATE_BITS) | (k2 * HW + cell2))
             n += 1
-    return -1, count, used, scell, sdist, spred, sflag
+    ctr[0], ctr[1], ctr[2], ctr[3] = n, used, count, si
+    return -1
 
 
 class SearchOutput:
@@ -522,10 +527,27 @@ def _run(lattice: LatticeSpec, starts: IntArray, goals: IntArray, mode: int) -> 
     top = float(hcell[int(starts[0]) % (H * W)]) if mode == 0 and len(starts) else 0.0
     top += lattice.headings * float(lattice.turn_cost)
     tie_scale = (TIE_LEVELS - 1) / top if math.isfinite(top) and top > 0 else 0.0
-    goal, count, used, scell, sdist, spred, sflag = _search(
-        lattice.free, lattice.swept, lattice.swept_n, lattice.weight, cellval, lattice.step_cost,
-        float(lattice.turn_cost), lattice.vectors, starts, goal_bits, mode, hcell, cellslot, tie_scale,
-    )
+    K = lattice.headings
+    scell = np.empty(1024, dtype=np.int64)
+    sdist, sh = np.empty(1024 * K), np.empty(1024 * K)
+    spred, sflag = np.empty(1024 * K, dtype=np.int8), np.empty(1024 * K, dtype=np.int8)
+    hk, hs = np.empty(1024), np.empty(1024, dtype=np.int64)
+    ctr = np.zeros(4, dtype=np.int64)
+    while True:
+        goal = _search(
+            lattice.free, lattice.swept, lattice.swept_n, lattice.weight, cellval, lattice.step_cost,
+            float(lattice.turn_cost), lattice.vectors, starts, goal_bits, mode, hcell, cellslot, tie_scale,
+            scell, sdist, sh, spred, sflag, hk, hs, ctr,
+        )
+        if goal != NEED_ROOM:
+            break
+        if ctr[1] + 3 > len(scell):  # double the slot tables
+            scell = _grown(scell, 2 * len(scell))
+            sdist, sh = _grown(sdist, 2 * len(sdist)), _grown(sh, 2 * len(sh))
+            spred, sflag = _grown(spred, 2 * len(spred)), _grown(sflag, 2 * len(sflag))
+        if ctr[0] + 3 > len(hk):
+            hk, hs = _grown(hk, 2 * len(hk)), _grown(hs, 2 * len(hs))
+    count, used = int(ctr[2]), int(ctr[1])
     return SearchOutput(lattice, int(goal), int(count), int(used), scell, sdist, spred, sflag, cellslot,
                         hcell.reshape(H, W))
 
