@@ -27,7 +27,7 @@ metric pairs a ``FIELD`` certificate with an ``ADDITIVE`` one on the lattice res
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numba
 import numpy as np
@@ -284,6 +284,9 @@ def _check_one(problem: LabelProblem, cert: LabelCertificate) -> Verdict:
 
 def check(cert: LabelCertificate, problem: LabelProblem) -> Verdict:
     """Verify ``cert`` against ``problem`` independently of the search (see the module docstring)."""
+    lat = problem.lattice
+    if lat.free.shape[0] != lat.headings:  # its kernels read free space per heading: (K, rows, cols)
+        problem = replace(problem, lattice=replace(lat, free=np.ascontiguousarray(lat.is_free())))
     if cert.kind == "endpoint":
         n = problem.lattice.n_states
         if any(0 <= int(s) < n and problem.lattice.free.ravel()[int(s)] for s in problem.starts):

@@ -152,7 +152,12 @@ def _cell_heuristic(  # pragma: no cover
     beyond: float,
     slack: float,
     h: FloatArray,
-) -> None:
+    done: BoolArray,
+    hk: FloatArray,
+    hs: IntArray,
+    ctr: IntArray,
+    bound_at: FloatArray,
+) -> int:
     """Fill ``h`` (cells, inf on entry) with a consistent lower bound on the cost from each cell to a goal cell.
 
     A* backwards from the goal cells towards the start cell over the cells, where the cell graph has an edge
@@ -166,6 +171,10 @@ def _cell_heuristic(  # pragma: no cover
     key), and the bound stays consistent with its settled neighbours (their keys are at most ``F``, and a move
     costs at least ``lam`` per cell it spans). Goal cells keep 0; when the queue runs dry first, the cells left
     are unreachable and keep ``inf``.
+
+    Resumable like :func:`_search`: returns NEED_ROOM when the heap (``hk``, ``hs``, room for every goal cell)
+    cannot take one more expansion, 0 when done; ``ctr`` (heap entries, goals seeded), ``bound_at`` (the stop
+    key) and ``done`` (settled cells) carry the state between runs.
     """
     K = vectors.shape[0]
     kf = 1 if free.shape[0] > 1 else 0
@@ -177,22 +186,23 @@ def _cell_heuristic(  # pragma: no cover
         lam = min(lam, step_cost[k] * wmin / math.sqrt(vectors[k, 0] ** 2 + vectors[k, 1] ** 2))
     sr = start_cell // W
     sc = start_cell - sr * W
-    done = np.zeros(n_cells, dtype=np.bool_)
-    hk = np.empty(1024, dtype=np.float64)
-    hs = np.empty(1024, dtype=np.int64)
-    n = 0
-    for v in range(n_cells):
-        if goal_bits[v] != 0:
-            h[v] = 0.0
-            if n == len(hk):
-                hk, hs = _grown(hk, 2 * n), _grown(hs, 2 * n)
-            r = v // W
-            _push(hk, hs, n, lam * math.sqrt((r - sr) ** 2 + (v - r * W - sc) ** 2), v)
-            n += 1
+    n = ctr[0]
+    if ctr[1] == 0:
+        for v in range(n_cells):
+            if goal_bits[v] != 0:
+                h[v] = 0.0
+                r = v // W
+                _push(hk, hs, n, lam * math.sqrt((r - sr) ** 2 + (v - r * W - sc) ** 2), v)
+                n += 1
+        ctr[1] = 1
     last = 0.0
     stopped = False
-    bound = np.inf
+    bound = bound_at[0]
     while n > 0:
+        if n + K > len(hk):
+            ctr[0] = n
+            bound_at[0] = bound
+            return NEED_ROOM
         key, v = _pop(hk, hs, n)
         n -= 1
         if done[v]:
@@ -218,8 +228,6 @@ def _cell_heuristic(  # pragma: no cover
             nd = d + step_cost[k] * (weight[ur, uc] + weight[r, c]) * 0.5
             if nd < h[u] and _legal(free, kf, swept, swept_n, k, ur, uc):
                 h[u] = nd
-                if n == len(hk):
-                    hk, hs = _grown(hk, 2 * n), _grown(hs, 2 * n)
                 _push(hk, hs, n, nd + lam * math.sqrt((ur - sr) ** 2 + (uc - sc) ** 2), u)
                 n += 1
     if stopped:
@@ -227,6 +235,8 @@ def _cell_heuristic(  # pragma: no cover
             if not done[u] and goal_bits[u] == 0:
                 r = u // W
                 h[u] = max(0.0, last - lam * math.sqrt((r - sr) ** 2 + (u - r * W - sc) ** 2))
+    ctr[0] = n
+    return 0
 
 
 @numba.njit(cache=True, inline="always")
@@ -518,9 +528,15 @@ def _run(lattice: LatticeSpec, starts: IntArray, goals: IntArray, mode: int) -> 
     if mode == 0 and len(starts):
         hcell = np.full(H * W, np.inf)
         start_cell = int(starts[0]) % (H * W)
-        _cell_heuristic(lattice.free, lattice.swept, lattice.swept_n, lattice.weight, lattice.step_cost,
-                        lattice.vectors, goal_bits, start_cell, HEURISTIC_BEYOND,
-                        HEURISTIC_TURNS * float(lattice.turn_cost), hcell)
+        done = np.zeros(H * W, dtype=np.bool_)
+        size = max(1024, 2 * int(np.count_nonzero(goal_bits)) + 2 * lattice.headings)
+        hk, hs = np.empty(size), np.empty(size, dtype=np.int64)
+        ctr, bound_at = np.zeros(2, dtype=np.int64), np.full(1, np.inf)
+        while _cell_heuristic(lattice.free, lattice.swept, lattice.swept_n, lattice.weight, lattice.step_cost,
+                              lattice.vectors, goal_bits, start_cell, HEURISTIC_BEYOND,
+                              HEURISTIC_TURNS * float(lattice.turn_cost), hcell, done, hk, hs, ctr,
+                              bound_at) == NEED_ROOM:
+            hk, hs = _grown(hk, 2 * len(hk)), _grown(hs, 2 * len(hs))
     cellslot = np.full(H * W, -1, dtype=np.int32)
     if lattice.n_states > STATE_MASK:
         raise InvalidArgument(f"{lattice.n_states} states is more than the search's {STATE_BITS}-bit state numbers")
