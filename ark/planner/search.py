@@ -9,8 +9,8 @@ through, and the least such over all paths.
 Goals are any set of states (an array of state numbers). The heuristic has two layers:
 
 * ``h2(c)``, per cell: exact costs to the nearest goal cell on the heading-free relaxation of the lattice (a
-  backward Dijkstra over cells, stopped once the start cell is settled; cells it did not settle get the last
-  settled distance, still a consistent lower bound);
+  backward A* over cells towards the start cell, run a little past it; cells it did not settle get a
+  consistent lower bound from its last key, see :func:`_cell_heuristic`);
 * ``h(k, c) = min_j (e_j(c) + h2(c + v_j) + turn_cost * turns(k, j))`` over the headings j whose forward move
   out of c is legal (e_j its cost), and 0 on a goal cell: the cost of turning to face some first move, then
   the 2-D bound. It is consistent whenever ``h2`` is (a forward move along k costs ``e_k(c)`` and

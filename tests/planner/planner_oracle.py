@@ -34,8 +34,11 @@ def sampled_swept(dx: int, dy: int) -> set[tuple[int, int]]:
 
 
 def edges(free, weight, step_cost, turn_cost):  # type: ignore[no-untyped-def]
-    """All (a, b, cost) moves of the lattice described by the arrays."""
-    K, H, W = free.shape
+    """All (a, b, cost) moves of the lattice described by the arrays (``free`` (K, H, W), or (1, H, W) shared by
+    every heading: K is the number of step costs)."""
+    K = len(step_cost)
+    free = np.broadcast_to(free, (K, *free.shape[1:]))
+    _, H, W = free.shape
     vecs = VECTORS[K]
     swept = [sampled_swept(dx, dy) for dx, dy in vecs]
     out = []
