@@ -9,8 +9,8 @@ through, and the least such over all paths.
 Goals are any set of states (an array of state numbers). The heuristic has two layers:
 
 * ``h2(c)``, per cell: exact costs to the nearest goal cell on the heading-free relaxation of the lattice (a
-  backward Dijkstra over cells, stopped once the start cell is settled; cells it did not settle get the last
-  settled distance, still a consistent lower bound);
+  backward A* over cells towards the start cell, run a little past it; cells it did not settle get a
+  consistent lower bound from its last key, see :func:`_cell_heuristic`);
 * ``h(k, c) = min_j (e_j(c) + h2(c + v_j) + turn_cost * turns(k, j))`` over the headings j whose forward move
   out of c is legal (e_j its cost), and 0 on a goal cell: the cost of turning to face some first move, then
   the 2-D bound. It is consistent whenever ``h2`` is (a forward move along k costs ``e_k(c)`` and
@@ -54,6 +54,13 @@ BYTES_PER_TOUCHED_STATE = 8 + 8 + 1 + 1 + 2 * 16
 BYTES_PER_CELL = 4
 
 QUEUED, SETTLED = 1, 2
+NEED_ROOM = -3  # the 3-D search stopped for more table room (see _search)
+
+# A 3-D heap entry holds the state number in its low STATE_BITS bits and a tie-break rank (the heuristic,
+# quantised to TIE_LEVELS levels) above them; the rank only orders entries of equal key.
+STATE_BITS = 40
+STATE_MASK = (1 << STATE_BITS) - 1
+TIE_LEVELS = 1 << 22
 
 # The 2-D bound keeps settling cells past the start cell's key f, up to HEURISTIC_BEYOND * f plus
 # HEURISTIC_TURNS turns: the lattice optimum exceeds f by its turns, and cells left unsettled get a bound of at
@@ -89,11 +96,13 @@ def _grown(a: Any, size: int) -> Any:  # pragma: no cover (one numba specialisat
 
 @numba.njit(cache=True, inline="always")
 def _push(hk: FloatArray, hs: IntArray, n: int, key: float, s: int) -> None:  # pragma: no cover
-    """Add (key, s) to the heap of ``n`` entries (the caller makes room)."""
+    """Add (key, s) to the heap of ``n`` entries (the caller makes room). Entries are ordered by key, then by
+    ``s`` (the 3-D search packs a tie-break rank into its high bits)."""
     i = n
     while i > 0:
         parent = (i - 1) >> 1
-        if hk[parent] <= key:
+        pk = hk[parent]
+        if pk < key or (pk == key and hs[parent] <= s):
             break
         hk[i] = hk[parent]
         hs[i] = hs[parent]
@@ -116,9 +125,11 @@ def _pop(hk: FloatArray, hs: IntArray, n: int) -> tuple[float, int]:  # pragma: 
             child = 2 * i + 1
             if child >= n:
                 break
-            if child + 1 < n and hk[child + 1] < hk[child]:
+            if child + 1 < n and (hk[child + 1] < hk[child] or (hk[child + 1] == hk[child]
+                                                                and hs[child + 1] < hs[child])):
                 child += 1
-            if hk[child] >= key:
+            ck = hk[child]
+            if ck > key or (ck == key and hs[child] >= s):
                 break
             hk[i] = hk[child]
             hs[i] = hs[child]
@@ -141,7 +152,12 @@ def _cell_heuristic(  # pragma: no cover
     beyond: float,
     slack: float,
     h: FloatArray,
-) -> None:
+    done: BoolArray,
+    hk: FloatArray,
+    hs: IntArray,
+    ctr: IntArray,
+    bound_at: FloatArray,
+) -> int:
     """Fill ``h`` (cells, inf on entry) with a consistent lower bound on the cost from each cell to a goal cell.
 
     A* backwards from the goal cells towards the start cell over the cells, where the cell graph has an edge
@@ -155,6 +171,10 @@ def _cell_heuristic(  # pragma: no cover
     key), and the bound stays consistent with its settled neighbours (their keys are at most ``F``, and a move
     costs at least ``lam`` per cell it spans). Goal cells keep 0; when the queue runs dry first, the cells left
     are unreachable and keep ``inf``.
+
+    Resumable like :func:`_search`: returns NEED_ROOM when the heap (``hk``, ``hs``, room for every goal cell)
+    cannot take one more expansion, 0 when done; ``ctr`` (heap entries, goals seeded), ``bound_at`` (the stop
+    key) and ``done`` (settled cells) carry the state between runs.
     """
     K = vectors.shape[0]
     kf = 1 if free.shape[0] > 1 else 0
@@ -166,22 +186,23 @@ def _cell_heuristic(  # pragma: no cover
         lam = min(lam, step_cost[k] * wmin / math.sqrt(vectors[k, 0] ** 2 + vectors[k, 1] ** 2))
     sr = start_cell // W
     sc = start_cell - sr * W
-    done = np.zeros(n_cells, dtype=np.bool_)
-    hk = np.empty(1024, dtype=np.float64)
-    hs = np.empty(1024, dtype=np.int64)
-    n = 0
-    for v in range(n_cells):
-        if goal_bits[v] != 0:
-            h[v] = 0.0
-            if n == len(hk):
-                hk, hs = _grown(hk, 2 * n), _grown(hs, 2 * n)
-            r = v // W
-            _push(hk, hs, n, lam * math.sqrt((r - sr) ** 2 + (v - r * W - sc) ** 2), v)
-            n += 1
+    n = ctr[0]
+    if ctr[1] == 0:
+        for v in range(n_cells):
+            if goal_bits[v] != 0:
+                h[v] = 0.0
+                r = v // W
+                _push(hk, hs, n, lam * math.sqrt((r - sr) ** 2 + (v - r * W - sc) ** 2), v)
+                n += 1
+        ctr[1] = 1
     last = 0.0
     stopped = False
-    bound = np.inf
+    bound = bound_at[0]
     while n > 0:
+        if n + K > len(hk):
+            ctr[0] = n
+            bound_at[0] = bound
+            return NEED_ROOM
         key, v = _pop(hk, hs, n)
         n -= 1
         if done[v]:
@@ -207,8 +228,6 @@ def _cell_heuristic(  # pragma: no cover
             nd = d + step_cost[k] * (weight[ur, uc] + weight[r, c]) * 0.5
             if nd < h[u] and _legal(free, kf, swept, swept_n, k, ur, uc):
                 h[u] = nd
-                if n == len(hk):
-                    hk, hs = _grown(hk, 2 * n), _grown(hs, 2 * n)
                 _push(hk, hs, n, nd + lam * math.sqrt((ur - sr) ** 2 + (uc - sc) ** 2), u)
                 n += 1
     if stopped:
@@ -216,6 +235,8 @@ def _cell_heuristic(  # pragma: no cover
             if not done[u] and goal_bits[u] == 0:
                 r = u // W
                 h[u] = max(0.0, last - lam * math.sqrt((r - sr) ** 2 + (u - r * W - sc) ** 2))
+    ctr[0] = n
+    return 0
 
 
 @numba.njit(cache=True, inline="always")
@@ -271,67 +292,82 @@ def _search(  # pragma: no cover
     mode: int,
     hcell: FloatArray,
     cellslot: Int32Array,
-) -> tuple[int, int, int, IntArray, FloatArray, CodeArray, CodeArray]:
+    tie_scale: float,
+    scell: IntArray,
+    sdist: FloatArray,
+    sh: FloatArray,
+    spred: CodeArray,
+    sflag: CodeArray,
+    hk: FloatArray,
+    hs: IntArray,
+    ctr: IntArray,
+) -> int:
     """Settle states until a goal is settled.
 
-    Returns (goal state or -1, states settled, slots used, slot -> cell, labels, predecessors, flags), the
-    last three flat over ``slot * K + k``. mode 0: additive costs, ordered by g + h (A*, ``hcell`` the per-cell
+    Returns the goal state, -1 when none is reachable, or NEED_ROOM when the slot tables (``scell``: slot ->
+    cell; labels ``sdist``, bounds ``sh``, predecessors ``spred``, flags ``sflag``, flat over ``slot * K + k``)
+    or the heap (``hk``, ``hs``) could not take one more expansion: the caller grows them and calls again,
+    and the search resumes where it stopped (``ctr``: heap entries, slots used, states settled, starts
+    offered). The tables are arguments, never reassigned here, so the compiled loop keeps no reference
+    counting of its own. mode 0: additive costs, ordered by g + h (A*, ``hcell`` the per-cell
     bound, turned heading-aware per touched cell); mode 1: bottleneck labels (the max of ``cellval`` over every
     visited cell), no heuristic. Lazy deletion: an improved label pushes a new heap entry and stale entries
-    are skipped when popped.
+    are skipped when popped. Among equal keys the state of least heuristic (the deepest) comes first: its rank
+    ``h * tie_scale`` sits in the heap entry's bits above ``STATE_BITS``, so on a plateau of ties (``steps``,
+    unit costs) the search runs down to the goal instead of settling the plateau.
     """
     K = vectors.shape[0]
     kf = 1 if free.shape[0] > 1 else 0
     _, H, W = free.shape
     HW = H * W
-    cap = 1024
-    scell = np.empty(cap, dtype=np.int64)
-    sdist = np.empty(cap * K, dtype=np.float64)
-    sh = np.empty(cap * K, dtype=np.float64)
-    spred = np.empty(cap * K, dtype=np.int8)
-    sflag = np.empty(cap * K, dtype=np.int8)
-    used = 0
-    hk = np.empty(1024, dtype=np.float64)
-    hs = np.empty(1024, dtype=np.int64)
-    n = 0
-    for t in starts:
-        k2 = t // HW
-        cell2 = t - k2 * HW
-        nd = cellval[cell2 // W, cell2 % W] if mode == 1 else 0.0
-        if used == len(scell):
-            scell, sdist, sh = _grown(scell, 2 * used), _grown(sdist, 2 * used * K), _grown(sh, 2 * used * K)
-            spred, sflag = _grown(spred, 2 * used * K), _grown(sflag, 2 * used * K)
-        better, used = _relax(
-            free, kf, swept, swept_n, weight, step_cost, turn_cost, vectors, hcell, goal_bits, mode,
-            cellslot, used, scell, sdist, sh, spred, sflag, k2, cell2, nd, FROM_START,
-        )
-        if better:
-            if n == len(hk):
-                hk, hs = _grown(hk, 2 * n), _grown(hs, 2 * n)
-            _push(hk, hs, n, nd + sh[cellslot[cell2] * K + k2], t)
-            n += 1
-    count = 0
-    while n > 0:
-        _, s = _pop(hk, hs, n)
-        n -= 1
-        k = s // HW
-        cell = s - k * HW
-        idx = cellslot[cell] * K + k
-        if sflag[idx] == SETTLED:
-            continue
-        sflag[idx] = SETTLED
-        count += 1
-        if (goal_bits[cell] >> k) & 1:
-            return s, count, used, scell, sdist, spred, sflag
-        d = sdist[idx]
-        r = cell // W
-        c = cell - r * W
-        for m in range(3):
-            if m < 2:  # rotations: m 0 turns to k - 1 (reached "from k + 1", code 1), m 1 to k + 1 (code 0)
+    n = ctr[0]
+    used = ctr[1]
+    count = ctr[2]
+    si = ctr[3]
+    n_starts = len(starts)
+    k = 0
+    r = 0
+    c = 0
+    d = 0.0
+    # The start states are offered first (one "move" each, code FROM_START), then settled states are expanded
+    # (turn down, turn up, forward): one relaxation below serves both.
+    while si < n_starts or n > 0:
+        if used + 3 > len(scell) or n + 3 > len(hk):
+            ctr[0], ctr[1], ctr[2], ctr[3] = n, used, count, si
+            return NEED_ROOM
+        if si < n_starts:
+            moves = 1
+        else:
+            _, s = _pop(hk, hs, n)
+            n -= 1
+            s &= STATE_MASK
+            k = s // HW
+            cell = s - k * HW
+            idx = cellslot[cell] * K + k
+            if sflag[idx] == SETTLED:
+                continue
+            sflag[idx] = SETTLED
+            count += 1
+            if (goal_bits[cell] >> k) & 1:
+                ctr[0], ctr[1], ctr[2], ctr[3] = n, used, count, si
+                return s
+            d = sdist[idx]
+            r = cell // W
+            c = cell - r * W
+            moves = 3
+        for m in range(moves):
+            if moves == 1:
+                t = starts[si]
+                si += 1
+                k2 = t // HW
+                cell2 = t - k2 * HW
+                nd = cellval[cell2 // W, cell2 % W] if mode == 1 else 0.0
+                code = FROM_START
+            elif m < 2:  # rotations: m 0 turns to k - 1 (reached "from k + 1", code 1), m 1 to k + 1 (code 0)
                 k2 = (k - 1 if k > 0 else K - 1) if m == 0 else (k + 1 if k + 1 < K else 0)
                 if not free[k2 * kf, r, c]:
                     continue
-                cell2 = cell
+                cell2 = r * W + c
                 code = 1 - m
                 nd = d + turn_cost if mode == 0 else d
             else:  # forward
@@ -350,74 +386,35 @@ def _search(  # pragma: no cover
                         v = cellval[r + swept[k, j, 1], c + swept[k, j, 0]]
                         if v > nd:
                             nd = v
-            if used == len(scell):
-                scell, sdist, sh = _grown(scell, 2 * used), _grown(sdist, 2 * used * K), _grown(sh, 2 * used * K)
-                spred, sflag = _grown(spred, 2 * used * K), _grown(sflag, 2 * used * K)
-            better, used = _relax(
-                free, kf, swept, swept_n, weight, step_cost, turn_cost, vectors, hcell, goal_bits, mode,
-                cellslot, used, scell, sdist, sh, spred, sflag, k2, cell2, nd, code,
-            )
-            if better:
-                if n == len(hk):
-                    hk, hs = _grown(hk, 2 * n), _grown(hs, 2 * n)
-                _push(hk, hs, n, nd + sh[cellslot[cell2] * K + k2], k2 * HW + cell2)
-                n += 1
-    return -1, count, used, scell, sdist, spred, sflag
-
-
-@numba.njit(cache=True, inline="always")
-def _relax(  # pragma: no cover
-    free: BoolArray,
-    kf: int,
-    swept: IntArray,
-    swept_n: IntArray,
-    weight: FloatArray,
-    step_cost: FloatArray,
-    turn_cost: float,
-    vectors: IntArray,
-    hcell: FloatArray,
-    goal_bits: Int32Array,
-    mode: int,
-    cellslot: Int32Array,
-    used: int,
-    scell: IntArray,
-    sdist: FloatArray,
-    sh: FloatArray,
-    spred: CodeArray,
-    sflag: CodeArray,
-    k2: int,
-    cell2: int,
-    nd: float,
-    code: int,
-) -> tuple[bool, int]:
-    """Offer label ``nd`` (reached by move ``code``) to state (k2, cell2), giving its cell a slot if needed
-    (the caller makes room for one more slot); returns (whether the label improved, slots used)."""
-    K = vectors.shape[0]
-    W = free.shape[2]
-    slot = cellslot[cell2]
-    if slot < 0:
-        slot = used
-        used += 1
-        cellslot[cell2] = slot
-        scell[slot] = cell2
-        base = slot * K
-        for j in range(K):
-            sdist[base + j] = np.inf
-            sflag[base + j] = 0
-            spred[base + j] = FROM_START
-        if mode == 0 and goal_bits[cell2] == 0:
-            _turn_bound(free, kf, swept, swept_n, weight, step_cost, turn_cost, vectors, hcell,
-                        cell2 // W, cell2 % W, sh[base : base + K])
-        else:
-            for j in range(K):
-                sh[base + j] = 0.0
-    idx = slot * K + k2
-    if sflag[idx] == SETTLED or not nd < sdist[idx]:
-        return False, used
-    sdist[idx] = nd
-    spred[idx] = code
-    sflag[idx] = QUEUED
-    return True, used
+            # relax: give the cell a slot when first reached, then offer the label
+            slot = cellslot[cell2]
+            if slot < 0:
+                slot = used
+                used += 1
+                cellslot[cell2] = slot
+                scell[slot] = cell2
+                base = slot * K
+                for j in range(K):
+                    sdist[base + j] = np.inf
+                    sflag[base + j] = 0
+                    spred[base + j] = FROM_START
+                if mode == 0 and goal_bits[cell2] == 0:
+                    _turn_bound(free, kf, swept, swept_n, weight, step_cost, turn_cost, vectors, hcell,
+                                cell2 // W, cell2 % W, sh[base : base + K])
+                else:
+                    for j in range(K):
+                        sh[base + j] = 0.0
+            idx2 = slot * K + k2
+            if sflag[idx2] == SETTLED or not nd < sdist[idx2]:
+                continue
+            sdist[idx2] = nd
+            spred[idx2] = code
+            sflag[idx2] = QUEUED
+            hv = sh[idx2]
+            _push(hk, hs, n, nd + hv, (min(int(hv * tie_scale), TIE_LEVELS - 1) << STATE_BITS) | (k2 * HW + cell2))
+            n += 1
+    ctr[0], ctr[1], ctr[2], ctr[3] = n, used, count, si
+    return -1
 
 
 class SearchOutput:
@@ -531,14 +528,42 @@ def _run(lattice: LatticeSpec, starts: IntArray, goals: IntArray, mode: int) -> 
     if mode == 0 and len(starts):
         hcell = np.full(H * W, np.inf)
         start_cell = int(starts[0]) % (H * W)
-        _cell_heuristic(lattice.free, lattice.swept, lattice.swept_n, lattice.weight, lattice.step_cost,
-                        lattice.vectors, goal_bits, start_cell, HEURISTIC_BEYOND,
-                        HEURISTIC_TURNS * float(lattice.turn_cost), hcell)
+        done = np.zeros(H * W, dtype=np.bool_)
+        size = max(1024, 2 * int(np.count_nonzero(goal_bits)) + 2 * lattice.headings)
+        hk, hs = np.empty(size), np.empty(size, dtype=np.int64)
+        ctr, bound_at = np.zeros(2, dtype=np.int64), np.full(1, np.inf)
+        while _cell_heuristic(lattice.free, lattice.swept, lattice.swept_n, lattice.weight, lattice.step_cost,
+                              lattice.vectors, goal_bits, start_cell, HEURISTIC_BEYOND,
+                              HEURISTIC_TURNS * float(lattice.turn_cost), hcell, done, hk, hs, ctr,
+                              bound_at) == NEED_ROOM:
+            hk, hs = _grown(hk, 2 * len(hk)), _grown(hs, 2 * len(hs))
     cellslot = np.full(H * W, -1, dtype=np.int32)
-    goal, count, used, scell, sdist, spred, sflag = _search(
-        lattice.free, lattice.swept, lattice.swept_n, lattice.weight, cellval, lattice.step_cost,
-        float(lattice.turn_cost), lattice.vectors, starts, goal_bits, mode, hcell, cellslot,
-    )
+    if lattice.n_states > STATE_MASK:
+        raise InvalidArgument(f"{lattice.n_states} states is more than the search's {STATE_BITS}-bit state numbers")
+    top = float(hcell[int(starts[0]) % (H * W)]) if mode == 0 and len(starts) else 0.0
+    top += lattice.headings * float(lattice.turn_cost)
+    tie_scale = (TIE_LEVELS - 1) / top if math.isfinite(top) and top > 0 else 0.0
+    K = lattice.headings
+    scell = np.empty(1024, dtype=np.int64)
+    sdist, sh = np.empty(1024 * K), np.empty(1024 * K)
+    spred, sflag = np.empty(1024 * K, dtype=np.int8), np.empty(1024 * K, dtype=np.int8)
+    hk, hs = np.empty(1024), np.empty(1024, dtype=np.int64)
+    ctr = np.zeros(4, dtype=np.int64)
+    while True:
+        goal = _search(
+            lattice.free, lattice.swept, lattice.swept_n, lattice.weight, cellval, lattice.step_cost,
+            float(lattice.turn_cost), lattice.vectors, starts, goal_bits, mode, hcell, cellslot, tie_scale,
+            scell, sdist, sh, spred, sflag, hk, hs, ctr,
+        )
+        if goal != NEED_ROOM:
+            break
+        if ctr[1] + 3 > len(scell):  # double the slot tables
+            scell = _grown(scell, 2 * len(scell))
+            sdist, sh = _grown(sdist, 2 * len(sdist)), _grown(sh, 2 * len(sh))
+            spred, sflag = _grown(spred, 2 * len(spred)), _grown(sflag, 2 * len(sflag))
+        if ctr[0] + 3 > len(hk):
+            hk, hs = _grown(hk, 2 * len(hk)), _grown(hs, 2 * len(hs))
+    count, used = int(ctr[2]), int(ctr[1])
     return SearchOutput(lattice, int(goal), int(count), int(used), scell, sdist, spred, sflag, cellslot,
                         hcell.reshape(H, W))
 
