@@ -31,6 +31,7 @@ from ark.executor.events import EventLog
 from ark.executor.evidence import Echo
 from ark.executor.planning import Blockage, GridRoutePlanner, Route, route_from_result
 from ark.executor.supervisor import Outcome, Supervisor, SupervisorConfig, TaskResult
+from ark.executor.task import watched
 from ark.params import RobotParams
 from ark.planner.acquire import AcquirePlan, plan_acquire
 from ark.planner.api import PlanResult
@@ -206,6 +207,7 @@ def run_acquire(
     rounds: list[TaskResult] = []
     z0, z1 = landmark_elevation(world, lm, camera)
     with EventLog(log_path) as log:
+        watched(session.loop, log)
         while True:
             result = Supervisor(params, config or SupervisorConfig(), log=log).run(planner, session.loop)
             rounds.append(result)

@@ -22,7 +22,7 @@ from ark.types import Pose
 from ark.world.endpoints import check_endpoints
 from ark.world.model import World
 
-__all__ = ["TaskRun", "parse_pose", "run_in_process", "run_over", "summary", "target_pose"]
+__all__ = ["TaskRun", "parse_pose", "run_in_process", "run_over", "summary", "target_pose", "watched"]
 
 
 def parse_pose(world: World, text: str, what: str = "pose") -> Pose:
@@ -94,19 +94,25 @@ def run_in_process(
     session = SimSession.create(world, params, start, scenario, unproved=unproved)
     planner = _planner(world, goal, params, metric, resolution)
     with EventLog(log_path) as log:
-        loop = session.loop
-        log.emit("proof", loop.now(), **loop.proof.as_dict())
-        logged = [0]
-
-        def log_violations(*_: Any) -> None:  # as they happen, so the log stays in time order
-            for v in loop.violations[logged[0]:]:
-                log.emit("monitor", v.stamp, violation=v.kind, measured=v.measured, bound=v.bound, detail=v.detail)
-            logged[0] = len(loop.violations)
-
-        loop.observers.append(log_violations)
+        loop = watched(session.loop, log)
         supervisor = Supervisor(params, config or SupervisorConfig(), log=log)
         result = supervisor.run(planner, loop)
     return TaskRun(result, planner, log, session)
+
+
+def watched(loop: Any, log: EventLog) -> Any:
+    """``loop`` with ``log`` opened by its ``proof`` event and fed a ``monitor`` event per assumption violation,
+    as it happens (so the log stays in time order); every in-process task logs this way."""
+    log.emit("proof", loop.now(), **loop.proof.as_dict())
+    logged = [0]
+
+    def log_violations(*_: Any) -> None:
+        for v in loop.violations[logged[0]:]:
+            log.emit("monitor", v.stamp, violation=v.kind, measured=v.measured, bound=v.bound, detail=v.detail)
+        logged[0] = len(loop.violations)
+
+    loop.observers.append(log_violations)
+    return loop
 
 
 def run_over(
