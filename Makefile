@@ -9,12 +9,20 @@ TESTENV := $(VENV)/.installed-test
 DOCSENV := $(VENV)/.installed-docs
 # --no-compile: byte-compiling every installed module up front cost 31 s of CPU on the build machine (56 s
 # against 25 s for the runtime install); Python compiles the modules it imports when it first imports them.
-PIP     := $(BIN)/python -m pip install --progress-bar on --no-compile
+# --no-build-isolation: the venv already has the build backend (below), so pip does not build a throw-away
+# environment with setuptools in it for ark's own editable wheel (5 s).
+PIP     := $(BIN)/python -m pip install --progress-bar on --no-compile --no-build-isolation
 
 .PHONY: demo test lint bench campaign prove mutate docs clean
+.DELETE_ON_ERROR:
 
+# The venv is made without ensurepip (7 s: it unpacks an old pip and setuptools) and the installer's own pip
+# puts a current pip, setuptools and wheel in it (3 s). A Python whose pip has no --python option falls back
+# to ensurepip.
 $(BIN)/python:
-	$(PY) -m venv $(VENV)
+	$(PY) -m venv --without-pip $(VENV)
+	$(PY) -m pip --python $(BIN)/python install --progress-bar on --no-compile pip 'setuptools>=77' wheel \
+	  || ($(BIN)/python -m ensurepip && $(BIN)/python -m pip install --no-compile 'setuptools>=77' wheel)
 
 $(RUNTIME): pyproject.toml | $(BIN)/python
 	@echo "== installing ark and its runtime dependencies into $(VENV)"

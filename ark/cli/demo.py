@@ -18,10 +18,13 @@ from __future__ import annotations
 import argparse
 import contextlib
 import io
+import multiprocessing
+import os
 import re
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -163,11 +166,36 @@ def run(args: argparse.Namespace) -> int:
         if _prove_with_progress() != 0:
             print("ark demo: the proofs did not all hold (see above)", file=sys.stderr)
             return 1
-    from ark.executor.acquire_demo import run_acquire_demo
     from ark.executor.demo import run_demo
 
-    _step(steps - 1, steps, "the York lab task: plan, drive past a railing and a person, wait at the shut fire door, "
-                            "replan")
-    status = run_demo(args.out / "task")
-    _step(steps, steps, "the paper's task on the industrial bay: go and point the camera at dial 3")
-    return max(status, run_acquire_demo(args.out / "task"))
+    # the two tasks are independent: the dial-3 task runs on the second core while York's prints as it goes
+    with _in_background(_acquire_task, args.out / "task") as acquire:
+        _step(steps - 1, steps, "the York lab task: plan, drive past a railing and a person, wait at the shut fire "
+                                "door, replan")
+        status = run_demo(args.out / "task")
+        _step(steps, steps, "the paper's task on the industrial bay: go and point the camera at dial 3")
+        acquire_status, acquire_output = acquire()
+    print(acquire_output, end="", flush=True)
+    return max(status, acquire_status)
+
+
+def _acquire_task(out_dir: Path) -> tuple[int, str]:
+    """The dial-3 task, with what it prints captured (it runs beside the York task)."""
+    from ark.executor.acquire_demo import run_acquire_demo
+
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        status = run_acquire_demo(out_dir)
+    return status, printed.getvalue()
+
+
+@contextlib.contextmanager
+def _in_background(task: Callable[[Path], tuple[int, str]], out_dir: Path
+                   ) -> Iterator[Callable[[], tuple[int, str]]]:
+    """Start ``task(out_dir)`` in a forked worker (inline, when it is waited for, where there is no fork)."""
+    if "fork" not in multiprocessing.get_all_start_methods() or (os.cpu_count() or 1) < 2:
+        yield lambda: task(out_dir)
+        return
+    with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("fork")) as pool:
+        future = pool.submit(task, out_dir)
+        yield future.result

@@ -102,13 +102,16 @@ def run(args: argparse.Namespace) -> int:
     code = gate.code_hash()
     start = time.perf_counter()
     jobs = args.jobs if args.jobs > 0 else api.default_jobs()
-    results = []
     # a caller (``ark demo``) may pass ``progress(done, total, obligation, outcome)`` to hear of each result
     progress = getattr(args, "progress", None)
-    for ob, outcome in zip(chosen, api.run_obligations(chosen, jobs=jobs), strict=True):
-        results.append((ob, outcome))
+    heard: list[int] = []
+
+    def on_result(index: int, outcome: Any) -> None:
+        heard.append(index)
         if progress is not None:
-            progress(len(results), len(chosen), ob, outcome)
+            progress(len(heard), len(chosen), chosen[index], outcome)
+
+    results = list(zip(chosen, api.run_obligations(chosen, jobs=jobs, on_result=on_result), strict=True))
     total = time.perf_counter() - start
     ok = all(out.proved for _, out in results)
     if not args.only:  # the run-time gate then finds the bundled robot proved (ark.verify.gate)

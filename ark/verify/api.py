@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import multiprocessing
 import os
-from collections.abc import Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from contextlib import contextmanager
 
 from ark.params import RobotParams
@@ -54,12 +54,31 @@ def _run_one(oid: str) -> Outcome:
     return next(ob for ob in registry.load_obligations() if ob.id == oid).run()
 
 
-def run_obligations(obligations: Sequence[Obligation], *, jobs: int = 1) -> list[Outcome]:
-    """Each obligation's outcome, in order; with ``jobs > 1`` in that many forked worker processes."""
+def run_obligations(obligations: Sequence[Obligation], *, jobs: int = 1,
+                    on_result: Callable[[int, Outcome], None] | None = None) -> list[Outcome]:
+    """Each obligation's outcome, in order; with ``jobs > 1`` in that many forked worker processes.
+
+    ``on_result(index, outcome)`` hears of each outcome as soon as it is known (in completion order when
+    there are workers). The workers take the model-checking and oracle obligations (``kind == "check"``,
+    the slowest: one compiles the planner's kernels on a fresh checkout) first, so that the z3 queries
+    fill the other worker instead of leaving one idle at the end.
+    """
     if jobs <= 1 or len(obligations) < 2 or "fork" not in multiprocessing.get_all_start_methods():
-        return [ob.run() for ob in obligations]
+        outcomes = []
+        for i, ob in enumerate(obligations):
+            outcomes.append(ob.run())
+            if on_result is not None:
+                on_result(i, outcomes[-1])
+        return outcomes
+    order = sorted(range(len(obligations)), key=lambda i: obligations[i].kind != "check")
+    found: dict[int, Outcome] = {}
     with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("fork")) as pool:
-        return list(pool.map(_run_one, [ob.id for ob in obligations]))
+        pending = {pool.submit(_run_one, obligations[i].id): i for i in order}
+        for future in as_completed(pending):
+            found[pending[future]] = future.result()
+            if on_result is not None:
+                on_result(pending[future], found[pending[future]])
+    return [found[i] for i in range(len(obligations))]
 
 
 def prove_all(params: RobotParams | None = None, *, only: Sequence[str] = (), jobs: int = 1) -> dict[str, Outcome]:
