@@ -222,7 +222,8 @@ def obligations() -> list[Obligation]:
                    "goal, and from every state GOAL or BLOCKED within a bounded number of cycles",
                    f"sonar sectors clear/clearing/near/very near, goal bearing classes, every mode, timer and counter; "
                    f"window "
-                   f"{MC_WINDOW_CYCLES} periods, {MC_LEVELS} progress levels; any environment", _model_check),
+                   f"{MC_WINDOW_CYCLES} periods, {MC_LEVELS} progress levels; any environment", _model_check,
+                   cost=6.0),
         from_check("CTL-1/cycle", ["CTL-1", "CTL-10"],
                    "ReactiveController.cycle's command, winner and clamped flag are bit-identical to the proved "
                    "arbitrate's (with the governor and the current speed) on a grid of percepts, for the default "

@@ -263,7 +263,7 @@ def obligations() -> list[Obligation]:
                    "every certificate the shipped checker accepts meets the conditions PLAN-CERT/labels proves sound, "
                    "evaluated with the checker's own move rule and heading-aware bound",
                    "seeded random 4x5 lattices, 4 headings; genuine, heuristic-free, label-lowered and extra-start "
-                   "certificates", _conformance_parts),
+                   "certificates", _conformance_parts, cost=20.0),  # compiles the planner's kernels when cold
         from_check("PLAN-CERT/checker", ["PLAN-9"],
                    "the shipped checker accepts the search's certificates and rejects false ones on 40 random lattices",
                    "5x6 grids, 4 headings, 30 % blocked, seeded", _checker_parts),

@@ -403,7 +403,8 @@ def obligations() -> list[Obligation]:
         from_queries("SAFE-1/forward", ["SAFE-1", "SAFE-7"],
                      "static safety ahead over the shipped plant: Init => Inv, Inv and one cycle of ark.plant under "
                      "the governed command => Inv', Inv => separation > 0 (decimal and binary64 constants)",
-                     static + "; the command's properties are SAFE-1/brake's", lambda: _static_queries(False)),
+                     static + "; the command's properties are SAFE-1/brake's", lambda: _static_queries(False),
+                     cost=4.0),
         from_queries("SAFE-1/reverse", ["SAFE-1", "SAFE-6", "SAFE-7"],
                      "static safety behind (reverse, rear sonars) over the shipped plant: the same inductive invariant",
                      static + "; the command's properties are SAFE-1/brake's", lambda: _static_queries(True)),
@@ -443,5 +444,5 @@ def obligations() -> list[Obligation]:
                      "the float governor is at most 1e-14 m (free distance) and 1e-12 m/s (corridor speed bound, "
                      "passive_speed) less conservative than the real one, far inside the governor margin",
                      "IEEE-754 binary64 round-to-nearest, standard error model (|e| <= 2^-53); no overflow",
-                     _float_queries),
+                     _float_queries, cost=5.0),
     ]

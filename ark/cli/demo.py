@@ -18,13 +18,13 @@ from __future__ import annotations
 import argparse
 import contextlib
 import io
-import multiprocessing
 import os
 import re
+import signal
 import sys
+import tempfile
 import time
-from collections.abc import Callable, Iterator
-from concurrent.futures import ProcessPoolExecutor
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -143,6 +143,8 @@ def run(args: argparse.Namespace) -> int:
     if not found:
         print(f"ark demo: error: no maps (*.ark, ros/*/*.yaml) in {maps_dir}", file=sys.stderr)
         return 1
+    # the proofs take most of the demo's time on their two workers; they begin now, beside the maps
+    proving = None if args.maps_only or args.no_proofs else _Beside(_prove_with_progress)
     _step(1, steps, f"validate and render the {len(found)} bundled maps")
     width = max(len(name) for name, _ in found)
 
@@ -158,44 +160,89 @@ def run(args: argparse.Namespace) -> int:
     print(f"{len(results) - failed}/{len(results)} maps valid and rendered in {time.perf_counter() - start:.1f} s "
           f"(pictures in {args.out})")
     if failed:
+        if proving is not None:
+            proving.cancel()
         return 1
-    if args.maps_only:
-        return 0
-    if not args.no_proofs:
-        _step(2, steps, "discharge the proof obligations (ark prove --check-report)")
-        if _prove_with_progress() != 0:
+    if proving is not None:
+        _step(2, steps, "discharge the proof obligations (ark prove --check-report, begun beside the maps)")
+        if proving.show() != 0:
             print("ark demo: the proofs did not all hold (see above)", file=sys.stderr)
             return 1
     from ark.executor.demo import run_demo
 
     # the two tasks are independent: the dial-3 task runs on the second core while York's prints as it goes
-    with _in_background(_acquire_task, args.out / "task") as acquire:
-        _step(steps - 1, steps, "the York lab task: plan, drive past a railing and a person, wait at the shut fire "
-                                "door, replan")
-        status = run_demo(args.out / "task")
-        _step(steps, steps, "the paper's task on the industrial bay: go and point the camera at dial 3")
-        acquire_status, acquire_output = acquire()
-    print(acquire_output, end="", flush=True)
-    return max(status, acquire_status)
+    acquire = _Beside(lambda: _acquire_task(args.out / "task"))
+    _step(steps - 1, steps, "the York lab task: plan, drive past a railing and a person, wait at the shut fire door, "
+                            "replan")
+    status = run_demo(args.out / "task")
+    _step(steps, steps, "the paper's task on the industrial bay: go and point the camera at dial 3")
+    return max(status, acquire.show())
 
 
-def _acquire_task(out_dir: Path) -> tuple[int, str]:
-    """The dial-3 task, with what it prints captured (it runs beside the York task)."""
+def _acquire_task(out_dir: Path) -> int:
     from ark.executor.acquire_demo import run_acquire_demo
 
-    printed = io.StringIO()
-    with contextlib.redirect_stdout(printed):
-        status = run_acquire_demo(out_dir)
-    return status, printed.getvalue()
+    return run_acquire_demo(out_dir)
 
 
-@contextlib.contextmanager
-def _in_background(task: Callable[[Path], tuple[int, str]], out_dir: Path
-                   ) -> Iterator[Callable[[], tuple[int, str]]]:
-    """Start ``task(out_dir)`` in a forked worker (inline, when it is waited for, where there is no fork)."""
-    if "fork" not in multiprocessing.get_all_start_methods() or (os.cpu_count() or 1) < 2:
-        yield lambda: task(out_dir)
-        return
-    with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("fork")) as pool:
-        future = pool.submit(task, out_dir)
-        yield future.result
+class _Beside:
+    """A step run in a forked child beside the one in front; what it prints is held until :meth:`show`.
+
+    Its output goes to a temporary file that :meth:`show` copies to the terminal as it grows, until the child
+    exits, so a step still running when shown reports its progress live. Where there is no fork, or one core,
+    or stdout is not a file, the step runs inline when shown.
+    """
+
+    def __init__(self, step: Callable[[], int]) -> None:
+        self._step = step
+        self._pid = 0
+        try:
+            stdout = sys.stdout.fileno()
+        except (AttributeError, OSError, ValueError):  # e.g. a captured stdout in a test
+            return
+        if not hasattr(os, "fork") or (os.cpu_count() or 1) < 2:
+            return
+        self._out = tempfile.TemporaryFile()  # noqa: SIM115 -- open until show() or cancel() has its last byte
+        sys.stdout.flush()
+        sys.stderr.flush()
+        pid = os.fork()
+        if pid == 0:  # the child: stdout into the file; the exit status is the step's
+            code = 1
+            try:
+                os.dup2(self._out.fileno(), stdout)
+                code = step()
+            except Exception as exc:  # reported by the parent's exit status; say what it was
+                print(f"ark demo: error: {type(exc).__name__}: {exc}", file=sys.stderr)
+            finally:
+                sys.stdout.flush()
+                os._exit(code)
+        self._pid = pid
+
+    def show(self) -> int:
+        """Copy the step's output to stdout as it comes and return its exit status."""
+        if not self._pid:
+            return self._step()
+        offset, status = 0, None
+        while True:
+            if status is None:
+                pid, raw = os.waitpid(self._pid, os.WNOHANG)
+                if pid:
+                    status = os.waitstatus_to_exitcode(raw)
+            chunk = os.pread(self._out.fileno(), 1 << 16, offset)
+            offset += len(chunk)
+            if chunk:
+                sys.stdout.write(chunk.decode("utf-8", "replace"))
+                sys.stdout.flush()
+            elif status is not None:
+                self._out.close()
+                return status if status >= 0 else 1  # a negative status: killed by a signal
+            else:
+                time.sleep(0.05)
+
+    def cancel(self) -> None:
+        """Stop the step (its output is dropped)."""
+        if self._pid:
+            os.kill(self._pid, signal.SIGTERM)
+            os.waitpid(self._pid, 0)
+            self._out.close()
+            self._pid = 0

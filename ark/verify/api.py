@@ -59,9 +59,9 @@ def run_obligations(obligations: Sequence[Obligation], *, jobs: int = 1,
     """Each obligation's outcome, in order; with ``jobs > 1`` in that many forked worker processes.
 
     ``on_result(index, outcome)`` hears of each outcome as soon as it is known (in completion order when
-    there are workers). The workers take the model-checking and oracle obligations (``kind == "check"``,
-    the slowest: one compiles the planner's kernels on a fresh checkout) first, so that the z3 queries
-    fill the other worker instead of leaving one idle at the end.
+    there are workers). The workers take the costliest obligations first (``Obligation.cost``: the one that
+    compiles the planner's kernels on a fresh checkout, the model checks), so that the short z3 queries fill
+    the other worker instead of one worker being left with a long one at the end.
     """
     if jobs <= 1 or len(obligations) < 2 or "fork" not in multiprocessing.get_all_start_methods():
         outcomes = []
@@ -70,7 +70,7 @@ def run_obligations(obligations: Sequence[Obligation], *, jobs: int = 1,
             if on_result is not None:
                 on_result(i, outcomes[-1])
         return outcomes
-    order = sorted(range(len(obligations)), key=lambda i: obligations[i].kind != "check")
+    order = sorted(range(len(obligations)), key=lambda i: -obligations[i].cost)
     found: dict[int, Outcome] = {}
     with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("fork")) as pool:
         pending = {pool.submit(_run_one, obligations[i].id): i for i in order}

@@ -90,6 +90,7 @@ class Obligation:
     assumptions: str
     run: Callable[[], Outcome] = field(compare=False, repr=False)
     kind: str = "z3"  # "z3" (queries) or "check" (model checking, oracle comparison)
+    cost: float = 1.0  # expected seconds on a fresh checkout: workers take the costliest first (a hint only)
 
 
 def _run_query(q: Query, timeout_ms: int) -> list[Part]:
@@ -137,6 +138,7 @@ def from_queries(
     build: Callable[[], Sequence[Query]],
     *,
     timeout_ms: int = solver.DEFAULT_TIMEOUT_MS,
+    cost: float = 1.0,
 ) -> Obligation:
     """An obligation discharged by the z3 queries ``build()`` returns (each with its vacuity check)."""
 
@@ -149,7 +151,7 @@ def from_queries(
             parts.extend(_run_query(q, timeout_ms))
         return parts
 
-    return Obligation(oid, tuple(spec_ids), statement, assumptions, lambda: _guarded(body))
+    return Obligation(oid, tuple(spec_ids), statement, assumptions, lambda: _guarded(body), cost=cost)
 
 
 def from_check(
@@ -158,10 +160,12 @@ def from_check(
     statement: str,
     assumptions: str,
     check: Callable[[], Sequence[Part]],
+    *,
+    cost: float = 1.0,
 ) -> Obligation:
     """An obligation discharged by ``check()`` (model checking, oracle comparison), which reports its parts.
 
     ``check`` must include its own vacuity part (e.g. that the states it quantifies over were reached).
     """
     return Obligation(oid, tuple(spec_ids), statement, assumptions, lambda: _guarded(lambda: list(check())),
-                      "check")
+                      "check", cost)
