@@ -163,10 +163,7 @@ def _door_queries() -> list[Query]:
     state, ok = door_state("door")
     new, prop = door.step(state, inputs, d, ops)
     hyps = [*s.all_hyps(), *ok]
-    # the door speed from robot.toml and the world's 1 m door, independently of the code's geometry
-    width = Fraction(1)
-    clearance = (width - p.exact("base.diameter")) / 2
-    v_door = p.exact("motion.max_speed") * min(Fraction(1), clearance / p.exact("behaviour.avoid_distance"))
+    v_door = _door_speed(p)  # from robot.toml and the world's 1 m door, independently of the code's geometry
     geometry = doors.door_geometry(executor_world().doors, p)
     outside = z3.And(*[z3.Not(doors.in_zone(g, inputs.x, inputs.y, ops)) for g in geometry])
     w_max = p.exact("motion.max_turn_rate")
@@ -187,9 +184,9 @@ def _door_queries() -> list[Query]:
     ]
 
 
-def _approach(inputs: Any, p: Any, slack: Fraction) -> Any:
-    """The robot on a door's approach in :func:`executor_world` (EXEC-22), from the world's doors and robot.toml:
-    ``|along| <= h - R``, ``R + margin <= |normal| <= width + R + margin + avoid_distance``, widened by ``slack``."""
+def _crossing(inputs: Any, p: Any, slack: Fraction) -> Any:
+    """The robot on a door's crossing in :func:`executor_world` (EXEC-22), from the world's doors and robot.toml:
+    ``|along| <= h - R`` and ``|normal| <= width + R + margin + avoid_distance``, widened by ``slack``."""
     r = p.exact("base.diameter") / 2
     margin, avoid_d = p.exact("safety.governor_margin"), p.exact("behaviour.avoid_distance")
     on = []
@@ -199,10 +196,16 @@ def _approach(inputs: Any, p: Any, slack: Fraction) -> Any:
         ux, uy = (bx - ax) / width, (by - ay) / width  # exact for the world's axis-aligned door
         rx, ry = inputs.x - (ax + bx) / 2, inputs.y - (ay + by) / 2
         along, normal = ux * rx + uy * ry, ux * ry - uy * rx
-        dist = z3.If(normal >= 0, normal, -normal)
-        on.append(z3.And(along <= width / 2 - r + slack, -along <= width / 2 - r + slack, dist >= r + margin - slack,
-                         dist <= width + r + margin + avoid_d + slack))
+        on.append(z3.And(along <= width / 2 - r + slack, -along <= width / 2 - r + slack,
+                         normal <= width + r + margin + avoid_d + slack,
+                         -normal <= width + r + margin + avoid_d + slack))
     return z3.Or(*on)
+
+
+def _door_speed(p: Any) -> Fraction:
+    """The door speed of :func:`executor_world`'s 1 m door, from robot.toml (independently of the code)."""
+    clearance = (Fraction(1) - p.exact("base.diameter")) / 2
+    return p.exact("motion.max_speed") * min(Fraction(1), clearance / p.exact("behaviour.avoid_distance"))
 
 
 def _door_hold_queries() -> list[Query]:
@@ -218,6 +221,7 @@ def _door_hold_queries() -> list[Query]:
     _, arb = arbiter.arbitrate(listed, states, inputs, d, ops)
     hyps = [*s.all_hyps(), *ok]
     waiting, idle = new.mode == int(doors.DoorMode.WAITING), new.mode == int(doors.DoorMode.IDLE)
+    passing = new.mode == int(doors.DoorMode.PASSING)
     inactive = z3.And(z3.Not(prop.active), idle)
     tol = p.exact("behaviour.goal_tolerance")
     reached = inputs.goal_dx * inputs.goal_dx + inputs.goal_dy * inputs.goal_dy <= tol * tol
@@ -227,9 +231,18 @@ def _door_hold_queries() -> list[Query]:
                       inputs.goal_dtheta < -square)
     slack = Fraction(1, 10**9)  # the code's geometry is in floats
     escape_i = names.index("escape")
+    # the swept corridor ahead holds something within avoid_distance (the governor's own free distance)
+    filled = common.free_distance(ranges, d.ahead_terms, d, ops) < p.exact("behaviour.avoid_distance")
+    v_door, w_max = _door_speed(p), p.exact("motion.max_turn_rate")
     return [
-        Query.valid("door hold active => it proposes speed 0 and turn 0, in mode WAITING", [*hyps, prop.active],
-                    z3.And(prop.v == 0, prop.omega == 0, waiting)),
+        Query.valid("door hold active and the corridor ahead filled within avoid_distance => speed 0, mode WAITING",
+                    [*hyps, prop.active, filled], z3.And(prop.v == 0, waiting)),
+        Query.valid("door hold active and the corridor clear => mode PASSING", [*hyps, prop.active, z3.Not(filled)],
+                    passing),
+        Query.valid(f"door hold never reverses, drives at most the door speed ({float(v_door):.3f} m/s, to 1e-12 "
+                    "m/s) and turns within max_turn_rate", hyps,
+                    z3.And(prop.v >= 0, prop.v <= v_door + Fraction(1, 10**12), prop.omega <= w_max,
+                           prop.omega >= -w_max)),
         Query.valid("door hold inactive => mode IDLE", [*hyps, z3.Not(prop.active)], idle),
         Query.valid("avoid sees no threat => door hold is inactive", [*hyps, z3.Not(avoid.threat(ranges, d, ops))],
                     inactive),
@@ -237,14 +250,16 @@ def _door_hold_queries() -> list[Query]:
                     [*hyps, z3.Or(z3.Not(inputs.has_goal), reached)], inactive),
         Query.valid("the goal not ahead (bearing beyond pi/4, or its theta beyond twice heading_tolerance) => door "
                     "hold is inactive", [*hyps, not_ahead], inactive),
-        Query.valid("outside every door's approach (to 1e-9 m) => door hold is inactive",
-                    [*hyps, z3.Not(_approach(inputs, p, slack))], inactive),
-        Query.witness("door hold may hold (active on a door's approach with a threat)", hyps, prop.active),
-        Query.valid(f"door hold active => the executor's list ({' > '.join(names)}) gives escape's command or the "
-                    "stop (door hold wins over avoid; the governor keeps it 0)", [*s.hyps, *ok, prop.active],
-                    z3.Or(arb.winner == escape_i,
-                          z3.And(arb.winner == at, arb.v == 0, arb.omega == 0, arb.governed.v == 0,
-                                 arb.governed.omega == 0))),
+        Query.valid("off every door's crossing (to 1e-9 m) => door hold is inactive",
+                    [*hyps, z3.Not(_crossing(inputs, p, slack))], inactive),
+        Query.witness("door hold may wait (active, corridor filled)", hyps, z3.And(prop.active, filled)),
+        Query.witness("door hold may pass (PASSING with forward speed beside the jambs)", hyps,
+                      z3.And(prop.active, passing, prop.v > 0)),
+        Query.valid(f"door hold active => the executor's list ({' > '.join(names)}) gives escape's command or door "
+                    "hold's (it wins over avoid)", [*s.hyps, *ok, prop.active],
+                    z3.Or(arb.winner == escape_i, arb.winner == at)),
+        Query.valid("door hold waiting and winning => the executor's command has no forward speed, governed or not",
+                    [*s.hyps, *ok, prop.active, filled, arb.winner == at], z3.And(arb.v == 0, arb.governed.v == 0)),
     ]
 
 
@@ -300,10 +315,11 @@ def obligations() -> list[Obligation]:
                      "most the door speed, turns within max_turn_rate, is idle without a goal or outside every "
                      "door's zone, and holds the robot still while WAITING", anything, _door_queries),
         from_queries("BEH/door-hold", ["BEH-10", "EXEC-22"],
-                     "door hold (as the executor builds it for a world with a door) proposes speed 0 and turn 0 "
-                     "(WAITING) whenever active, and is inactive (IDLE) when avoid sees no threat, without a goal or "
-                     "with it reached, with the goal not ahead, or outside every door's approach; active, it wins "
-                     "over avoid and the executor's command is the stop unless escape acts", anything,
+                     "door hold (as the executor builds it for a world with a door) waits (speed 0, WAITING) while "
+                     "the corridor ahead is filled and passes (PASSING, at most the door speed, never reversing) "
+                     "while it is clear; it is inactive (IDLE) when avoid sees no threat, without a goal or with it "
+                     "reached, with the goal not ahead, or off every door's crossing; active, it wins over avoid "
+                     "unless escape acts", anything,
                      _door_hold_queries),
         from_queries("SAFE-4/blanking", ["SAFE-4", "SAFE-8"],
                      "a reading at or below the minimum range counts as no room in every bound: the free distance "

@@ -44,7 +44,7 @@ from dataclasses import dataclass
 from typing import Any, Generic, TypeVar
 
 from ark.behaviours.avoid import threat
-from ark.behaviours.common import DRIVE_CONE, Behaviour, Derived, Inputs, Proposal, clamp, min_of
+from ark.behaviours.common import DRIVE_CONE, Behaviour, Derived, Inputs, Proposal, clamp, free_distance, min_of
 from ark.doors.geometry import door_frame, door_geometry
 from ark.errors import InvalidArgument
 from ark.params import RobotParams
@@ -75,6 +75,24 @@ class DoorState(Generic[R]):
 
 def _side_index(bearings: tuple[float, ...], target: float) -> int:
     return min(range(len(bearings)), key=lambda i: abs(math.remainder(bearings[i] - target, 2 * math.pi)))
+
+
+def _passing(speed: R, width: R, inputs: Inputs[R, B], d: Derived[R], ops: Ops[R, B], params: RobotParams,
+             left_i: int, right_i: int) -> tuple[R, R]:
+    """The passing motion (docstring, ``PASSING``): door speed once aimed, turn to the goal, centre between jambs."""
+    zero = ops.const(0)
+    # drive only once aimed through the doorway (within twice the heading tolerance), so the robot turns in
+    # place before it, rather than arcing into a jamb
+    aim = ops.div_const(inputs.goal_bearing, 2.0 * params.heading_tolerance)
+    v = ops.mul(speed, ops.max(zero, ops.sub(ops.const(1), ops.abs(aim))))
+    left, right = inputs.ranges[left_i], inputs.ranges[right_i]
+    half = ops.div_const(width, 2.0)
+    between = ops.and_(ops.lt(left, half), ops.lt(right, half))
+    centring = ops.ite(between, ops.div_const(ops.mul(d.max_turn_rate, ops.sub(left, right)),
+                                              params.avoid_distance), zero)
+    omega = clamp(ops.add(ops.mul(d.max_turn_rate, ops.div_const(inputs.goal_bearing, DRIVE_CONE)), centring),
+                  ops.neg(d.max_turn_rate), d.max_turn_rate, ops)
+    return v, omega
 
 
 def door_transit(doors: Sequence[Door], params: RobotParams, *, name: str = "door_transit") -> Behaviour:
@@ -116,17 +134,7 @@ def door_transit(doors: Sequence[Door], params: RobotParams, *, name: str = "doo
         since = ops.ite(ops.eq(mode, state.mode), state.since, inputs.stamp)
         passing = ops.eq(mode, DoorMode.PASSING)
 
-        # drive only once aimed through the doorway (within twice the heading tolerance), so the robot turns in
-        # place before it, rather than arcing into a jamb
-        aim = ops.div_const(inputs.goal_bearing, 2.0 * params.heading_tolerance)
-        v = ops.mul(speed, ops.max(zero, ops.sub(ops.const(1), ops.abs(aim))))
-        left, right = inputs.ranges[left_i], inputs.ranges[right_i]
-        half = ops.div_const(width, 2.0)
-        between = ops.and_(ops.lt(left, half), ops.lt(right, half))
-        centring = ops.ite(between, ops.div_const(ops.mul(d.max_turn_rate, ops.sub(left, right)),
-                                                  params.avoid_distance), zero)
-        omega = clamp(ops.add(ops.mul(d.max_turn_rate, cone_fraction), centring),
-                      ops.neg(d.max_turn_rate), d.max_turn_rate, ops)
+        v, omega = _passing(speed, width, inputs, d, ops, params, left_i, right_i)
         proposal = Proposal(active=wants, v=ops.ite(passing, v, zero), omega=ops.ite(passing, omega, zero))
         return DoorState(mode, since), proposal
 
@@ -134,24 +142,31 @@ def door_transit(doors: Sequence[Door], params: RobotParams, *, name: str = "doo
 
 
 def door_hold(doors: Sequence[Door], params: RobotParams, *, name: str = "door_hold") -> Behaviour:
-    """Wait, rather than swerve, in front of a door: a behaviour placed between escape and avoid.
+    """Pass or wait, rather than swerve, at a door: a behaviour placed between escape and avoid.
 
-    It is active (speed 0, turn 0, mode ``WAITING``) while the robot, with a goal not yet reached lying ahead
-    (within move's drive cone) and heading within twice the heading tolerance of that goal's theta (the door's
-    normal, for the centre-line waypoints of :mod:`ark.doors.approach`: square to the door), is on a door's
-    approach: in front of the opening and centred in it (``|(p - m).u| <= h - radius``, so the jambs lie beside
-    its corridor), between ``radius + governor_margin`` and
-    ``width + radius + governor_margin + avoid_distance`` from the door's line (a hinged panel's reach plus the
-    approach to the standoff beyond it, :func:`ark.doors.geometry.standoffs`), and avoid sees a threat. There
-    avoid's turn and pass would carry the robot off the door's centre line, away from a panel that is still
-    swinging or a person stepping through; holding still lets it clear (the passive governor already keeps a
-    stopped robot blameless), and if it does not the controller's BLOCKED rule hands over to the supervisor,
-    whose evidence then closes the door or marks the obstacle. Escape keeps priority over it.
+    It is active while the robot, with a goal not yet reached lying ahead (within move's drive cone) and
+    heading within twice the heading tolerance of that goal's theta (the door's normal, for the centre-line
+    waypoints of :mod:`ark.doors.approach`: square to the door), is on a door's crossing: centred on the opening
+    (``|(p - m).u| <= h - radius``, so the jambs lie beside its corridor), at most
+    ``width + radius + governor_margin + avoid_distance`` from the door's line on either side (a hinged
+    panel's reach plus the approach to the standoff beyond it, :func:`ark.doors.geometry.standoffs`), or in the
+    opening itself, and avoid sees a threat. There avoid would turn at the jambs (its flank sonars read them
+    within ``avoid_distance * cos(bearing)``) and carry the robot off the centre line into them. Instead:
+
+    * ``WAITING``, while something lies in the swept corridor within ``avoid_distance`` (a panel still
+      swinging, a person stepping through): speed 0, turning in place towards the goal. The passive governor
+      keeps a stopped robot blameless; if the doorway stays filled the controller's BLOCKED rule hands over to
+      the supervisor, whose evidence then closes the door or marks the obstacle;
+    * ``PASSING``, while the corridor is clear and only the jambs beside it are near: door transit's passing
+      motion (the module docstring), at the door's speed, centring between the jambs.
+
+    Escape keeps priority over it, and the governor bounds whatever it proposes.
     """
     geometry = door_geometry(doors, params)
     if not geometry:
         raise InvalidArgument("door_hold needs at least one door the robot fits through")
-    inner = params.radius + params.governor_margin
+    left_i = _side_index(params.sonar_bearings, math.pi / 2)
+    right_i = _side_index(params.sonar_bearings, -math.pi / 2)
 
     def init(d: Derived[R], ops: Ops[R, Any]) -> DoorState[R]:
         return DoorState(ops.const(DoorMode.IDLE), ops.const(0))
@@ -159,19 +174,28 @@ def door_hold(doors: Sequence[Door], params: RobotParams, *, name: str = "door_h
     def step(state: DoorState[R], inputs: Inputs[R, B], d: Derived[R],
              ops: Ops[R, B]) -> tuple[DoorState[R], Proposal[R, B]]:
         zero = ops.const(0)
-        approach = []
-        for g in geometry:
+        crossing = []
+        speed, width = zero, zero
+        for g in reversed(geometry):  # the first door whose crossing the robot is on sets speed and width
             along, normal = door_frame(g, inputs.x, inputs.y, ops)
             reach = g.width + params.radius + params.governor_margin + params.avoid_distance
-            approach.append(ops.and_(ops.le(ops.abs(along), ops.const(max(0.0, g.half_width - params.radius))),
-                                     ops.ge(normal, ops.const(inner)), ops.le(normal, ops.const(reach))))
+            on = ops.and_(ops.le(ops.abs(along), ops.const(max(0.0, g.half_width - params.radius))),
+                          ops.le(normal, ops.const(reach)))
+            crossing.append(on)
+            speed, width = ops.ite(on, ops.const(g.speed), speed), ops.ite(on, ops.const(g.width), width)
         dist_sq = ops.add(ops.mul(inputs.goal_dx, inputs.goal_dx), ops.mul(inputs.goal_dy, inputs.goal_dy))
         ahead = ops.and_(ops.le(ops.abs(inputs.goal_bearing), ops.const(DRIVE_CONE)),
                          ops.le(ops.abs(inputs.goal_dtheta), ops.const(2.0 * params.heading_tolerance)))
-        active = ops.and_(ops.or_(*approach), inputs.has_goal, ops.gt(dist_sq, d.goal_tol_sq), ahead,
+        active = ops.and_(ops.or_(*crossing), inputs.has_goal, ops.gt(dist_sq, d.goal_tol_sq), ahead,
                           threat(inputs.ranges, d, ops))
-        mode = ops.ite(active, DoorMode.WAITING, DoorMode.IDLE)
+        filled = ops.lt(free_distance(inputs.ranges, d.ahead_terms, d, ops), d.avoid_distance)
+        mode = ops.ite(active, ops.ite(filled, DoorMode.WAITING, DoorMode.PASSING), DoorMode.IDLE)
         since = ops.ite(ops.eq(mode, state.mode), state.since, inputs.stamp)
-        return DoorState(mode, since), Proposal(active, zero, zero)
+        v, omega = _passing(speed, width, inputs, d, ops, params, left_i, right_i)
+        turn = clamp(ops.mul(d.max_turn_rate, ops.div_const(inputs.goal_bearing, DRIVE_CONE)),
+                     ops.neg(d.max_turn_rate), d.max_turn_rate, ops)
+        proposal = Proposal(active, ops.ite(ops.and_(active, ops.not_(filled)), v, zero),
+                            ops.ite(active, ops.ite(filled, turn, omega), zero))
+        return DoorState(mode, since), proposal
 
     return Behaviour(name, init, step)

@@ -242,30 +242,44 @@ def test_subgoals_are_moved_off_structure(params: RobotParams) -> None:
     assert moved[1:] == (clear, final)
 
 
-def test_door_hold_waits_square_in_front_of_a_door() -> None:
-    """EXEC-22: door hold stops a robot that is square to a door, centred before it within a panel's reach plus
-    avoid_distance, whose goal lies ahead, when avoid sees a threat; it lets go with the threat gone, off the
-    centre line, heading off the goal's theta, beyond the reach, or in the doorway; it agrees on z3 terms."""
+def test_door_hold_waits_for_a_filled_doorway_and_passes_beside_the_jambs() -> None:
+    """EXEC-22: door hold takes over from avoid on a door's crossing (square, centred, within a panel's reach plus
+    avoid_distance on either side, or in the opening) when avoid sees a threat: it stops while the threat is in
+    the corridor ahead and passes at the door speed while only the jambs beside the corridor are near (avoid
+    would turn at them); it lets go with no threat, off the centre line, heading off the goal's theta, or beyond
+    the reach; it agrees on z3 terms."""
     from ark.doors.transit import door_hold
 
     hold = door_hold([DOOR], P)
     state = hold.init(D, FLOAT)
     reach = 1.0 + P.radius + P.governor_margin + P.avoid_distance
 
-    def active(x: float, y: float, front: float, dtheta: float = 0.0) -> bool:
+    def step(x: float, y: float, front: float, dtheta: float = 0.0, jamb: float = 10.0) -> tuple[Any, Any]:
         inputs = _inputs(x, y, front=front)._replace(goal_dtheta=dtheta)
-        new, proposal = hold.step(state, inputs, D, FLOAT)
-        assert (proposal.v, proposal.omega) == (0.0, 0.0)
-        assert bool(proposal.active) == (new.mode == DoorMode.WAITING)
+        ranges = list(inputs.ranges)
+        ranges[2] = ranges[10] = jamb  # the sonars at +-60 degrees: a jamb beside the corridor's mouth
+        new, proposal = hold.step(state, inputs._replace(ranges=tuple(ranges)), D, FLOAT)
+        assert bool(proposal.active) == (new.mode != DoorMode.IDLE)
+        return new, proposal
+
+    def active(x: float, y: float, front: float, dtheta: float = 0.0) -> bool:
+        new, proposal = step(x, y, front, dtheta)
+        if proposal.active:  # a threat in the corridor: wait, turning in place at most
+            assert proposal.v == 0.0 and new.mode == DoorMode.WAITING
         return bool(proposal.active)
 
     near = P.avoid_distance / 2  # a threat in the corridor ahead
     assert active(4.0 - 1.2, 1.5, near)
+    assert active(4.0 - P.radius / 2, 1.5, near)  # in the opening too
     assert not active(4.0 - 1.2, 1.5, 10.0)  # nothing ahead
     assert not active(4.0 - 1.2, 1.5 + 0.5 - P.radius + 0.01, near)  # not centred: the jambs are in the way
     assert not active(4.0 - 1.2, 1.5, near, dtheta=3 * P.heading_tolerance)  # oblique: avoid turns it square
     assert not active(4.0 - reach - 0.05, 1.5, near)  # too far out: ordinary avoidance
-    assert not active(4.0 - P.radius / 2, 1.5, near)  # in the doorway: door transit and avoid as before
+    jamb = P.avoid_distance * math.cos(math.radians(60)) - 0.05  # within avoid's flank threshold at 60 degrees
+    for x in (4.0 - 0.5, 4.0, 4.0 + 0.3):  # before, in and just past the opening
+        new, proposal = step(x, 1.5, 10.0, jamb=jamb)
+        assert new.mode == DoorMode.PASSING and 0.0 < proposal.v <= G.speed + 1e-12
+    assert not step(4.0 - 0.5, 1.5, 10.0)[1].active  # nothing near at all: move and door transit drive
     for x, front in ((2.8, near), (2.8, 10.0), (1.0, near)):
         got = _on_z3(hold, (DoorState(0.0, 0.0), _inputs(x, 1.5, front=front)))
         assert bool(got[1].active) == active(x, 1.5, front)
