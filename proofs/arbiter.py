@@ -19,7 +19,7 @@ from ark.verify.obligation import Obligation, Query, from_queries
 from ark.verify.symbolic import Symbolic, executor_behaviours, fresh
 
 #: the priority list the executor runs in a world with a door (spec ARB-1), highest first
-EXECUTOR_ORDER = ("escape", "door_hold", "avoid", "door_transit", "move")
+EXECUTOR_ORDER = ("escape", "door_hold", "goal_first", "avoid", "door_transit", "move")
 
 
 def free_behaviours(n: int, tag: str) -> tuple[tuple[common.Behaviour, ...], list[tuple[Any, Any, Any]]]:
@@ -64,7 +64,7 @@ def _priority_queries() -> list[Query]:
                                z3.BoolVal(order == ("escape", "avoid", "door_transit", "move"))))
     executor = tuple(b.name for b in executor_behaviours())
     queries.append(Query.valid("the executor's list for a world with a door (controller_for) is escape > door_hold > "
-                               f"avoid > door_transit > move (it is {' > '.join(executor)})", [],
+                               f"goal_first > avoid > door_transit > move (it is {' > '.join(executor)})", [],
                                z3.BoolVal(executor == EXECUTOR_ORDER)))
     names = tuple(b.name for b in arbiter.DEFAULT_BEHAVIOURS)
     queries.append(Query.valid(f"the default priority list is escape > avoid > move (it is {' > '.join(names)})",

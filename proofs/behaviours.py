@@ -53,7 +53,7 @@ def states_for(s: Symbolic, behaviours: Sequence[common.Behaviour], tag: str) ->
     """Symbolic states (every mode, every stored value) for a priority list, by behaviour name."""
     makers = {"escape": lambda: escape_state(s, f"{tag}e"), "avoid": lambda: avoid_state(f"{tag}a"),
               "move": lambda: move_state(f"{tag}m"), "door_transit": lambda: door_state(f"{tag}d"),
-              "door_hold": lambda: door_state(f"{tag}h")}
+              "door_hold": lambda: door_state(f"{tag}h"), "goal_first": lambda: move_state(f"{tag}g")}
     states, hyps = [], []
     for b in behaviours:
         st, ok = makers[b.name]()
@@ -114,6 +114,13 @@ def _avoid_queries() -> list[Query]:
     p_state = avoid.AvoidState(z3.RealVal(int(avoid.AvoidMode.PASSING)), z3.RealVal(1), z3.Real("avd2_since"))
     _, p_prop = avoid.AVOID.step(p_state, inputs, d, ops)
     hyps = [*s.all_hyps(), *ok]
+    # the goal first in the corridor (from robot.toml, not the code's constant): ahead, within the radius of the
+    # heading line, no farther than the free distance
+    r = p.exact("base.diameter") / 2
+    first = z3.And(inputs.has_goal, inputs.goal_dx > 0, inputs.goal_dy * inputs.goal_dy <= r * r,
+                   inputs.goal_dx <= ahead)
+    short = [near, z3.Not(first)]  # an obstacle within the avoid distance, and the goal not before it (goal first)
+    m_at = [b.name for b in listed].index("goal_first")
     return [
         Query.valid("avoid proposes forward speed only when it sees no threat", [*hyps, *a_ok, a_prop.v > 0],
                     z3.Not(seen)),
@@ -123,9 +130,52 @@ def _avoid_queries() -> list[Query]:
                     [*hyps, *a_ok, a_prop.v > 0], z3.Not(near)),
         Query.valid("an obstacle within the avoid distance ahead => avoid takes control, with no forward speed",
                     [*hyps, *a_ok, near], z3.And(a_prop.active, a_prop.v <= 0)),
-        Query.valid("an obstacle within the avoid distance ahead => the command of the executor's priority list "
-                    f"({' > '.join(b.name for b in listed)}) has no forward speed", [*hyps, near],
-                    z3.And(arb.v <= 0, arb.governed.v <= 0)),
+        Query.valid("an obstacle within the avoid distance ahead, the goal not before it => the command of the "
+                    f"executor's priority list ({' > '.join(b.name for b in listed)}) has no forward speed",
+                    [*hyps, *short], z3.And(arb.v <= 0, arb.governed.v <= 0)),
+        # pinned to one percept (a wall 0.5 m ahead, the goal 0.2 m ahead, moving at 0.1 m/s) so z3 finds it fast
+        Query.witness("an obstacle within the avoid distance beyond a goal that is first: goal first wins with "
+                      "forward speed", [*hyps, near, first, ranges[0] == Fraction(1, 2),
+                                *[x == p.exact("sonar.max_range") for x in ranges[1:]],
+                                inputs.goal_dx == Fraction(1, 5), inputs.goal_dy == 0, inputs.v == Fraction(1, 10)],
+                      z3.And(arb.winner == m_at, arb.governed.v > 0)),
+    ]
+
+
+def _goal_first_queries() -> list[Query]:
+    s = fresh("gf")
+    p, d, ops = s.p, s.d, s.ops
+    ranges = s.ranges()
+    inputs = s.inputs(ranges)
+    listed = executor_behaviours()
+    names = [b.name for b in listed]
+    states, ok = states_for(s, listed, "gf")
+    at, m_at = names.index("goal_first"), names.index("move")
+    _, prop = listed[at].step(states[at], inputs, d, ops)
+    _, moved = listed[m_at].step(states[at], inputs, d, ops)  # move's transition from goal first's own state
+    hyps = [*s.all_hyps(), *ok]
+    r, tol = p.exact("base.diameter") / 2, p.exact("behaviour.goal_tolerance")
+    ahead = common.free_distance(ranges, d.ahead_terms, d, ops)
+    first = z3.And(inputs.has_goal, inputs.goal_dx > 0, inputs.goal_dy * inputs.goal_dy <= r * r,
+                   inputs.goal_dx <= ahead)
+    reached = inputs.goal_dx * inputs.goal_dx + inputs.goal_dy * inputs.goal_dy <= tol * tol
+    v_max, w_max = p.exact("motion.max_speed"), p.exact("motion.max_turn_rate")
+    # the flank sonars (the +-60 degree ones) clear of avoid_distance cos(60 deg), from robot.toml
+    avoid_d = p.exact("behaviour.avoid_distance")
+    flank_clear = [ranges[i] >= avoid_d * enclose(math.cos(p.sonar_bearings[i]))[0] for i in d.flank]
+    return [
+        Query.valid("goal first active => the goal is first in the corridor, the corridor holds something within "
+                    "the avoid distance, no flank sonar reads within avoid_distance cos(bearing), move is active "
+                    "(the goal not reached)", [*hyps, prop.active],
+                    z3.And(first, ahead < p.exact("behaviour.avoid_distance"), *flank_clear, moved.active)),
+        Query.valid("the goal within goal_tolerance and its theta not honoured => goal first is inactive",
+                    [*hyps, reached, z3.Not(inputs.align_goal)], z3.Not(prop.active)),
+        Query.valid("goal first active => its command is move's", [*hyps, prop.active],
+                    z3.And(prop.v == moved.v, prop.omega == moved.omega)),
+        Query.valid("goal first never reverses and stays within max_speed and max_turn_rate", hyps,
+                    z3.And(prop.v >= 0, prop.v <= v_max, prop.omega <= w_max, prop.omega >= -w_max)),
+        Query.witness("goal first may drive (active with forward speed, a wall within the avoid distance beyond the "
+                      "goal)", [*hyps, prop.active, ahead < p.exact("behaviour.avoid_distance")], prop.v > 0),
     ]
 
 
@@ -176,6 +226,9 @@ def _door_queries() -> list[Query]:
         Query.valid("no goal, or outside every door's zone => door transit is idle",
                     [*hyps, z3.Or(z3.Not(inputs.has_goal), outside)],
                     z3.And(z3.Not(prop.active), new.mode == int(doors.DoorMode.IDLE))),
+        Query.valid("the goal nearer than every door's line (it lies short of them) => door transit is idle",
+                    [*hyps, _short_of_doors(inputs)],
+                    z3.And(z3.Not(prop.active), new.mode == int(doors.DoorMode.IDLE))),
         Query.valid("WAITING (the doorway ahead is filled) => door transit holds the robot still",
                     [*hyps, new.mode == int(doors.DoorMode.WAITING)],
                     z3.And(prop.active, prop.v == 0, prop.omega == 0)),
@@ -200,6 +253,20 @@ def _crossing(inputs: Any, p: Any, slack: Fraction) -> Any:
                          normal <= width + r + margin + avoid_d + slack,
                          -normal <= width + r + margin + avoid_d + slack))
     return z3.Or(*on)
+
+
+def _short_of_doors(inputs: Any) -> Any:
+    """The goal nearer than the line of every door of :func:`executor_world` (it cannot lie beyond one)."""
+    short = []
+    for door in executor_world().doors:
+        (ax, ay), (bx, by) = (tuple(map(Fraction, door.start)), tuple(map(Fraction, door.end)))
+        width = Fraction(math.dist(door.start, door.end))
+        ux, uy = (bx - ax) / width, (by - ay) / width
+        normal = ux * (inputs.y - (ay + by) / 2) - uy * (inputs.x - (ax + bx) / 2)
+        # a hair inside, as the code's door frame is computed in floats
+        short.append(inputs.goal_dx * inputs.goal_dx + inputs.goal_dy * inputs.goal_dy
+                     < normal * normal - Fraction(1, 10**9))
+    return z3.And(*short)
 
 
 def _door_speed(p: Any) -> Fraction:
@@ -252,6 +319,8 @@ def _door_hold_queries() -> list[Query]:
                     "hold is inactive", [*hyps, not_ahead], inactive),
         Query.valid("off every door's crossing (to 1e-9 m) => door hold is inactive",
                     [*hyps, z3.Not(_crossing(inputs, p, slack))], inactive),
+        Query.valid("the goal nearer than every door's line (it lies short of them) => door hold is inactive",
+                    [*hyps, _short_of_doors(inputs)], inactive),
         Query.witness("door hold may wait (active, corridor filled)", hyps, z3.And(prop.active, filled)),
         Query.witness("door hold may pass (PASSING with forward speed beside the jambs)", hyps,
                       z3.And(prop.active, passing, prop.v > 0)),
@@ -309,7 +378,14 @@ def obligations() -> list[Obligation]:
         from_queries("BEH/avoid", ["BEH-6"],
                      "avoid proposes forward speed only when it sees no threat (a PASSING witness shows it may), so "
                      "never while an obstacle is within the avoid distance in the swept corridor; then it takes "
-                     "control and the arbitrated command has no forward speed", anything, _avoid_queries),
+                     "control and, unless the goal lies before the obstacle, the arbitrated command has no forward "
+                     "speed", anything, _avoid_queries),
+        from_queries("BEH/goal-first", ["BEH-11"],
+                     "goal first (in the executor's list) proposes move's command, only while the goal lies in the "
+                     "swept corridor ahead no farther than the free distance, the corridor holds something within the "
+                     "avoid distance, the flanks are clear and the goal is not reached; it never reverses or exceeds "
+                     "max_speed and max_turn_rate", anything,
+                     _goal_first_queries),
         from_queries("BEH/door", ["BEH-9"],
                      "door transit (as the executor builds it for a world with a door) never reverses, drives at "
                      "most the door speed, turns within max_turn_rate, is idle without a goal or outside every "

@@ -172,11 +172,29 @@ def _door_speed(world_doors: Any, params: Any) -> float:
     return door_geometry(world_doors, params)[0].speed
 
 
+def _doors_ignore_the_goal() -> AbstractContextManager[None]:
+    """the door behaviours no longer ask whether the goal may lie beyond the door (they act for any goal)."""
+    from ark.doors import transit
+
+    return swap(transit, "_through", lambda normal, dist_sq, ops: ops.true)
+
+
 def _door_hold_without_threat() -> AbstractContextManager[None]:
     """door hold no longer asks avoid's threat: it stops whoever is square on a door's approach."""
     from ark.doors import transit
 
     return swap(transit, "threat", lambda ranges, d, ops: ops.true)
+
+
+def _goal_first_past_obstacles() -> AbstractContextManager[None]:
+    """goal first's test forgets the free distance: it drives to a goal behind an obstacle."""
+    from ark.behaviours import goal_first
+
+    def first_in_corridor(inputs: Any, d: Any, ops: Any) -> Any:
+        return ops.and_(inputs.has_goal, ops.gt(inputs.goal_dx, d.zero),
+                        ops.le(ops.mul(inputs.goal_dy, inputs.goal_dy), d.corridor_sq))
+
+    return swap(goal_first, "first_in_corridor", first_in_corridor)
 
 
 def _period_equals_tau() -> AbstractContextManager[None]:
@@ -274,6 +292,10 @@ def mutants() -> list[Mutant]:
                lambda: _drives_while_waiting("door_hold", _door_speed), ("BEH/door-hold",)),
         Mutant("door-hold-without-threat", "door hold stops the robot on a door's approach without any threat",
                _door_hold_without_threat, ("BEH/door-hold", "LIVE-1/progress")),
+        Mutant("doors-ignore-the-goal", "door transit and door hold act for a goal short of the door's line",
+               _doors_ignore_the_goal, ("BEH/door", "BEH/door-hold")),
+        Mutant("goal-first-past-obstacles", "goal first drives to a goal ahead even with an obstacle before it",
+               _goal_first_past_obstacles, ("BEH/goal-first", "BEH/avoid")),
         Mutant("period-equals-tau", "control_period = reaction_latency: no time left for the reading's age",
                _period_equals_tau, ("TIME-1/chain",)),
         Mutant("governor-ignores-speed", "the governor does not brake a current speed its bound no longer allows",

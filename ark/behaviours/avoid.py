@@ -31,7 +31,7 @@ from typing import Any, Generic, NamedTuple, TypeVar
 from ark.behaviours.common import Behaviour, Derived, Inputs, Proposal, free_distance
 from ark.verify.ops import Ops
 
-__all__ = ["AVOID", "AvoidMode", "AvoidState", "away", "init", "step", "threat"]
+__all__ = ["AVOID", "AvoidMode", "AvoidState", "away", "flank_threat", "init", "step", "threat"]
 
 R = TypeVar("R")
 B = TypeVar("B")
@@ -66,8 +66,12 @@ def init(d: Derived[R], ops: Ops[R, Any]) -> AvoidState[R]:
 def threat(ranges: tuple[R, ...], d: Derived[R], ops: Ops[R, B]) -> B:
     """Whether something sensed lies in the swept corridor within the avoid distance, or on a flank sonar within
     ``avoid_distance * cos(bearing)`` (beside the corridor's mouth, about to enter it)."""
-    return ops.or_(ops.lt(free_distance(ranges, d.ahead_terms, d, ops), d.avoid_distance),
-                   *[ops.lt(ranges[i], limit) for i, limit in zip(d.flank, d.flank_threshold, strict=True)])
+    return ops.or_(ops.lt(free_distance(ranges, d.ahead_terms, d, ops), d.avoid_distance), flank_threat(ranges, d, ops))
+
+
+def flank_threat(ranges: tuple[R, ...], d: Derived[R], ops: Ops[R, B]) -> B:
+    """The flank part of :func:`threat`: a flank sonar within ``avoid_distance * cos(bearing)``."""
+    return ops.or_(*[ops.lt(ranges[i], limit) for i, limit in zip(d.flank, d.flank_threshold, strict=True)])
 
 
 def _rooms(ranges: tuple[R, ...], d: Derived[R], ops: Ops[R, B]) -> tuple[R, R]:

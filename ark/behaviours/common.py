@@ -198,6 +198,7 @@ class Derived(Generic[R]):
     avoid_clear: R  # ... and keeps turning until it is at least this (avoid_distance + radius: hysteresis)
     avoid_hysteresis: R  # avoid changes side only for this much more room on the other side (the radius)
     avoid_pass_time: R  # avoid's pass straight ahead after a turn lasts this long: avoid_distance / max_speed
+    corridor_sq: R  # the swept corridor's half width squared (the radius squared): a goal within it lies ahead
     ahead_terms: tuple[SonarTerm[R], ...]
     # forward sonars whose beam leaves the swept corridor within the blanking distance (the +-60 degree ones):
     # what they see is beside the corridor, and avoid watches them for what is about to enter it
@@ -275,6 +276,7 @@ def derive(p: RobotParams, ops: Ops[R, B]) -> Derived[R]:
         avoid_clear=ops.const(p.exact("behaviour.avoid_distance") + p.exact("base.diameter") / 2),
         avoid_hysteresis=ops.const(p.exact("base.diameter") / 2),
         avoid_pass_time=ops.const(p.exact("behaviour.avoid_distance") / p.exact("motion.max_speed")),
+        corridor_sq=ops.const((p.exact("base.diameter") / 2) ** 2),
         ahead_terms=_sonar_terms(p, False, ops),
         flank=flank,
         flank_threshold=tuple(ops.const(p.avoid_distance * math.cos(bearings[i])) for i in flank),

@@ -16,6 +16,7 @@ from collections.abc import Callable, Sequence
 from ark.arbiter.arbiter import DEFAULT_BEHAVIOURS, with_behaviour
 from ark.arbiter.controller import ReactiveController
 from ark.behaviours.common import Behaviour
+from ark.behaviours.goal_first import GOAL_FIRST
 from ark.doors.approach import doorway_goals, off_structure, structure_clearance
 from ark.doors.geometry import door_geometry
 from ark.doors.transit import door_hold, door_transit
@@ -57,15 +58,17 @@ class DoorwayController(ReactiveController):
 
 
 def controller_for(world: World, params: RobotParams, *, passive: bool = False) -> ReactiveController:
-    """Escape > door hold > avoid > door transit > move, under the governor, for ``world``'s doors.
+    """Escape > door hold > goal first > avoid > door transit > move, under the governor, for ``world``'s doors.
 
-    Door transit (and the centred door crossing of goal lists) is left out when the world has no door the
-    robot fits through. ``passive`` makes the governor allow for moving obstacles (people) no faster than
-    ``safety.person_speed``.
+    Goal first (:mod:`ark.behaviours.goal_first`) drives to a goal nearer than what avoid would turn away
+    from. Door hold and door transit (and the centred door crossing of goal lists) are left out when the world
+    has no door the robot fits through: escape > goal first > avoid > move. ``passive`` makes the governor
+    allow for moving obstacles (people) no faster than ``safety.person_speed``.
     """
+    reaching = with_behaviour(DEFAULT_BEHAVIOURS, GOAL_FIRST, after="escape")
     if not door_geometry(world.doors, params):
-        return ReactiveController(params, DEFAULT_BEHAVIOURS, passive=passive)
-    behaviours = with_behaviour(DEFAULT_BEHAVIOURS, door_hold(world.doors, params), after="escape")
+        return ReactiveController(params, reaching, passive=passive)
+    behaviours = with_behaviour(reaching, door_hold(world.doors, params), after="escape")
     behaviours = with_behaviour(behaviours, door_transit(world.doors, params), after="avoid")
     doors = [d for d in world.doors if d.state != "closed"]
     return DoorwayController(params, behaviours, doors, structure_clearance(world), passive=passive,

@@ -77,6 +77,15 @@ def _side_index(bearings: tuple[float, ...], target: float) -> int:
     return min(range(len(bearings)), key=lambda i: abs(math.remainder(bearings[i] - target, 2 * math.pi)))
 
 
+def _through(normal: R, dist_sq: R, ops: Ops[R, B]) -> B:
+    """Whether the goal may lie beyond the door: it is no nearer than the door's line (``dist >= normal``).
+
+    A goal short of the line (one in a room beside the door, reached without crossing it) leaves the door
+    behaviours idle, so that neither takes a wall ahead for a shut door nor holds the robot still there.
+    """
+    return ops.ge(dist_sq, ops.mul(normal, normal))
+
+
 def _passing(speed: R, width: R, inputs: Inputs[R, B], d: Derived[R], ops: Ops[R, B], params: RobotParams,
              left_i: int, right_i: int) -> tuple[R, R]:
     """The passing motion (docstring, ``PASSING``): door speed once aimed, turn to the goal, centre between jambs."""
@@ -114,7 +123,9 @@ def door_transit(doors: Sequence[Door], params: RobotParams, *, name: str = "doo
              ops: Ops[R, B]) -> tuple[DoorState[R], Proposal[R, B]]:
         zero = ops.const(0)
         frames = [door_frame(g, inputs.x, inputs.y, ops) for g in geometry]
-        zoned = [ops.and_(ops.le(ops.abs(a), ops.const(g.half_width)), ops.le(n, ops.const(g.zone_depth)))
+        dist_sq = ops.add(ops.mul(inputs.goal_dx, inputs.goal_dx), ops.mul(inputs.goal_dy, inputs.goal_dy))
+        zoned = [ops.and_(ops.le(ops.abs(a), ops.const(g.half_width)), ops.le(n, ops.const(g.zone_depth)),
+                          _through(n, dist_sq, ops))
                  for g, (a, n) in zip(geometry, frames, strict=True)]
         # the door whose zone the robot is in sets speed, wait distance, width and echo bound (first match wins)
         speed, wait, width, echo = zero, zero, zero, zero
@@ -124,7 +135,6 @@ def door_transit(doors: Sequence[Door], params: RobotParams, *, name: str = "doo
             width = ops.ite(z, ops.const(g.width), width)
             echo = ops.ite(z, ops.add(ops.mul(n, ops.const(echo_gain)), ops.const(echo_offset)), echo)
         inside = ops.or_(*zoned)
-        dist_sq = ops.add(ops.mul(inputs.goal_dx, inputs.goal_dx), ops.mul(inputs.goal_dy, inputs.goal_dy))
         wants = ops.and_(inside, inputs.has_goal, ops.gt(dist_sq, d.goal_tol_sq))
         front = min_of(tuple(inputs.ranges[i] for i in d.front), ops)
         cone_fraction = ops.div_const(inputs.goal_bearing, DRIVE_CONE)
@@ -176,14 +186,14 @@ def door_hold(doors: Sequence[Door], params: RobotParams, *, name: str = "door_h
         zero = ops.const(0)
         crossing = []
         speed, width = zero, zero
+        dist_sq = ops.add(ops.mul(inputs.goal_dx, inputs.goal_dx), ops.mul(inputs.goal_dy, inputs.goal_dy))
         for g in reversed(geometry):  # the first door whose crossing the robot is on sets speed and width
             along, normal = door_frame(g, inputs.x, inputs.y, ops)
             reach = g.width + params.radius + params.governor_margin + params.avoid_distance
             on = ops.and_(ops.le(ops.abs(along), ops.const(max(0.0, g.half_width - params.radius))),
-                          ops.le(normal, ops.const(reach)))
+                          ops.le(normal, ops.const(reach)), _through(normal, dist_sq, ops))
             crossing.append(on)
             speed, width = ops.ite(on, ops.const(g.speed), speed), ops.ite(on, ops.const(g.width), width)
-        dist_sq = ops.add(ops.mul(inputs.goal_dx, inputs.goal_dx), ops.mul(inputs.goal_dy, inputs.goal_dy))
         ahead = ops.and_(ops.le(ops.abs(inputs.goal_bearing), ops.const(DRIVE_CONE)),
                          ops.le(ops.abs(inputs.goal_dtheta), ops.const(2.0 * params.heading_tolerance)))
         active = ops.and_(ops.or_(*crossing), inputs.has_goal, ops.gt(dist_sq, d.goal_tol_sq), ahead,
