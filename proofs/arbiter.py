@@ -3,7 +3,7 @@
 "Whatever every behaviour outputs": the shipped ``arbitrate`` runs over stand-in behaviours whose
 proposals are free z3 variables (active flag, v, omega), so the theorems hold for any behaviour a user
 adds; the default priority list is checked to be escape > avoid > move, and the executor's (``controller_for``
-for a world with a door) escape > door_hold > avoid > door_transit > move.
+for a world with a door) escape > door_hold > goal_first > avoid > door_transit > move.
 """
 
 from __future__ import annotations
@@ -155,7 +155,7 @@ def obligations() -> list[Obligation]:
         from_queries("ARB-1/priority", ["ARB-1", "ARB-4"],
                      "the highest-priority active behaviour wins (3 or 4 behaviours); none active: stop; "
                      "the default order is escape > avoid > move, the executor's (controller_for, a world with a door) "
-                     "escape > door_hold > avoid > door_transit > move", anything, _priority_queries),
+                     "escape > door_hold > goal_first > avoid > door_transit > move", anything, _priority_queries),
         from_queries("ARB-2/total", ["ARB-2"],
                      "arbitration is total and deterministic: exactly one outcome, a winner index in 0..n, "
                      "equal inputs give equal commands", anything, _totality_queries),

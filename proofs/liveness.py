@@ -4,7 +4,7 @@
 ``escape_distance`` too), the robot is in
 no door's zone, escape and avoid are idle. *A subgoal ahead*: at least ``D0`` away, its bearing within
 ``heading_tolerance`` of the heading. *Cruising*: the base's speed is between ``V_LIVE`` and ``max_speed``.
-Under the executor's priority list (``controller_for``, escape > door_hold > avoid > door_transit > move):
+Under the executor's priority list (``controller_for``, escape > door_hold > goal_first > avoid > door_transit > move):
 
 * LIVE-1: door hold is inactive (it needs avoid's threat, which open space never shows), move wins, the
   governor leaves its command unchanged (no clamp), the command is at least ``V_LIVE``, and one control period

@@ -2,7 +2,7 @@
 
 Avoid turns the robot away from anything within ``avoid_distance`` in its swept corridor, so on its own the
 paper's controller never reaches a goal closer than ``radius + avoid_distance`` to a wall it faces (a goal
-0.4 m from a wall, which the planner finds free for a 0.27 m robot). The executor's controller
+0.4 m from a wall, which the planner finds free for the bundled robot). The executor's controller
 (:func:`ark.doors.controller.controller_for`) places this behaviour just above avoid:
 
 * it is active when the goal lies *first* in the swept corridor (:func:`first_in_corridor`: ahead,

@@ -49,7 +49,7 @@ def executor_behaviours() -> tuple[common.Behaviour, ...]:
     """The priority list the executor runs for :func:`executor_world` (``controller_for``), highest first.
 
     Whatever the shipped ``controller_for`` builds (looked up at call time, so a mutant of it is what the proofs
-    see): escape > door_hold > avoid > door_transit > move.
+    see): escape > door_hold > goal_first > avoid > door_transit > move.
     """
     return executor_controller.controller_for(executor_world(), robot()).config.behaviours
 
