@@ -103,7 +103,7 @@ def _avoid_queries() -> list[Query]:
     p, d, ops = s.p, s.d, s.ops
     ranges = s.ranges()
     inputs = s.inputs(ranges)
-    listed = executor_behaviours()  # escape > door_hold > goal_first > avoid > door_transit > move, as the executor runs it
+    listed = executor_behaviours()  # escape > door_hold > goal_first > avoid > door_transit > move (the executor)
     states, ok = states_for(s, listed, "avd")
     _, arb = arbiter.arbitrate(listed, states, inputs, d, ops)
     ahead = common.free_distance(ranges, d.ahead_terms, d, ops)

@@ -211,6 +211,7 @@ class Derived(Generic[R]):
     turn_candidates: tuple[int, ...]  # sonars escape may turn towards: all but the front ones
     turn_bearings: tuple[R, ...]  # their bearings
     seconds_per_radian: R  # 1 / max_turn_rate
+    turn_reversal: R  # 2 max_turn_rate / max_turn_accel: the time the base takes to reverse a full-rate turn
     tau: R
     max_speed: R
     max_reverse_speed: R
@@ -287,6 +288,7 @@ def derive(p: RobotParams, ops: Ops[R, B]) -> Derived[R]:
         turn_candidates=tuple(i for i in range(len(bearings)) if i not in front),
         turn_bearings=tuple(ops.const(b) for i, b in enumerate(bearings) if i not in front),
         seconds_per_radian=ops.const(1 / p.exact("motion.max_turn_rate")),
+        turn_reversal=ops.const(2 * p.exact("motion.max_turn_rate") / p.exact("motion.max_turn_accel")),
         tau=ex("timing.reaction_latency"),
         max_speed=ex("motion.max_speed"),
         max_reverse_speed=ex("motion.max_reverse_speed"),

@@ -10,7 +10,8 @@ Modes (an explicit state machine):
   from where backing started, or the free distance behind falls to ``backup_distance + rear_clearance`` or
   less, go to ``TURNING``.
 * ``TURNING``: turn in place towards the most open sonar direction (chosen on entry) at
-  ``max_turn_rate`` for ``|bearing| / max_turn_rate`` seconds of percept time, then ``IDLE``.
+  ``max_turn_rate`` for ``|bearing| / max_turn_rate + 2 max_turn_rate / max_turn_accel`` seconds of percept
+  time (the second term: the base reversing a full-rate turn), then ``IDLE``.
 
 It gets the robot out of the corners where avoid alone deadlocks.
 """
@@ -65,7 +66,9 @@ def most_open(ranges: tuple[R, ...], d: Derived[R], ops: Ops[R, Any]) -> tuple[R
     """
     best_bearing = ops.pick_max([ranges[i] for i in d.turn_candidates], d.turn_bearings)
     direction = ops.ite(ops.gt(best_bearing, d.zero), d.one, d.minus_one)
-    duration = ops.mul(ops.abs(best_bearing), d.seconds_per_radian)
+    # plus the time the base needs to reverse a full-rate turn (the plant's turn acceleration): an escape that
+    # begins while avoid turns the other way would otherwise end before the robot has turned at all
+    duration = ops.add(ops.mul(ops.abs(best_bearing), d.seconds_per_radian), d.turn_reversal)
     return direction, duration
 
 

@@ -67,11 +67,13 @@ def test_reactive_escape_backing_stops_when_room_behind_goes() -> None:
 
 
 def test_reactive_escape_turns_to_most_open_direction_for_its_duration() -> None:
-    """BEH-5: the turn heads for the longest-range sonar (ties: lowest index) and lasts |bearing| / max_turn_rate."""
+    """BEH-5: the turn heads for the longest-range sonar (ties: lowest index) and lasts |bearing| / max_turn_rate
+    plus the time the base takes to reverse a full-rate turn, 2 max_turn_rate / max_turn_accel."""
     ranges = tuple(2.0 if i == 9 else 0.5 for i in range(PARAMS.sonar_count))  # sonar 9: bearing -90 degrees
     direction, duration = escape.most_open(ranges, D, FLOAT)
     assert direction == -1.0
-    assert duration == pytest.approx(abs(PARAMS.sonar_bearings[9]) / PARAMS.max_turn_rate)
+    reversal = 2 * PARAMS.max_turn_rate / PARAMS.max_turn_accel
+    assert duration == pytest.approx(abs(PARAMS.sonar_bearings[9]) / PARAMS.max_turn_rate + reversal)
     turning = EscapeState(EscapeMode.TURNING, 0.0, 0.0, 10.0, -1.0, duration)
     state, p = _escape(turning, stamp=10.0 + duration / 2)
     assert state.mode == EscapeMode.TURNING and p.omega == -PARAMS.max_turn_rate
