@@ -168,9 +168,12 @@ def _model_holds(cert: Any, lat: Any) -> str:
     h2 = np.ascontiguousarray(cert.heuristic, dtype=np.float64)
     d = cert.labels
     h = np.empty(n)
+    goal_cells = np.unique(goals % hw)
+    goal_cell = int(goal_cells[0]) if len(goal_cells) == 1 else -1
     for cell in range(hw):
         out = np.empty(K)
-        C._bound(free, swept, swept_n, weight, step_cost, turn, vectors, h2, bits, cell // W, cell % W, out)
+        C._bound(free, swept, swept_n, weight, step_cost, turn, vectors, h2, bits, goal_cell, cell // W, cell % W,
+                 out)
         h[np.arange(K) * hw + cell] = out
     dstar = min(d[g] for g in goals)
     tol = 1e-9 * max(1.0, dstar)

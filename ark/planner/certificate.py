@@ -228,11 +228,35 @@ def _index(  # pragma: no cover
 
 
 @numba.njit(cache=True, inline="always")
+def _cover_turns(vectors: IntArray, k: int, dx: int, dy: int) -> int:  # pragma: no cover
+    """T(k, (dx, dy)) of the module docstring: the fewest turns from heading k to face headings whose forward
+    vectors can add up to (dx, dy). The offset lies on v_j (the headings faced must include j) or strictly
+    between v_j and v_(j+1) (they must include both); the headings faced form an arc through k."""
+    K = vectors.shape[0]
+    if dx == 0 and dy == 0:
+        return 0
+    for j in range(K):
+        j2 = (j + 1) % K
+        on_j = vectors[j, 0] * dy - vectors[j, 1] * dx
+        if on_j < 0 or vectors[j2, 0] * dy - vectors[j2, 1] * dx >= 0:
+            continue  # not in [v_j, v_(j+1))
+        up = (j - k) % K  # turns up from k to j
+        if on_j == 0:
+            return min(up, K - up)
+        if k == j or k == j2:
+            return 1
+        return min(up + 1, K - up)  # up to j then j + 1, or down to j + 1 then j
+    return 0
+
+
+@numba.njit(cache=True, inline="always")
 def _bound(  # pragma: no cover
     free: BoolArray, swept: IntArray, swept_n: IntArray, weight: FloatArray, step_cost: FloatArray,
-    turn_cost: float, vectors: IntArray, h: FloatArray, goal_bits: Int32Array, r: int, c: int, out: FloatArray,
+    turn_cost: float, vectors: IntArray, h: FloatArray, goal_bits: Int32Array, goal_cell: int, r: int, c: int,
+    out: FloatArray,
 ) -> None:
-    """The heading-aware bound h(., c) of the module docstring, for every heading at cell (r, c)."""
+    """The heading-aware bound h(., c) of the module docstring, for every heading at cell (r, c) (``goal_cell``
+    the single goal cell, or -1 when there are several: then the turn count T is left out)."""
     K = vectors.shape[0]
     W = free.shape[2]
     if goal_bits[r * W + c] != 0:
@@ -253,6 +277,10 @@ def _bound(  # pragma: no cover
                 changed = True
         if not changed:
             break
+    if goal_cell >= 0:
+        gr = goal_cell // W
+        for k in range(K):
+            out[k] = max(out[k], h[r, c] + turn_cost * _cover_turns(vectors, k, goal_cell - gr * W - c, gr - r))
 
 
 @numba.njit(cache=True, nogil=True)
@@ -269,6 +297,7 @@ def _check_labels(  # pragma: no cover
     pred: CodeArray,
     starts: IntArray,
     goal_bits: Int32Array,
+    goal_cell: int,
     h: FloatArray,
     dstar: float,
     tol: float,
@@ -316,7 +345,7 @@ def _check_labels(  # pragma: no cover
                 grown[: len(bounds)] = bounds
                 bounds = grown
             bslot[cell] = b_used
-            _bound(free, swept, swept_n, weight, step_cost, turn_cost, vectors, h, goal_bits,
+            _bound(free, swept, swept_n, weight, step_cost, turn_cost, vectors, h, goal_bits, goal_cell,
                    cell // W, cell % W, bounds[b_used * K : b_used * K + K])
             b_used += 1
         if bounds[bslot[cell] * K + s // HW] < dstar - tol and on[2]:
@@ -368,7 +397,7 @@ def _check_labels(  # pragma: no cover
                         grown[: len(bounds)] = bounds
                         bounds = grown
                     bslot[cell2] = b_used
-                    _bound(free, swept, swept_n, weight, step_cost, turn_cost, vectors, h, goal_bits,
+                    _bound(free, swept, swept_n, weight, step_cost, turn_cost, vectors, h, goal_bits, goal_cell,
                            r2, c2, bounds[b_used * K : b_used * K + K])
                     b_used += 1
                 if d + cost + bounds[bslot[cell2] * K + k2] < dstar - tol and on[6]:
@@ -601,8 +630,10 @@ def _check_optimal(lat: LatticeSpec, cert: Certificate, goals: IntArray, on: Boo
     verdict = _check_heuristic(lat, h, goals, tol, on)
     if not verdict:
         return verdict
+    cells = np.unique(goals % (lat.shape[0] * lat.shape[1]))
     code, state = _check_labels(*_args(lat), states, labels, pred, np.asarray(cert.starts, dtype=np.int64),
-                                _goal_bits(lat, goals), np.ascontiguousarray(h, dtype=np.float64), dstar, tol, on)
+                                _goal_bits(lat, goals), int(cells[0]) if len(cells) == 1 else -1,
+                                np.ascontiguousarray(h, dtype=np.float64), dstar, tol, on)
     return _fail(code, state) if code else Verdict(True)
 
 

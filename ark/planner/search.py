@@ -27,6 +27,7 @@ thread does not stall the thread driving the robot.
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any
 
@@ -35,7 +36,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ark.errors import InvalidArgument
-from ark.planner.lattice import LatticeSpec
+from ark.planner.lattice import LatticeSpec, heading_angles
 
 __all__ = ["BYTES_PER_TOUCHED_STATE", "SearchOutput", "bottleneck", "goal_states", "shortest", "uncertainty"]
 
@@ -62,11 +63,14 @@ STATE_BITS = 40
 STATE_MASK = (1 << STATE_BITS) - 1
 TIE_LEVELS = 1 << 22
 
-# The 2-D bound keeps settling cells past the start cell's key f, up to HEURISTIC_BEYOND * f plus
-# HEURISTIC_TURNS turns: the lattice optimum exceeds f by its turns, and cells left unsettled get a bound of at
-# least that key, so the 3-D search does not wander into them.
-HEURISTIC_BEYOND = 1.05
-HEURISTIC_TURNS = 16
+# The 2-D bound settles cells up to HEURISTIC_TURNS turns past the start cell's key, and is extended (by
+# twice as much each time) whenever the 3-D search's key reaches the key F where it stopped: the lattice
+# optimum exceeds the start's bound by its turns, and below F the 3-D search never expands a state in a cell
+# the 2-D bound left unsettled (their bound makes every key there at least F).
+HEURISTIC_TURNS = 4
+NEED_H2 = -4  # the 3-D search reached the 2-D bound's stop key (see _search)
+# The 2-D bound's state per cell: tentative, final but not expanded (goal cells), settled.
+H2_OPEN, H2_FINAL, H2_DONE = 0, 1, 2
 
 
 @numba.njit(cache=True, inline="always")
@@ -139,6 +143,27 @@ def _pop(hk: FloatArray, hs: IntArray, n: int) -> tuple[float, int]:  # pragma: 
     return top_k, top_s
 
 
+@numba.njit(cache=True)
+def _least_cost_per_cell(weight: FloatArray, step_cost: FloatArray, vectors: IntArray) -> float:  # pragma: no cover
+    """The least cost of any forward move per cell of length it spans (the 2-D bound's straight-line factor)."""
+    lam = np.inf
+    wmin = weight.min()
+    for k in range(vectors.shape[0]):
+        lam = min(lam, step_cost[k] * wmin / math.sqrt(vectors[k, 0] ** 2 + vectors[k, 1] ** 2))
+    return lam
+
+
+@numba.njit(cache=True, inline="always")
+def _h2(h: FloatArray, hstate: CodeArray, floor: float, lam: float, sr: int, sc: int, W: int,
+        v: int) -> float:  # pragma: no cover
+    """The 2-D bound at cell v: exact where the backward search settled it (or a goal cell), else
+    ``max(0, F - lam * |v - start|)`` with F the key where that search stopped (see :func:`_cell_heuristic`)."""
+    if hstate[v] != H2_OPEN:
+        return h[v]
+    r = v // W
+    return max(0.0, floor - lam * math.sqrt((r - sr) ** 2 + (v - r * W - sc) ** 2))
+
+
 @numba.njit(cache=True, nogil=True)
 def _cell_heuristic(  # pragma: no cover
     free: BoolArray,
@@ -149,41 +174,37 @@ def _cell_heuristic(  # pragma: no cover
     vectors: IntArray,
     goal_bits: Int32Array,
     start_cell: int,
-    beyond: float,
+    lam: float,
     slack: float,
     h: FloatArray,
-    done: BoolArray,
+    hstate: CodeArray,
     hk: FloatArray,
     hs: IntArray,
     ctr: IntArray,
     bound_at: FloatArray,
 ) -> int:
-    """Fill ``h`` (cells, inf on entry) with a consistent lower bound on the cost from each cell to a goal cell.
+    """Settle cells of the 2-D bound ``h2``: exact costs to the nearest goal cell on the heading-free relaxation.
 
     A* backwards from the goal cells towards the start cell over the cells, where the cell graph has an edge
     u -> u + v_k whenever the forward move along k is legal from (k, u), at that move's cost: every lattice
     path projects onto a cell path of its forward moves (turns cost >= 0), so exact distances here never
     overestimate. Its heuristic is ``lam`` times the straight-line distance (in cells) to the start cell,
     ``lam`` the least cost per cell of length of any move, so it settles only cells that can lie on a path
-    to the start no dearer than the start's own distance; once the start cell is settled (key ``f``) it goes
-    on to ``beyond * f + slack`` and stops at the first key ``F`` above that. A cell it did not settle gets
-    ``max(0, F - lam * |c - start|)``: every such cell has true distance at least that (A* settles in order of
-    key), and the bound stays consistent with its settled neighbours (their keys are at most ``F``, and a move
-    costs at least ``lam`` per cell it spans). Goal cells keep 0; when the queue runs dry first, the cells left
-    are unreachable and keep ``inf``.
+    to the start no dearer than the start's own distance. It stops at the first key F above ``bound_at[1]``
+    (set to the start cell's key plus ``slack`` once the start cell is settled, unless the caller set it),
+    keeping that entry queued so that a later call with a larger ``bound_at[1]`` resumes; ``bound_at[0]``
+    gets F (inf when the queue ran dry: the cells left are unreachable). A cell it did not settle has bound
+    ``max(0, F - lam * |c - start|)`` (see :func:`_h2`): every such cell has true distance at least that (A*
+    settles in order of key), and the bound stays consistent with its settled neighbours (their keys are at
+    most F, and a move costs at least ``lam`` per cell it spans). Goal cells keep 0.
 
-    Resumable like :func:`_search`: returns NEED_ROOM when the heap (``hk``, ``hs``, room for every goal cell)
-    cannot take one more expansion, 0 when done; ``ctr`` (heap entries, goals seeded), ``bound_at`` (the stop
-    key) and ``done`` (settled cells) carry the state between runs.
+    Resumable: returns NEED_ROOM when the heap (``hk``, ``hs``, room for every goal cell) cannot take one
+    more expansion, 0 when stopped; ``ctr`` (heap entries, goals seeded) carries the state between runs.
     """
     K = vectors.shape[0]
     kf = 1 if free.shape[0] > 1 else 0
     _, H, W = free.shape
     n_cells = H * W
-    lam = np.inf
-    wmin = weight.min()
-    for k in range(K):
-        lam = min(lam, step_cost[k] * wmin / math.sqrt(vectors[k, 0] ** 2 + vectors[k, 1] ** 2))
     sr = start_cell // W
     sc = start_cell - sr * W
     n = ctr[0]
@@ -191,29 +212,30 @@ def _cell_heuristic(  # pragma: no cover
         for v in range(n_cells):
             if goal_bits[v] != 0:
                 h[v] = 0.0
+                hstate[v] = H2_FINAL
                 r = v // W
                 _push(hk, hs, n, lam * math.sqrt((r - sr) ** 2 + (v - r * W - sc) ** 2), v)
                 n += 1
         ctr[1] = 1
-    last = 0.0
-    stopped = False
-    bound = bound_at[0]
+    bound = bound_at[1]
+    floor = np.inf
     while n > 0:
         if n + K > len(hk):
             ctr[0] = n
-            bound_at[0] = bound
+            bound_at[1] = bound
             return NEED_ROOM
         key, v = _pop(hk, hs, n)
         n -= 1
-        if done[v]:
+        if hstate[v] == H2_DONE:
             continue
         if key > bound:
-            last = key
-            stopped = True
+            _push(hk, hs, n, key, v)  # kept for a later, larger bound
+            n += 1
+            floor = key
             break
-        done[v] = True
-        if v == start_cell:
-            bound = key * beyond + slack
+        hstate[v] = H2_DONE
+        if v == start_cell and bound == np.inf:
+            bound = key + slack
         d = h[v]
         r = v // W
         c = v - r * W
@@ -223,20 +245,62 @@ def _cell_heuristic(  # pragma: no cover
             if ur < 0 or ur >= H or uc < 0 or uc >= W:
                 continue
             u = ur * W + uc
-            if done[u]:
+            if hstate[u] == H2_DONE:
                 continue
             nd = d + step_cost[k] * (weight[ur, uc] + weight[r, c]) * 0.5
-            if nd < h[u] and _legal(free, kf, swept, swept_n, k, ur, uc):
+            if (hstate[u] == H2_OPEN and nd < h[u]) and _legal(free, kf, swept, swept_n, k, ur, uc):
                 h[u] = nd
                 _push(hk, hs, n, nd + lam * math.sqrt((ur - sr) ** 2 + (uc - sc) ** 2), u)
                 n += 1
-    if stopped:
-        for u in range(n_cells):
-            if not done[u] and goal_bits[u] == 0:
-                r = u // W
-                h[u] = max(0.0, last - lam * math.sqrt((r - sr) ** 2 + (u - r * W - sc) ** 2))
     ctr[0] = n
+    bound_at[0] = floor
+    bound_at[1] = bound
     return 0
+
+
+@numba.njit(cache=True)
+def _h2_at(h: FloatArray, hstate: CodeArray, floor: float, lam: float, start_cell: int,
+           W: int) -> float:  # pragma: no cover
+    """The 2-D bound at the start cell (for the tie-break scale)."""
+    return _h2(h, hstate, floor, lam, start_cell // W, start_cell % W, W, start_cell)
+
+
+@numba.njit(cache=True, nogil=True)
+def _fill_h2(h: FloatArray, hstate: CodeArray, floor: float, lam: float, start_cell: int,
+             W: int) -> None:  # pragma: no cover
+    """Write the bound of every cell the 2-D search left unsettled into ``h`` (the certificate's dense field)."""
+    sr = start_cell // W
+    sc = start_cell - sr * W
+    for v in range(len(h)):
+        if hstate[v] == H2_OPEN:
+            h[v] = _h2(h, hstate, floor, lam, sr, sc, W, v)
+
+
+@numba.njit(cache=True, inline="always")
+def _sector(vectors: IntArray, angles: FloatArray, dx: int, dy: int) -> int:  # pragma: no cover
+    """Where the offset (dx, dy) points: 2 j along v_j, 2 j + 1 strictly between v_j and v_(j+1), -1 for (0, 0).
+    The angle picks a candidate; integer cross products settle it exactly."""
+    K = vectors.shape[0]
+    if dx == 0 and dy == 0:
+        return -1
+    phi = math.atan2(dy, dx)
+    if phi < 0.0:
+        phi += 2.0 * math.pi
+    j = K - 1
+    for i in range(1, K):
+        if phi < angles[i]:
+            j = i - 1
+            break
+    for _ in range(K):
+        j2 = j + 1 if j + 1 < K else 0
+        a = vectors[j, 0] * dy - vectors[j, 1] * dx
+        if a < 0:
+            j = j - 1 if j > 0 else K - 1
+        elif vectors[j2, 0] * dy - vectors[j2, 1] * dx >= 0:
+            j = j2
+        else:
+            return 2 * j if a == 0 else 2 * j + 1
+    return -1
 
 
 @numba.njit(cache=True, inline="always")
@@ -249,19 +313,33 @@ def _turn_bound(  # pragma: no cover
     step_cost: FloatArray,
     turn_cost: float,
     vectors: IntArray,
-    hcell: FloatArray,
+    h: FloatArray,
+    hstate: CodeArray,
+    floor: float,
+    lam: float,
+    start_cell: int,
+    goal_cell: int,
+    angles: FloatArray,
+    turns: IntArray,
     r: int,
     c: int,
     out: FloatArray,
-) -> None:
-    """``out[k] = min_j (e_j + h2(c + v_j) + turn_cost * turns(k, j))`` at cell (r, c) (see the module docstring)."""
+) -> bool:
+    """``out[k] = max(min_j (e_j + h2(c + v_j) + turn_cost * turns(k, j)), h2(c) + turn_cost * T(k, goal - c))``
+    at cell (r, c) (see the module docstring; ``turns[k, sector]`` is T, and ``goal_cell`` -1 leaves it out).
+    Returns whether every ``h2`` it read was exact (settled), so that ``out`` never changes with F."""
     K = vectors.shape[0]
     W = free.shape[2]
+    sr = start_cell // W
+    sc = start_cell - sr * W
+    exact = hstate[r * W + c] != H2_OPEN
     for j in range(K):
         if _legal(free, kf, swept, swept_n, j, r, c):
             r2 = r + vectors[j, 1]
             c2 = c + vectors[j, 0]
-            out[j] = step_cost[j] * (weight[r, c] + weight[r2, c2]) * 0.5 + hcell[r2 * W + c2]
+            v = r2 * W + c2
+            exact = exact and hstate[v] != H2_OPEN
+            out[j] = step_cost[j] * (weight[r, c] + weight[r2, c2]) * 0.5 + _h2(h, hstate, floor, lam, sr, sc, W, v)
         else:
             out[j] = np.inf
     for _ in range(2):  # min-plus distance around the heading cycle, both ways
@@ -275,6 +353,45 @@ def _turn_bound(  # pragma: no cover
             b = out[(i + 1) % K] + turn_cost
             if b < a:
                 out[i % K] = b
+    if goal_cell >= 0:
+        gr = goal_cell // W
+        sector = _sector(vectors, angles, goal_cell - gr * W - c, gr - r)
+        if sector >= 0:
+            here = _h2(h, hstate, floor, lam, sr, sc, W, r * W + c)
+            for k in range(K):
+                b = here + turn_cost * turns[k, sector]
+                if b > out[k]:
+                    out[k] = b
+    return exact
+
+
+@functools.cache
+def _turn_table(headings: int) -> IntArray:
+    return turns_to_cover(headings)
+
+
+def turns_to_cover(headings: int) -> IntArray:
+    """``T[k, sector]``: the fewest turns a path starting at heading k makes when its forward moves add up to an
+    offset in ``sector`` (2 j: along v_j; 2 j + 1: strictly between v_j and v_(j+1); see :func:`_sector`).
+
+    The headings a path faces form an arc of the heading cycle through k, and its forward moves add up to a
+    point of the cone their vectors span: along v_j needs j in the arc, strictly between needs j and j + 1
+    (an arc spanning more than half the cycle spans every direction, but costs more turns than either). An arc
+    reaching a steps one way and b the other costs at least a + b + min(a, b) turns. Found by trying every arc.
+    """
+    K = headings
+    out = np.zeros((K, 2 * K), dtype=np.int64)
+    for k in range(K):
+        for sector in range(2 * K):
+            j = sector // 2
+            need = {j} if sector % 2 == 0 else {j, (j + 1) % K}
+            best = K * K
+            for a in range(K):
+                for b in range(K - a):
+                    if need <= {(k + i) % K for i in range(-a, b + 1)}:
+                        best = min(best, a + b + min(a, b))
+            out[k, sector] = best
+    return out
 
 
 @numba.njit(cache=True, nogil=True)
@@ -291,9 +408,15 @@ def _search(  # pragma: no cover
     goal_bits: Int32Array,
     mode: int,
     hcell: FloatArray,
+    hstate: CodeArray,
+    hf: FloatArray,
+    hi: IntArray,
+    angles: FloatArray,
+    turns: IntArray,
     cellslot: Int32Array,
     tie_scale: float,
     scell: IntArray,
+    sgen: Int32Array,
     sdist: FloatArray,
     sh: FloatArray,
     spred: CodeArray,
@@ -304,17 +427,25 @@ def _search(  # pragma: no cover
 ) -> int:
     """Settle states until a goal is settled.
 
-    Returns the goal state, -1 when none is reachable, or NEED_ROOM when the slot tables (``scell``: slot ->
-    cell; labels ``sdist``, bounds ``sh``, predecessors ``spred``, flags ``sflag``, flat over ``slot * K + k``)
-    or the heap (``hk``, ``hs``) could not take one more expansion: the caller grows them and calls again,
-    and the search resumes where it stopped (``ctr``: heap entries, slots used, states settled, starts
-    offered). The tables are arguments, never reassigned here, so the compiled loop keeps no reference
-    counting of its own. mode 0: additive costs, ordered by g + h (A*, ``hcell`` the per-cell
-    bound, turned heading-aware per touched cell); mode 1: bottleneck labels (the max of ``cellval`` over every
-    visited cell), no heuristic. Lazy deletion: an improved label pushes a new heap entry and stale entries
-    are skipped when popped. Among equal keys the state of least heuristic (the deepest) comes first: its rank
-    ``h * tie_scale`` sits in the heap entry's bits above ``STATE_BITS``, so on a plateau of ties (``steps``,
-    unit costs) the search runs down to the goal instead of settling the plateau.
+    Returns the goal state, -1 when none is reachable, NEED_ROOM when the slot tables (``scell``: slot ->
+    cell, ``sgen``: the 2-D bound's generation its bounds were computed from, -1 when they were exact; labels
+    ``sdist``, bounds ``sh``, predecessors ``spred``, flags ``sflag``, flat over ``slot * K + k``) or the heap
+    (``hk``, ``hs``) could not take one more expansion, or NEED_H2 when the next key reached the 2-D bound's
+    stop key F: the caller grows the tables or extends the 2-D bound and calls again, and the search resumes
+    where it stopped (``ctr``: heap entries, slots used, states settled, starts offered, generation). The
+    tables are arguments, never reassigned here, so the compiled loop keeps no reference counting of its own.
+
+    mode 0: additive costs, ordered by g + h (A*; ``hcell``, ``hstate``, ``hf`` = (F, lam, the key that
+    reached F) and ``hi`` =
+    (start cell, goal cell or -1) give the 2-D bound, turned heading-aware per touched cell by
+    :func:`_turn_bound`); mode 1: bottleneck labels (the max of ``cellval`` over every visited cell), no
+    heuristic. Lazy deletion: an improved label pushes a new heap entry and stale entries are skipped when
+    popped. Extending the 2-D bound only raises it (settled cells get their exact value, the others a larger
+    F), and the raised bound is consistent too; a popped state whose cell's bounds are older than the
+    generation is re-bounded and, if its key rose, pushed again, so every state is settled in order of its
+    current key, with its exact label. Among equal keys the state of least heuristic (the deepest) comes
+    first: its rank ``h * tie_scale`` sits in the heap entry's bits above ``STATE_BITS``, so on a plateau of
+    ties (``steps``, unit costs) the search runs down to the goal instead of settling the plateau.
     """
     K = vectors.shape[0]
     kf = 1 if free.shape[0] > 1 else 0
@@ -324,6 +455,11 @@ def _search(  # pragma: no cover
     used = ctr[1]
     count = ctr[2]
     si = ctr[3]
+    gen = ctr[4]
+    floor = hf[0]
+    lam = hf[1]
+    start_cell = hi[0]
+    goal_cell = hi[1]
     n_starts = len(starts)
     k = 0
     r = 0
@@ -332,25 +468,44 @@ def _search(  # pragma: no cover
     # The start states are offered first (one "move" each, code FROM_START), then settled states are expanded
     # (turn down, turn up, forward): one relaxation below serves both.
     while si < n_starts or n > 0:
-        if used + 3 > len(scell) or n + 3 > len(hk):
+        if used + 3 > len(scell) or n + 4 > len(hk):
             ctr[0], ctr[1], ctr[2], ctr[3] = n, used, count, si
             return NEED_ROOM
         if si < n_starts:
             moves = 1
         else:
-            _, s = _pop(hk, hs, n)
+            key, s = _pop(hk, hs, n)
             n -= 1
-            s &= STATE_MASK
-            k = s // HW
-            cell = s - k * HW
-            idx = cellslot[cell] * K + k
+            st = s & STATE_MASK
+            k = st // HW
+            cell = st - k * HW
+            slot = cellslot[cell]
+            idx = slot * K + k
             if sflag[idx] == SETTLED:
                 continue
+            if mode == 0:
+                if key >= floor and floor < np.inf:  # the 2-D bound is weak from here on: extend it first
+                    _push(hk, hs, n, key, s)
+                    n += 1
+                    hf[2] = key
+                    ctr[0], ctr[1], ctr[2], ctr[3] = n, used, count, si
+                    return NEED_H2
+                if sgen[slot] >= 0 and sgen[slot] < gen and goal_bits[cell] == 0:
+                    base = slot * K
+                    exact = _turn_bound(free, kf, swept, swept_n, weight, step_cost, turn_cost, vectors, hcell,
+                                        hstate, floor, lam, start_cell, goal_cell, angles, turns, cell // W,
+                                        cell % W, sh[base : base + K])
+                    sgen[slot] = -1 if exact else gen
+                fresh = sdist[idx] + sh[idx]
+                if fresh > key:
+                    _push(hk, hs, n, fresh, (min(int(sh[idx] * tie_scale), TIE_LEVELS - 1) << STATE_BITS) | st)
+                    n += 1
+                    continue
             sflag[idx] = SETTLED
             count += 1
             if (goal_bits[cell] >> k) & 1:
                 ctr[0], ctr[1], ctr[2], ctr[3] = n, used, count, si
-                return s
+                return st
             d = sdist[idx]
             r = cell // W
             c = cell - r * W
@@ -398,9 +553,13 @@ def _search(  # pragma: no cover
                     sdist[base + j] = np.inf
                     sflag[base + j] = 0
                     spred[base + j] = FROM_START
+                sgen[slot] = -1
                 if mode == 0 and goal_bits[cell2] == 0:
-                    _turn_bound(free, kf, swept, swept_n, weight, step_cost, turn_cost, vectors, hcell,
-                                cell2 // W, cell2 % W, sh[base : base + K])
+                    exact = _turn_bound(free, kf, swept, swept_n, weight, step_cost, turn_cost, vectors, hcell,
+                                        hstate, floor, lam, start_cell, goal_cell, angles, turns, cell2 // W,
+                                        cell2 % W, sh[base : base + K])
+                    if not exact:
+                        sgen[slot] = gen
                 else:
                     for j in range(K):
                         sh[base + j] = 0.0
@@ -519,50 +678,73 @@ def _goal_bits(lattice: LatticeSpec, goals: IntArray) -> Int32Array:
 
 def _run(lattice: LatticeSpec, starts: IntArray, goals: IntArray, mode: int) -> SearchOutput:
     H, W = lattice.shape
-    if lattice.headings > 31:
+    K = lattice.headings
+    if K > 31:
         raise InvalidArgument("the search packs a cell's goal headings in 32 bits: at most 31 headings")
-    goal_bits = _goal_bits(lattice, goals)
-    cellval = lattice.bottleneck if mode == 1 and lattice.bottleneck is not None else lattice.weight
-    hcell = np.zeros(H * W)
-    starts = np.asarray(starts, dtype=np.int64)
-    if mode == 0 and len(starts):
-        hcell = np.full(H * W, np.inf)
-        start_cell = int(starts[0]) % (H * W)
-        done = np.zeros(H * W, dtype=np.bool_)
-        size = max(1024, 2 * int(np.count_nonzero(goal_bits)) + 2 * lattice.headings)
-        hk, hs = np.empty(size), np.empty(size, dtype=np.int64)
-        ctr, bound_at = np.zeros(2, dtype=np.int64), np.full(1, np.inf)
-        while _cell_heuristic(lattice.free, lattice.swept, lattice.swept_n, lattice.weight, lattice.step_cost,
-                              lattice.vectors, goal_bits, start_cell, HEURISTIC_BEYOND,
-                              HEURISTIC_TURNS * float(lattice.turn_cost), hcell, done, hk, hs, ctr,
-                              bound_at) == NEED_ROOM:
-            hk, hs = _grown(hk, 2 * len(hk)), _grown(hs, 2 * len(hs))
-    cellslot = np.full(H * W, -1, dtype=np.int32)
     if lattice.n_states > STATE_MASK:
         raise InvalidArgument(f"{lattice.n_states} states is more than the search's {STATE_BITS}-bit state numbers")
-    top = float(hcell[int(starts[0]) % (H * W)]) if mode == 0 and len(starts) else 0.0
-    top += lattice.headings * float(lattice.turn_cost)
+    goal_bits = _goal_bits(lattice, goals)
+    cellval = lattice.bottleneck if mode == 1 and lattice.bottleneck is not None else lattice.weight
+    starts = np.asarray(starts, dtype=np.int64)
+    heuristic = mode == 0 and len(starts) > 0
+    # the 2-D bound: values, state per cell, heap and counters (see _cell_heuristic)
+    hcell = np.full(H * W if heuristic else 1, np.inf if heuristic else 0.0)
+    hstate = np.full(H * W if heuristic else 1, H2_DONE, dtype=np.int8)
+    size = max(1024, 2 * int(np.count_nonzero(goal_bits)) + 2 * K)
+    h2k, h2s = np.empty(size), np.empty(size, dtype=np.int64)
+    h2ctr, bound_at = np.zeros(2, dtype=np.int64), np.array([np.inf, np.inf])
+    lam = _least_cost_per_cell(lattice.weight, lattice.step_cost, lattice.vectors)
+    slack = HEURISTIC_TURNS * float(lattice.turn_cost)
+    start_cell = int(starts[0]) % (H * W) if len(starts) else 0
+
+    def extend_h2() -> None:
+        nonlocal h2k, h2s
+        while _cell_heuristic(lattice.free, lattice.swept, lattice.swept_n, lattice.weight, lattice.step_cost,
+                              lattice.vectors, goal_bits, start_cell, lam, slack, hcell, hstate, h2k, h2s, h2ctr,
+                              bound_at) == NEED_ROOM:
+            h2k, h2s = _grown(h2k, 2 * len(h2k)), _grown(h2s, 2 * len(h2s))
+
+    if heuristic:
+        hstate[:] = H2_OPEN
+        extend_h2()
+    goal_cells = np.flatnonzero(goal_bits)
+    hf = np.array([bound_at[0], lam, 0.0])
+    hi = np.array([start_cell, int(goal_cells[0]) if len(goal_cells) == 1 else -1], dtype=np.int64)
+    angles, turns = heading_angles(K), _turn_table(K)
+    cellslot = np.full(H * W, -1, dtype=np.int32)
+    top = _h2_at(hcell, hstate, float(hf[0]), lam, start_cell, W) if heuristic else 0.0
+    top += K * float(lattice.turn_cost) + 2 * slack
     tie_scale = (TIE_LEVELS - 1) / top if math.isfinite(top) and top > 0 else 0.0
-    K = lattice.headings
-    scell = np.empty(1024, dtype=np.int64)
+    scell, sgen = np.empty(1024, dtype=np.int64), np.empty(1024, dtype=np.int32)
     sdist, sh = np.empty(1024 * K), np.empty(1024 * K)
     spred, sflag = np.empty(1024 * K, dtype=np.int8), np.empty(1024 * K, dtype=np.int8)
     hk, hs = np.empty(1024), np.empty(1024, dtype=np.int64)
-    ctr = np.zeros(4, dtype=np.int64)
+    ctr = np.zeros(5, dtype=np.int64)
     while True:
         goal = _search(
             lattice.free, lattice.swept, lattice.swept_n, lattice.weight, cellval, lattice.step_cost,
-            float(lattice.turn_cost), lattice.vectors, starts, goal_bits, mode, hcell, cellslot, tie_scale,
-            scell, sdist, sh, spred, sflag, hk, hs, ctr,
+            float(lattice.turn_cost), lattice.vectors, starts, goal_bits, mode, hcell, hstate, hf, hi, angles, turns,
+            cellslot, tie_scale, scell, sgen, sdist, sh, spred, sflag, hk, hs, ctr,
         )
+        if goal == NEED_H2:  # raise the 2-D bound's stop key past the search's key, by twice the last step
+            slack *= 2
+            bound_at[1] = max(bound_at[0], hf[2]) + slack
+            extend_h2()
+            hf[0] = bound_at[0]
+            ctr[4] += 1
+            continue
         if goal != NEED_ROOM:
             break
         if ctr[1] + 3 > len(scell):  # double the slot tables
-            scell = _grown(scell, 2 * len(scell))
+            scell, sgen = _grown(scell, 2 * len(scell)), _grown(sgen, 2 * len(sgen))
             sdist, sh = _grown(sdist, 2 * len(sdist)), _grown(sh, 2 * len(sh))
             spred, sflag = _grown(spred, 2 * len(spred)), _grown(sflag, 2 * len(sflag))
-        if ctr[0] + 3 > len(hk):
+        if ctr[0] + 4 > len(hk):
             hk, hs = _grown(hk, 2 * len(hk)), _grown(hs, 2 * len(hs))
+    if heuristic:
+        _fill_h2(hcell, hstate, float(hf[0]), lam, start_cell, W)
+    else:
+        hcell = np.zeros(H * W)
     count, used = int(ctr[2]), int(ctr[1])
     return SearchOutput(lattice, int(goal), int(count), int(used), scell, sdist, spred, sflag, cellslot,
                         hcell.reshape(H, W))
