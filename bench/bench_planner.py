@@ -14,7 +14,8 @@ prints side by side in one run:
   map at resolutions scipy's CSR lattice fits in memory.
 
 Times are the median of several runs on one core (numba runs single-threaded here), in CPU time of the
-process (``--wall`` for wall time); the per-stage ``timings_ms`` of a plan are wall time.
+process (``--wall`` for wall time, ``--best`` for the least of the runs); the per-stage ``timings_ms`` of a
+plan are wall time. ``--cases=york,big`` runs only some parts (``warmup``, ``york``, ``scaling``, ``big``).
 """
 
 from __future__ import annotations
@@ -46,15 +47,21 @@ CLOCK = time.perf_counter if "--wall" in sys.argv else time.process_time
 MAP = ROOT / "maps" / "york-lab.ark"
 START, GOAL = "RoboticsLab", "Jenkin"
 RUNS = 5
+# ``--best``: the least of the runs instead of their median (on a shared machine, the run least disturbed).
+SUMMARY = min if "--best" in sys.argv else statistics.median
+# ``--cases york,scaling,big``: only those parts (default: all, with the JIT warm-up).
+CASES = next((a.split("=", 1)[1].split(",") for a in sys.argv if a.startswith("--cases=")),
+             ["warmup", "york", "scaling", "big"])
 
 
 def _median_ms(fn: Callable[[], Any], runs: int = RUNS) -> tuple[float, Any]:
     times, out = [], None
     for _ in range(runs):
+        out = None  # the previous result is freed outside the timed call
         t = CLOCK()
         out = fn()
         times.append((CLOCK() - t) * 1e3)
-    return statistics.median(times), out
+    return SUMMARY(times), out
 
 
 def csr_lattice(lat: LatticeSpec) -> csr_matrix:
@@ -196,7 +203,7 @@ def big_map(york_ms: float, york_states: int) -> None:
     raster = big_raster()
     a, b = big_endpoints(raster)
     ark.plan(raster, a, b, resolution=0.3)  # warm
-    ms, result = _median_ms(lambda: ark.plan(raster, a, b, headings=16), runs=3)
+    ms, result = _median_ms(lambda: ark.plan(raster, a, b, headings=16))
     n = result.grid.n_states
     print(f"\nlarge map ({raster.source}), {BIG_SHAPE[0]} x {BIG_SHAPE[1]} cells at {BIG_RES} m, 16 headings, "
           f"{a[0]:.2f},{a[1]:.2f} -> {b[0]:.2f},{b[1]:.2f}:")
@@ -220,39 +227,51 @@ def big_map(york_ms: float, york_states: int) -> None:
 
 
 def main() -> None:
-    """Print the comparison, the warm-up, the scaling table and memory per state."""
+    """Print the comparison, the warm-up, the scaling table and memory per state (``--cases=`` picks parts)."""
     if not MAP.exists():
         print(f"{MAP} is missing: nothing to benchmark")
         return
     world = load_world(MAP)
-    cold, cached = warmup_times()
-    print(f"JIT warm-up (excluded below): cold compile {cold:.0f} ms, cached load {cached:.0f} ms "
-          "(both include importing ark and two small plans)")
+    if "warmup" in CASES:
+        cold, cached = warmup_times()
+        print(f"JIT warm-up (excluded below): cold compile {cold:.0f} ms, cached load {cached:.0f} ms "
+              "(both include importing ark and two small plans)")
     pipeline(world, 0.05)  # warm this process
-    print(f"\n{MAP.name} at 0.05 m, 16 headings, {START} -> {GOAL}:")
-    header = f"{'metric':<10} {'states':>10} {'ark ms':>8} {'(search':>8} {'check)':>7} {'scipy ms':>9} {'ratio':>6}"
-    print(header + "  cost")
+    print(f"load average {os.getloadavg()[0]:.1f}; {'least' if SUMMARY is min else 'median'} of {RUNS} runs, "
+          f"{'wall' if CLOCK is time.perf_counter else 'CPU'} time")
     york: tuple[float, int] = (0.0, 0)
-    for metric in ("shortest", "steps"):
+    if "york" in CASES or "big" in CASES:
+        print(f"\n{MAP.name} at 0.05 m, 16 headings, {START} -> {GOAL}:")
+        header = f"{'metric':<10} {'states':>10} {'ark ms':>8} {'(search':>8} {'check)':>7} {'scipy ms':>9} {'ratio':>6}"
+        print(header + "  cost")
+    for metric in ("shortest", "steps") if "york" in CASES else ("shortest",) if "big" in CASES else ():
         ark_ms, result = _median_ms(lambda m=metric: pipeline(world, 0.05, m))  # type: ignore[misc]
         if metric == "shortest":
             york = (ark_ms, result.grid.n_states)
+        if "york" not in CASES:
+            print(f"{metric:<10} {result.grid.n_states:>10} {ark_ms:>8.1f} (scipy not run)")
+            continue
         runs = [scipy_plan(world, 0.05, metric) for _ in range(3)]
         best = runs[0][0]
-        sp_ms = statistics.median(ms for _, ms in runs)
+        sp_ms = SUMMARY(ms for _, ms in runs)
         agree = "same" if abs(best - result.cost) <= 1e-9 * max(1.0, best) else f"DIFFERENT (scipy {best})"
         print(f"{metric:<10} {result.grid.n_states:>10} {ark_ms:>8.1f} {result.timings_ms['search']:>8.1f} "
-              f"{result.timings_ms['check']:>7.1f} {sp_ms:>9.1f} {sp_ms / ark_ms:>5.1f}x  {result.cost:.4f} ({agree})")
-    print("  (scipy = ark's grid and weights + build CSR + dijkstra; ark = the whole pipeline, certificate checked)")
-    print("\nscaling (shortest):")
-    print(f"{'resolution':>10} {'states':>10} {'ark ms':>8} {'scipy ms':>9} {'ratio':>6} {'bytes/state':>12}")
-    for res in (0.1, 0.05, 0.025):
-        ark_ms, result = _median_ms(lambda r=res: pipeline(world, r), runs=3)  # type: ignore[misc]
-        _, sp_ms = scipy_plan(world, res, "shortest")
-        mem = memory_per_state(world, res)
-        print(f"{res:>10} {result.grid.n_states:>10} {ark_ms:>8.1f} {sp_ms:>9.1f} {sp_ms / ark_ms:>5.1f}x {mem:>12.1f}")
-    big_map(*york)
-
+              f"{result.timings_ms['check']:>7.1f} {sp_ms:>9.1f} {sp_ms / ark_ms:>5.1f}x  {result.cost:.4f} ({agree}), "
+              f"{result.certificate.labelled_states} labelled")
+    if "york" in CASES:
+        print("  (scipy = ark's grid and weights + build CSR + dijkstra; ark = the whole pipeline, certificate checked)")
+    if "scaling" in CASES:
+        print("\nscaling (shortest):")
+        print(f"{'resolution':>10} {'states':>10} {'ark ms':>8} {'scipy ms':>9} {'ratio':>6} {'bytes/state':>12}")
+        for res in (0.1, 0.05, 0.025):
+            ark_ms, result = _median_ms(lambda r=res: pipeline(world, r), runs=3)  # type: ignore[misc]
+            _, sp_ms = scipy_plan(world, res, "shortest")
+            mem = memory_per_state(world, res)
+            print(f"{res:>10} {result.grid.n_states:>10} {ark_ms:>8.1f} {sp_ms:>9.1f} {sp_ms / ark_ms:>5.1f}x "
+                  f"{mem:>12.1f}")
+    if "big" in CASES:
+        big_map(*york)
+    print(f"\nload average at the end {os.getloadavg()[0]:.1f}")
 
 if __name__ == "__main__":
     main()

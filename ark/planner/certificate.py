@@ -21,6 +21,14 @@ The heuristic: the certificate carries a per-cell field ``h2``, checked here to 
 headings j whose forward move out of c is legal (``e_j`` its cost). ``h`` is consistent: a forward move along
 k costs ``e_k(c) = h_k(c) - h2(c') >= h(k, c) - h(k, c')`` since ``h(k, c') >= h2(c')`` (every term is, by the
 consistency of ``h2``), and a turn changes ``turns`` by one; so ``h`` never overestimates the cost to a goal.
+With a single goal cell g it also takes the larger of that and ``h2(c) + turn_cost * T(k, g - c)``, where
+``T(k, d)`` is the fewest turns a path starting at heading k makes when its forward moves add up to the offset
+d: the headings a path faces form an arc of the heading cycle through k, its moves add up to a point of the
+cone their vectors span, so the arc must reach the heading along d, or both headings around it (an arc of
+more than half the cycle costs more turns than either). Every path from (k, c) drives at least ``h2(c)`` and
+turns at least T times, so the sum is a lower bound; it is consistent: a turn changes T by at most one, and a
+forward move along k changes ``h2`` by at most its cost and cannot raise T (an arc through k whose cone holds
+d - v_k holds d). The larger of two consistent bounds is consistent.
 
 Together these prove that no path reaches any goal state for less than ``d*`` (a path either stays in the
 labelled set, where labels are lower bounds, or leaves it through an edge after which even the heuristic
