@@ -164,7 +164,7 @@ def _model_holds(cert: Any, lat: Any) -> str:
     K, (H, W) = lat.headings, lat.shape
     hw, n = H * W, lat.n_states
     goals = C._goal_states(lat, cert)
-    bits = C._goal_bits(lat, goals)
+    bits = C._goal_mask(lat, goals)
     h2 = np.ascontiguousarray(cert.heuristic, dtype=np.float64)
     d = cert.labels
     h = np.empty(n)

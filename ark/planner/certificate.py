@@ -66,6 +66,7 @@ IntArray = npt.NDArray[np.int64]
 BoolArray = npt.NDArray[np.bool_]
 CodeArray = npt.NDArray[np.int8]
 Int32Array = npt.NDArray[np.int32]
+ByteArray = npt.NDArray[np.uint8]
 
 # Every condition the checker enforces, by code (kernels return the code of the first that fails).
 CONDITIONS = {
@@ -260,14 +261,15 @@ def _cover_turns(vectors: IntArray, k: int, dx: int, dy: int) -> int:  # pragma:
 @numba.njit(cache=True, inline="always")
 def _bound(  # pragma: no cover
     free: BoolArray, swept: IntArray, swept_n: IntArray, weight: FloatArray, step_cost: FloatArray,
-    turn_cost: float, vectors: IntArray, h: FloatArray, goal_bits: Int32Array, goal_cell: int, r: int, c: int,
+    turn_cost: float, vectors: IntArray, h: FloatArray, goal_mask: ByteArray, goal_cell: int, r: int, c: int,
     out: FloatArray,
 ) -> None:
     """The heading-aware bound h(., c) of the module docstring, for every heading at cell (r, c) (``goal_cell``
     the single goal cell, or -1 when there are several: then the turn count T is left out)."""
     K = vectors.shape[0]
     W = free.shape[2]
-    if goal_bits[r * W + c] != 0:
+    v = r * W + c
+    if (goal_mask[v >> 3] >> (v & 7)) & 1:  # a goal cell
         out[:] = 0.0
         return
     for j in range(K):
@@ -304,7 +306,7 @@ def _check_labels(  # pragma: no cover
     labels: FloatArray,
     pred: CodeArray,
     starts: IntArray,
-    goal_bits: Int32Array,
+    goal_mask: ByteArray,
     goal_cell: int,
     h: FloatArray,
     dstar: float,
@@ -353,7 +355,7 @@ def _check_labels(  # pragma: no cover
                 grown[: len(bounds)] = bounds
                 bounds = grown
             bslot[cell] = b_used
-            _bound(free, swept, swept_n, weight, step_cost, turn_cost, vectors, h, goal_bits, goal_cell,
+            _bound(free, swept, swept_n, weight, step_cost, turn_cost, vectors, h, goal_mask, goal_cell,
                    cell // W, cell % W, bounds[b_used * K : b_used * K + K])
             b_used += 1
         if bounds[bslot[cell] * K + s // HW] < dstar - tol and on[2]:
@@ -405,7 +407,7 @@ def _check_labels(  # pragma: no cover
                         grown[: len(bounds)] = bounds
                         bounds = grown
                     bslot[cell2] = b_used
-                    _bound(free, swept, swept_n, weight, step_cost, turn_cost, vectors, h, goal_bits, goal_cell,
+                    _bound(free, swept, swept_n, weight, step_cost, turn_cost, vectors, h, goal_mask, goal_cell,
                            r2, c2, bounds[b_used * K : b_used * K + K])
                     b_used += 1
                 if d + cost + bounds[bslot[cell2] * K + k2] < dstar - tol and on[6]:
@@ -426,10 +428,12 @@ def _check_closed(  # pragma: no cover
     vectors: IntArray,
     reached: IntArray,
     starts: IntArray,
-    goal_bits: Int32Array,
+    goals: IntArray,
+    goal_mask: ByteArray,
     on: BoolArray,
 ) -> tuple[int, int]:
-    """Conditions 8-10 and 20 over the reached set (``on`` as for :func:`_check_labels`)."""
+    """Conditions 8-10 and 20 over the reached set (``on`` as for :func:`_check_labels`; ``goals`` sorted, and
+    ``goal_mask`` a bit per cell holding one)."""
     K = vectors.shape[0]
     Kf, H, W = free.shape
     HW = H * W
@@ -454,8 +458,10 @@ def _check_closed(  # pragma: no cover
         c = cell - r * W
         if not free[k if Kf > 1 else 0, r, c] and on[8]:
             return 8, s
-        if (goal_bits[cell] >> k) & 1 and on[10]:
-            return 10, s
+        if (goal_mask[cell >> 3] >> (cell & 7)) & 1 and on[10]:
+            i = np.searchsorted(goals, s)
+            if i < len(goals) and goals[i] == s:
+                return 10, s
         for m in range(3):
             k2, r2, c2, cost = _step(free, swept, swept_n, weight, step_cost, turn_cost, vectors, k, r, c, m)
             if cost < 0.0:
@@ -553,11 +559,12 @@ def _goal_states(lat: LatticeSpec, cert: Certificate) -> IntArray | None:
     return goals
 
 
-def _goal_bits(lat: LatticeSpec, goals: IntArray) -> Int32Array:
-    hw = lat.shape[0] * lat.shape[1]
-    bits = np.zeros(hw, dtype=np.int32)
-    np.bitwise_or.at(bits, goals % hw, np.left_shift(1, goals // hw).astype(np.int32))
-    return bits
+def _goal_mask(lat: LatticeSpec, goals: IntArray) -> ByteArray:
+    """One bit per cell (little-endian within each byte): the cell holds a goal state."""
+    cells = np.unique(goals % (lat.shape[0] * lat.shape[1]))
+    mask = np.zeros((lat.shape[0] * lat.shape[1] + 7) // 8, dtype=np.uint8)
+    np.bitwise_or.at(mask, cells // 8, np.left_shift(1, cells % 8).astype(np.uint8))
+    return mask
 
 
 def _check_reached(lat: LatticeSpec, reached: BoolArray | IntArray | None, cert: Certificate,
@@ -565,8 +572,8 @@ def _check_reached(lat: LatticeSpec, reached: BoolArray | IntArray | None, cert:
     if reached is None:
         return Verdict(False, prefix + "the reached set is missing")
     states = _as_states(reached)
-    code, state = _check_closed(*_args(lat), states, np.asarray(cert.starts, dtype=np.int64), _goal_bits(lat, goals),
-                                on)
+    code, state = _check_closed(*_args(lat), states, np.asarray(cert.starts, dtype=np.int64), np.unique(goals),
+                                _goal_mask(lat, goals), on)
     return _fail(code, state, prefix) if code else Verdict(True)
 
 
@@ -640,7 +647,7 @@ def _check_optimal(lat: LatticeSpec, cert: Certificate, goals: IntArray, on: Boo
         return verdict
     cells = np.unique(goals % (lat.shape[0] * lat.shape[1]))
     code, state = _check_labels(*_args(lat), states, labels, pred, np.asarray(cert.starts, dtype=np.int64),
-                                _goal_bits(lat, goals), int(cells[0]) if len(cells) == 1 else -1,
+                                _goal_mask(lat, goals), int(cells[0]) if len(cells) == 1 else -1,
                                 np.ascontiguousarray(h, dtype=np.float64), dstar, tol, on)
     return _fail(code, state) if code else Verdict(True)
 

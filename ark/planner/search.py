@@ -45,6 +45,7 @@ IntArray = npt.NDArray[np.int64]
 BoolArray = npt.NDArray[np.bool_]
 CodeArray = npt.NDArray[np.int8]
 Int32Array = npt.NDArray[np.int32]
+ByteArray = npt.NDArray[np.uint8]
 
 # How each settled state was reached (the certificate's predecessor, one byte per state).
 FROM_START, FROM_LOWER, FROM_HIGHER, FROM_BEHIND = -1, 0, 1, 2
@@ -88,6 +89,14 @@ def _legal(  # pragma: no cover
         if r2 < 0 or r2 >= H or c2 < 0 or c2 >= W or not free[fk, r2, c2]:
             return False
     return True
+
+
+@numba.njit(cache=True, inline="always")
+def _goal_heads(mask: ByteArray, cells: IntArray, heads: Int32Array, v: int) -> int:  # pragma: no cover
+    """The goal headings of cell v as bits (0 for most cells: one bit of ``mask`` says so)."""
+    if not (mask[v >> 3] >> (v & 7)) & 1:
+        return 0
+    return int(heads[np.searchsorted(cells, v)])
 
 
 @numba.njit(cache=True)
@@ -172,7 +181,7 @@ def _cell_heuristic(  # pragma: no cover
     weight: FloatArray,
     step_cost: FloatArray,
     vectors: IntArray,
-    goal_bits: Int32Array,
+    goal_cells: IntArray,
     start_cell: int,
     lam: float,
     slack: float,
@@ -204,18 +213,16 @@ def _cell_heuristic(  # pragma: no cover
     K = vectors.shape[0]
     kf = 1 if free.shape[0] > 1 else 0
     _, H, W = free.shape
-    n_cells = H * W
     sr = start_cell // W
     sc = start_cell - sr * W
     n = ctr[0]
     if ctr[1] == 0:
-        for v in range(n_cells):
-            if goal_bits[v] != 0:
-                h[v] = 0.0
-                hstate[v] = H2_FINAL
-                r = v // W
-                _push(hk, hs, n, lam * math.sqrt((r - sr) ** 2 + (v - r * W - sc) ** 2), v)
-                n += 1
+        for v in goal_cells:
+            h[v] = 0.0
+            hstate[v] = H2_FINAL
+            r = v // W
+            _push(hk, hs, n, lam * math.sqrt((r - sr) ** 2 + (v - r * W - sc) ** 2), v)
+            n += 1
         ctr[1] = 1
     bound = bound_at[1]
     floor = np.inf
@@ -405,7 +412,9 @@ def _search(  # pragma: no cover
     turn_cost: float,
     vectors: IntArray,
     starts: IntArray,
-    goal_bits: Int32Array,
+    gmask: ByteArray,
+    gcells: IntArray,
+    gheads: Int32Array,
     mode: int,
     hcell: FloatArray,
     hstate: CodeArray,
@@ -490,7 +499,7 @@ def _search(  # pragma: no cover
                     hf[2] = key
                     ctr[0], ctr[1], ctr[2], ctr[3] = n, used, count, si
                     return NEED_H2
-                if sgen[slot] >= 0 and sgen[slot] < gen and goal_bits[cell] == 0:
+                if sgen[slot] >= 0 and sgen[slot] < gen and not _goal_heads(gmask, gcells, gheads, cell):
                     base = slot * K
                     exact = _turn_bound(free, kf, swept, swept_n, weight, step_cost, turn_cost, vectors, hcell,
                                         hstate, floor, lam, start_cell, goal_cell, angles, turns, cell // W,
@@ -503,7 +512,7 @@ def _search(  # pragma: no cover
                     continue
             sflag[idx] = SETTLED
             count += 1
-            if (goal_bits[cell] >> k) & 1:
+            if (_goal_heads(gmask, gcells, gheads, cell) >> k) & 1:
                 ctr[0], ctr[1], ctr[2], ctr[3] = n, used, count, si
                 return st
             d = sdist[idx]
@@ -554,7 +563,7 @@ def _search(  # pragma: no cover
                     sflag[base + j] = 0
                     spred[base + j] = FROM_START
                 sgen[slot] = -1
-                if mode == 0 and goal_bits[cell2] == 0:
+                if mode == 0 and not _goal_heads(gmask, gcells, gheads, cell2):
                     exact = _turn_bound(free, kf, swept, swept_n, weight, step_cost, turn_cost, vectors, hcell,
                                         hstate, floor, lam, start_cell, goal_cell, angles, turns, cell2 // W,
                                         cell2 % W, sh[base : base + K])
@@ -668,12 +677,16 @@ def goal_states(lattice: LatticeSpec, goal_cell: int, goal_k: int = -1) -> IntAr
     return np.array([k * hw + goal_cell for k in heads], dtype=np.int64)
 
 
-def _goal_bits(lattice: LatticeSpec, goals: IntArray) -> Int32Array:
+def _goal_mask(lattice: LatticeSpec, goals: IntArray) -> tuple[ByteArray, IntArray, Int32Array]:
+    """The goal states as a bit per cell (``mask``), the goal cells in order and each one's headings as bits."""
     hw = lattice.shape[0] * lattice.shape[1]
-    bits = np.zeros(hw, dtype=np.int32)
     goals = np.asarray(goals, dtype=np.int64)
-    np.bitwise_or.at(bits, goals % hw, (np.int32(1) << (goals // hw)).astype(np.int32))
-    return bits
+    cells, where = np.unique(goals % hw, return_inverse=True)
+    heads = np.zeros(len(cells), dtype=np.int32)
+    np.bitwise_or.at(heads, where, (np.int32(1) << (goals // hw)).astype(np.int32))
+    mask = np.zeros((hw + 7) // 8, dtype=np.uint8)
+    np.bitwise_or.at(mask, cells >> 3, (np.uint8(1) << (cells & 7)).astype(np.uint8))
+    return mask, cells, heads
 
 
 def _run(lattice: LatticeSpec, starts: IntArray, goals: IntArray, mode: int) -> SearchOutput:
@@ -683,14 +696,14 @@ def _run(lattice: LatticeSpec, starts: IntArray, goals: IntArray, mode: int) -> 
         raise InvalidArgument("the search packs a cell's goal headings in 32 bits: at most 31 headings")
     if lattice.n_states > STATE_MASK:
         raise InvalidArgument(f"{lattice.n_states} states is more than the search's {STATE_BITS}-bit state numbers")
-    goal_bits = _goal_bits(lattice, goals)
+    gmask, gcells, gheads = _goal_mask(lattice, goals)
     cellval = lattice.bottleneck if mode == 1 and lattice.bottleneck is not None else lattice.weight
     starts = np.asarray(starts, dtype=np.int64)
     heuristic = mode == 0 and len(starts) > 0
     # the 2-D bound: values, state per cell, heap and counters (see _cell_heuristic)
     hcell = np.full(H * W if heuristic else 1, np.inf if heuristic else 0.0)
     hstate = np.full(H * W if heuristic else 1, H2_DONE, dtype=np.int8)
-    size = max(1024, 2 * int(np.count_nonzero(goal_bits)) + 2 * K)
+    size = max(1024, 2 * len(gcells) + 2 * K)
     h2k, h2s = np.empty(size), np.empty(size, dtype=np.int64)
     h2ctr, bound_at = np.zeros(2, dtype=np.int64), np.array([np.inf, np.inf])
     lam = _least_cost_per_cell(lattice.weight, lattice.step_cost, lattice.vectors)
@@ -700,16 +713,15 @@ def _run(lattice: LatticeSpec, starts: IntArray, goals: IntArray, mode: int) -> 
     def extend_h2() -> None:
         nonlocal h2k, h2s
         while _cell_heuristic(lattice.free, lattice.swept, lattice.swept_n, lattice.weight, lattice.step_cost,
-                              lattice.vectors, goal_bits, start_cell, lam, slack, hcell, hstate, h2k, h2s, h2ctr,
+                              lattice.vectors, gcells, start_cell, lam, slack, hcell, hstate, h2k, h2s, h2ctr,
                               bound_at) == NEED_ROOM:
             h2k, h2s = _grown(h2k, 2 * len(h2k)), _grown(h2s, 2 * len(h2s))
 
     if heuristic:
         hstate[:] = H2_OPEN
         extend_h2()
-    goal_cells = np.flatnonzero(goal_bits)
     hf = np.array([bound_at[0], lam, 0.0])
-    hi = np.array([start_cell, int(goal_cells[0]) if len(goal_cells) == 1 else -1], dtype=np.int64)
+    hi = np.array([start_cell, int(gcells[0]) if len(gcells) == 1 else -1], dtype=np.int64)
     angles, turns = heading_angles(K), _turn_table(K)
     cellslot = np.full(H * W, -1, dtype=np.int32)
     top = _h2_at(hcell, hstate, float(hf[0]), lam, start_cell, W) if heuristic else 0.0
@@ -723,7 +735,7 @@ def _run(lattice: LatticeSpec, starts: IntArray, goals: IntArray, mode: int) -> 
     while True:
         goal = _search(
             lattice.free, lattice.swept, lattice.swept_n, lattice.weight, cellval, lattice.step_cost,
-            float(lattice.turn_cost), lattice.vectors, starts, goal_bits, mode, hcell, hstate, hf, hi, angles, turns,
+            float(lattice.turn_cost), lattice.vectors, starts, gmask, gcells, gheads, mode, hcell, hstate, hf, hi, angles, turns,
             cellslot, tie_scale, scell, sgen, sdist, sh, spred, sflag, hk, hs, ctr,
         )
         if goal == NEED_H2:  # raise the 2-D bound's stop key past the search's key, by twice the last step
