@@ -242,7 +242,8 @@ def main() -> None:
     york: tuple[float, int] = (0.0, 0)
     if "york" in CASES or "big" in CASES:
         print(f"\n{MAP.name} at 0.05 m, 16 headings, {START} -> {GOAL}:")
-        header = f"{'metric':<10} {'states':>10} {'ark ms':>8} {'(search':>8} {'check)':>7} {'scipy ms':>9} {'ratio':>6}"
+        header = (f"{'metric':<10} {'states':>10} {'ark ms':>8} {'(search':>8} {'check)':>7} {'scipy ms':>9} "
+                  f"{'ratio':>6}")
         print(header + "  cost")
     for metric in ("shortest", "steps") if "york" in CASES else ("shortest",) if "big" in CASES else ():
         ark_ms, result = _median_ms(lambda m=metric: pipeline(world, 0.05, m))  # type: ignore[misc]
@@ -259,7 +260,8 @@ def main() -> None:
               f"{result.timings_ms['check']:>7.1f} {sp_ms:>9.1f} {sp_ms / ark_ms:>5.1f}x  {result.cost:.4f} ({agree}), "
               f"{result.certificate.labelled_states} labelled")
     if "york" in CASES:
-        print("  (scipy = ark's grid and weights + build CSR + dijkstra; ark = the whole pipeline, certificate checked)")
+        print("  (scipy = ark's grid and weights + build CSR + dijkstra; ark = the whole pipeline, certificate "
+              "checked)")
     if "scaling" in CASES:
         print("\nscaling (shortest):")
         print(f"{'resolution':>10} {'states':>10} {'ark ms':>8} {'scipy ms':>9} {'ratio':>6} {'bytes/state':>12}")

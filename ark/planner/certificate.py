@@ -251,10 +251,12 @@ def _cover_turns(vectors: IntArray, k: int, dx: int, dy: int) -> int:  # pragma:
             continue  # not in [v_j, v_(j+1))
         up = (j - k) % K  # turns up from k to j
         if on_j == 0:
-            return min(up, K - up)
-        if k == j or k == j2:
+            along: int = min(up, K - up)
+            return along
+        if k in (j, j2):
             return 1
-        return min(up + 1, K - up)  # up to j then j + 1, or down to j + 1 then j
+        around: int = min(up + 1, K - up)  # up to j then j + 1, or down to j + 1 then j
+        return around
     return 0
 
 

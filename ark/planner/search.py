@@ -168,7 +168,8 @@ def _h2(h: FloatArray, hstate: CodeArray, floor: float, lam: float, sr: int, sc:
     """The 2-D bound at cell v: exact where the backward search settled it (or a goal cell), else
     ``max(0, F - lam * |v - start|)`` with F the key where that search stopped (see :func:`_cell_heuristic`)."""
     if hstate[v] != H2_OPEN:
-        return h[v]
+        exact: float = h[v]
+        return exact
     r = v // W
     return max(0.0, floor - lam * math.sqrt((r - sr) ** 2 + (v - r * W - sc) ** 2))
 
@@ -300,13 +301,14 @@ def _sector(vectors: IntArray, angles: FloatArray, dx: int, dy: int) -> int:  # 
             break
     for _ in range(K):
         j2 = j + 1 if j + 1 < K else 0
-        a = vectors[j, 0] * dy - vectors[j, 1] * dx
+        a: int = vectors[j, 0] * dy - vectors[j, 1] * dx
         if a < 0:
             j = j - 1 if j > 0 else K - 1
         elif vectors[j2, 0] * dy - vectors[j2, 1] * dx >= 0:
             j = j2
         else:
-            return 2 * j if a == 0 else 2 * j + 1
+            sector: int = 2 * j if a == 0 else 2 * j + 1
+            return sector
     return -1
 
 
@@ -339,7 +341,7 @@ def _turn_bound(  # pragma: no cover
     W = free.shape[2]
     sr = start_cell // W
     sc = start_cell - sr * W
-    exact = hstate[r * W + c] != H2_OPEN
+    exact: bool = hstate[r * W + c] != H2_OPEN
     for j in range(K):
         if _legal(free, kf, swept, swept_n, j, r, c):
             r2 = r + vectors[j, 1]
@@ -735,8 +737,8 @@ def _run(lattice: LatticeSpec, starts: IntArray, goals: IntArray, mode: int) -> 
     while True:
         goal = _search(
             lattice.free, lattice.swept, lattice.swept_n, lattice.weight, cellval, lattice.step_cost,
-            float(lattice.turn_cost), lattice.vectors, starts, gmask, gcells, gheads, mode, hcell, hstate, hf, hi, angles, turns,
-            cellslot, tie_scale, scell, sgen, sdist, sh, spred, sflag, hk, hs, ctr,
+            float(lattice.turn_cost), lattice.vectors, starts, gmask, gcells, gheads, mode, hcell, hstate, hf, hi,
+            angles, turns, cellslot, tie_scale, scell, sgen, sdist, sh, spred, sflag, hk, hs, ctr,
         )
         if goal == NEED_H2:  # raise the 2-D bound's stop key past the search's key, by twice the last step
             slack *= 2
