@@ -51,9 +51,10 @@ ByteArray = npt.NDArray[np.uint8]
 FROM_START, FROM_LOWER, FROM_HIGHER, FROM_BEHIND = -1, 0, 1, 2
 
 # Per touched state: label (8), heuristic (8), predecessor and flag (1 + 1), heap entries (about 2 pushes of
-# key 8 + state 8); per cell: its slot number (4). A search that floods the whole lattice needs this much.
+# key 8 + state 8); per cell: its slot number (4) and the 2-D bound's state (1; its value is counted with the
+# grid's). A search that floods the whole lattice needs this much.
 BYTES_PER_TOUCHED_STATE = 8 + 8 + 1 + 1 + 2 * 16
-BYTES_PER_CELL = 4
+BYTES_PER_CELL = 4 + 1
 
 QUEUED, SETTLED = 1, 2
 NEED_ROOM = -3  # the 3-D search stopped for more table room (see _search)
