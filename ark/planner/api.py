@@ -339,6 +339,7 @@ def plan(
         heuristic=out.heuristic,
         labelled=out.states,
     )
+    del out  # the search's tables (a label per touched state): the certificate has what the checker reads
     return _result(grid, metric, "ok", cert, lattice, verify, timings, t0)
 
 

@@ -58,6 +58,8 @@ BYTES_PER_CELL = 4 + 1
 
 QUEUED, SETTLED = 1, 2
 NEED_ROOM = -3  # the 3-D search stopped for more table room (see _search)
+# Tables and heaps grow by GROWTH / 2 when full: 1.5 x keeps the unused room and the copy's peak small.
+GROWTH = 3
 
 # A 3-D heap entry holds the state number in its low STATE_BITS bits and a tie-break rank (the heuristic,
 # quantised to TIE_LEVELS levels) above them; the rank only orders entries of equal key.
@@ -718,7 +720,7 @@ def _run(lattice: LatticeSpec, starts: IntArray, goals: IntArray, mode: int) -> 
         while _cell_heuristic(lattice.free, lattice.swept, lattice.swept_n, lattice.weight, lattice.step_cost,
                               lattice.vectors, gcells, start_cell, lam, slack, hcell, hstate, h2k, h2s, h2ctr,
                               bound_at) == NEED_ROOM:
-            h2k, h2s = _grown(h2k, 2 * len(h2k)), _grown(h2s, 2 * len(h2s))
+            h2k, h2s = _grown(h2k, GROWTH * len(h2k) // 2), _grown(h2s, GROWTH * len(h2s) // 2)
 
     if heuristic:
         hstate[:] = H2_OPEN
@@ -750,12 +752,13 @@ def _run(lattice: LatticeSpec, starts: IntArray, goals: IntArray, mode: int) -> 
             continue
         if goal != NEED_ROOM:
             break
-        if ctr[1] + 3 > len(scell):  # double the slot tables
-            scell, sgen = _grown(scell, 2 * len(scell)), _grown(sgen, 2 * len(sgen))
-            sdist, sh = _grown(sdist, 2 * len(sdist)), _grown(sh, 2 * len(sh))
-            spred, sflag = _grown(spred, 2 * len(spred)), _grown(sflag, 2 * len(sflag))
+        if ctr[1] + 3 > len(scell):  # grow the slot tables
+            room = GROWTH * len(scell) // 2
+            scell, sgen = _grown(scell, room), _grown(sgen, room)
+            sdist, sh = _grown(sdist, room * K), _grown(sh, room * K)
+            spred, sflag = _grown(spred, room * K), _grown(sflag, room * K)
         if ctr[0] + 4 > len(hk):
-            hk, hs = _grown(hk, 2 * len(hk)), _grown(hs, 2 * len(hs))
+            hk, hs = _grown(hk, GROWTH * len(hk) // 2), _grown(hs, GROWTH * len(hs) // 2)
     if heuristic:
         _fill_h2(hcell, hstate, float(hf[0]), lam, start_cell, W)
     else:
