@@ -260,7 +260,7 @@ def _cover_turns(vectors: IntArray, k: int, dx: int, dy: int) -> int:  # pragma:
     return 0
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
 def _bound(  # pragma: no cover
     free: BoolArray, swept: IntArray, swept_n: IntArray, weight: FloatArray, step_cost: FloatArray,
     turn_cost: float, vectors: IntArray, h: FloatArray, goal_mask: ByteArray, goal_cell: int, r: int, c: int,

@@ -99,7 +99,14 @@ def _goal_heads(mask: ByteArray, cells: IntArray, heads: Int32Array, v: int) -> 
     """The goal headings of cell v as bits (0 for most cells: one bit of ``mask`` says so)."""
     if not (mask[v >> 3] >> (v & 7)) & 1:
         return 0
-    return int(heads[np.searchsorted(cells, v)])
+    lo, hi = 0, len(cells) - 1  # v is one of the sorted cells: find it
+    while lo < hi:
+        mid = (lo + hi) >> 1
+        if cells[mid] < v:
+            lo = mid + 1
+        else:
+            hi = mid
+    return int(heads[lo])
 
 
 @numba.njit(cache=True)
@@ -315,7 +322,7 @@ def _sector(vectors: IntArray, angles: FloatArray, dx: int, dy: int) -> int:  # 
     return -1
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
 def _turn_bound(  # pragma: no cover
     free: BoolArray,
     kf: int,
