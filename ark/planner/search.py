@@ -9,16 +9,20 @@ through, and the least such over all paths.
 Goals are any set of states (an array of state numbers). The heuristic has two layers:
 
 * ``h2(c)``, per cell: exact costs to the nearest goal cell on the heading-free relaxation of the lattice (a
-  backward A* over cells towards the start cell, run a little past it; cells it did not settle get a
-  consistent lower bound from its last key, see :func:`_cell_heuristic`);
-* ``h(k, c) = min_j (e_j(c) + h2(c + v_j) + turn_cost * turns(k, j))`` over the headings j whose forward move
-  out of c is legal (e_j its cost), and 0 on a goal cell: the cost of turning to face some first move, then
-  the 2-D bound. It is consistent whenever ``h2`` is (a forward move along k costs ``e_k(c)`` and
-  ``h(k, c') >= h2(c')``; a turn changes ``turns`` by one), so A* skips the band of near-tie states that
-  face away from the way to the goal. The bottleneck search uses no heuristic.
+  backward A* over cells towards the start cell, run a few turn costs past it and resumed whenever the 3-D
+  search's key reaches where it stopped; cells it did not settle get a consistent lower bound from its stop
+  key, see :func:`_cell_heuristic`);
+* ``h(k, c) = max(min_j (e_j(c) + h2(c + v_j) + turn_cost * turns(k, j)), h2(c) + turn_cost * T(k, g - c))``
+  (0 on a goal cell): the cost of turning to face some legal first move (e_j its cost), then the 2-D bound;
+  or the 2-D bound plus the fewest turns a path from heading k makes when its moves add up to the offset to
+  the single goal cell g (:func:`turns_to_cover`; left out for several goal cells). Each is consistent
+  whenever ``h2`` is (a forward move along k costs ``e_k(c)`` and ``h(k, c') >= h2(c')``, and cannot raise
+  T; a turn changes ``turns`` and T by at most one), so is their maximum, and A* skips the near-tie states
+  that face away from the goal or still owe turns ``h2`` cannot see. The bottleneck search uses no heuristic.
 
 Memory grows with the states touched, not the lattice: a cell gets a slot (its K labels, heuristics,
-predecessors and flags) when the search first reaches it; untouched cells cost one int32. Forward-move
+predecessors and flags) when the search first reaches it; an untouched cell costs its slot number (int32),
+the 2-D bound (float64) and its state (int8), and a goal state is one bit per cell. Forward-move
 legality is read from the free space on the fly (the swept cells), so no (K, rows, cols) array is built.
 
 Both compile with numba (``cache=True``) and release the GIL (``nogil=True``), so a replan in a background
