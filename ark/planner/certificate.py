@@ -21,6 +21,14 @@ The heuristic: the certificate carries a per-cell field ``h2``, checked here to 
 headings j whose forward move out of c is legal (``e_j`` its cost). ``h`` is consistent: a forward move along
 k costs ``e_k(c) = h_k(c) - h2(c') >= h(k, c) - h(k, c')`` since ``h(k, c') >= h2(c')`` (every term is, by the
 consistency of ``h2``), and a turn changes ``turns`` by one; so ``h`` never overestimates the cost to a goal.
+With a single goal cell g it also takes the larger of that and ``h2(c) + turn_cost * T(k, g - c)``, where
+``T(k, d)`` is the fewest turns a path starting at heading k makes when its forward moves add up to the offset
+d: the headings a path faces form an arc of the heading cycle through k, its moves add up to a point of the
+cone their vectors span, so the arc must reach the heading along d, or both headings around it (an arc of
+more than half the cycle costs more turns than either). Every path from (k, c) drives at least ``h2(c)`` and
+turns at least T times, so the sum is a lower bound; it is consistent: a turn changes T by at most one, and a
+forward move along k changes ``h2`` by at most its cost and cannot raise T (an arc through k whose cone holds
+d - v_k holds d). The larger of two consistent bounds is consistent.
 
 Together these prove that no path reaches any goal state for less than ``d*`` (a path either stays in the
 labelled set, where labels are lower bounds, or leaves it through an edge after which even the heuristic
@@ -58,6 +66,7 @@ IntArray = npt.NDArray[np.int64]
 BoolArray = npt.NDArray[np.bool_]
 CodeArray = npt.NDArray[np.int8]
 Int32Array = npt.NDArray[np.int32]
+ByteArray = npt.NDArray[np.uint8]
 
 # Every condition the checker enforces, by code (kernels return the code of the first that fails).
 CONDITIONS = {
@@ -228,14 +237,41 @@ def _index(  # pragma: no cover
 
 
 @numba.njit(cache=True, inline="always")
+def _cover_turns(vectors: IntArray, k: int, dx: int, dy: int) -> int:  # pragma: no cover
+    """T(k, (dx, dy)) of the module docstring: the fewest turns from heading k to face headings whose forward
+    vectors can add up to (dx, dy). The offset lies on v_j (the headings faced must include j) or strictly
+    between v_j and v_(j+1) (they must include both); the headings faced form an arc through k."""
+    K = vectors.shape[0]
+    if dx == 0 and dy == 0:
+        return 0
+    for j in range(K):
+        j2 = (j + 1) % K
+        on_j = vectors[j, 0] * dy - vectors[j, 1] * dx
+        if on_j < 0 or vectors[j2, 0] * dy - vectors[j2, 1] * dx >= 0:
+            continue  # not in [v_j, v_(j+1))
+        up = (j - k) % K  # turns up from k to j
+        if on_j == 0:
+            along: int = min(up, K - up)
+            return along
+        if k in (j, j2):
+            return 1
+        around: int = min(up + 1, K - up)  # up to j then j + 1, or down to j + 1 then j
+        return around
+    return 0
+
+
+@numba.njit(cache=True)
 def _bound(  # pragma: no cover
     free: BoolArray, swept: IntArray, swept_n: IntArray, weight: FloatArray, step_cost: FloatArray,
-    turn_cost: float, vectors: IntArray, h: FloatArray, goal_bits: Int32Array, r: int, c: int, out: FloatArray,
+    turn_cost: float, vectors: IntArray, h: FloatArray, goal_mask: ByteArray, goal_cell: int, r: int, c: int,
+    out: FloatArray,
 ) -> None:
-    """The heading-aware bound h(., c) of the module docstring, for every heading at cell (r, c)."""
+    """The heading-aware bound h(., c) of the module docstring, for every heading at cell (r, c) (``goal_cell``
+    the single goal cell, or -1 when there are several: then the turn count T is left out)."""
     K = vectors.shape[0]
     W = free.shape[2]
-    if goal_bits[r * W + c] != 0:
+    v = r * W + c
+    if (goal_mask[v >> 3] >> (v & 7)) & 1:  # a goal cell
         out[:] = 0.0
         return
     for j in range(K):
@@ -253,6 +289,10 @@ def _bound(  # pragma: no cover
                 changed = True
         if not changed:
             break
+    if goal_cell >= 0:
+        gr = goal_cell // W
+        for k in range(K):
+            out[k] = max(out[k], h[r, c] + turn_cost * _cover_turns(vectors, k, goal_cell - gr * W - c, gr - r))
 
 
 @numba.njit(cache=True, nogil=True)
@@ -268,7 +308,8 @@ def _check_labels(  # pragma: no cover
     labels: FloatArray,
     pred: CodeArray,
     starts: IntArray,
-    goal_bits: Int32Array,
+    goal_mask: ByteArray,
+    goal_cell: int,
     h: FloatArray,
     dstar: float,
     tol: float,
@@ -316,7 +357,7 @@ def _check_labels(  # pragma: no cover
                 grown[: len(bounds)] = bounds
                 bounds = grown
             bslot[cell] = b_used
-            _bound(free, swept, swept_n, weight, step_cost, turn_cost, vectors, h, goal_bits,
+            _bound(free, swept, swept_n, weight, step_cost, turn_cost, vectors, h, goal_mask, goal_cell,
                    cell // W, cell % W, bounds[b_used * K : b_used * K + K])
             b_used += 1
         if bounds[bslot[cell] * K + s // HW] < dstar - tol and on[2]:
@@ -368,7 +409,7 @@ def _check_labels(  # pragma: no cover
                         grown[: len(bounds)] = bounds
                         bounds = grown
                     bslot[cell2] = b_used
-                    _bound(free, swept, swept_n, weight, step_cost, turn_cost, vectors, h, goal_bits,
+                    _bound(free, swept, swept_n, weight, step_cost, turn_cost, vectors, h, goal_mask, goal_cell,
                            r2, c2, bounds[b_used * K : b_used * K + K])
                     b_used += 1
                 if d + cost + bounds[bslot[cell2] * K + k2] < dstar - tol and on[6]:
@@ -389,10 +430,12 @@ def _check_closed(  # pragma: no cover
     vectors: IntArray,
     reached: IntArray,
     starts: IntArray,
-    goal_bits: Int32Array,
+    goals: IntArray,
+    goal_mask: ByteArray,
     on: BoolArray,
 ) -> tuple[int, int]:
-    """Conditions 8-10 and 20 over the reached set (``on`` as for :func:`_check_labels`)."""
+    """Conditions 8-10 and 20 over the reached set (``on`` as for :func:`_check_labels`; ``goals`` sorted, and
+    ``goal_mask`` a bit per cell holding one)."""
     K = vectors.shape[0]
     Kf, H, W = free.shape
     HW = H * W
@@ -417,8 +460,10 @@ def _check_closed(  # pragma: no cover
         c = cell - r * W
         if not free[k if Kf > 1 else 0, r, c] and on[8]:
             return 8, s
-        if (goal_bits[cell] >> k) & 1 and on[10]:
-            return 10, s
+        if (goal_mask[cell >> 3] >> (cell & 7)) & 1 and on[10]:
+            i = np.searchsorted(goals, s)
+            if i < len(goals) and goals[i] == s:
+                return 10, s
         for m in range(3):
             k2, r2, c2, cost = _step(free, swept, swept_n, weight, step_cost, turn_cost, vectors, k, r, c, m)
             if cost < 0.0:
@@ -516,11 +561,12 @@ def _goal_states(lat: LatticeSpec, cert: Certificate) -> IntArray | None:
     return goals
 
 
-def _goal_bits(lat: LatticeSpec, goals: IntArray) -> Int32Array:
-    hw = lat.shape[0] * lat.shape[1]
-    bits = np.zeros(hw, dtype=np.int32)
-    np.bitwise_or.at(bits, goals % hw, np.left_shift(1, goals // hw).astype(np.int32))
-    return bits
+def _goal_mask(lat: LatticeSpec, goals: IntArray) -> ByteArray:
+    """One bit per cell (little-endian within each byte): the cell holds a goal state."""
+    cells = np.unique(goals % (lat.shape[0] * lat.shape[1]))
+    mask = np.zeros((lat.shape[0] * lat.shape[1] + 7) // 8, dtype=np.uint8)
+    np.bitwise_or.at(mask, cells // 8, np.left_shift(1, cells % 8).astype(np.uint8))
+    return mask
 
 
 def _check_reached(lat: LatticeSpec, reached: BoolArray | IntArray | None, cert: Certificate,
@@ -528,8 +574,8 @@ def _check_reached(lat: LatticeSpec, reached: BoolArray | IntArray | None, cert:
     if reached is None:
         return Verdict(False, prefix + "the reached set is missing")
     states = _as_states(reached)
-    code, state = _check_closed(*_args(lat), states, np.asarray(cert.starts, dtype=np.int64), _goal_bits(lat, goals),
-                                on)
+    code, state = _check_closed(*_args(lat), states, np.asarray(cert.starts, dtype=np.int64), np.unique(goals),
+                                _goal_mask(lat, goals), on)
     return _fail(code, state, prefix) if code else Verdict(True)
 
 
@@ -601,8 +647,10 @@ def _check_optimal(lat: LatticeSpec, cert: Certificate, goals: IntArray, on: Boo
     verdict = _check_heuristic(lat, h, goals, tol, on)
     if not verdict:
         return verdict
+    cells = np.unique(goals % (lat.shape[0] * lat.shape[1]))
     code, state = _check_labels(*_args(lat), states, labels, pred, np.asarray(cert.starts, dtype=np.int64),
-                                _goal_bits(lat, goals), np.ascontiguousarray(h, dtype=np.float64), dstar, tol, on)
+                                _goal_mask(lat, goals), int(cells[0]) if len(cells) == 1 else -1,
+                                np.ascontiguousarray(h, dtype=np.float64), dstar, tol, on)
     return _fail(code, state) if code else Verdict(True)
 
 
