@@ -1,0 +1,64 @@
+"""Tests that kill mutants the real mutation tool (``make mutate``) found alive in the proved code."""
+
+from __future__ import annotations
+
+import pytest
+
+from ark import ReactiveController
+from ark.arbiter.fastpath import TraceError, TraceOps, _Node
+from ark.types import Pose
+
+
+def test_getpos_before_any_percept_is_the_origin_facing_east() -> None:
+    """CTL-2: with no percept and no SETPOS, GETPOS reports exactly the origin at heading 0."""
+    pose = ReactiveController().getpos()
+    assert (pose.x, pose.y, pose.theta) == (0.0, 0.0, 0.0)
+
+
+def test_traced_value_refuses_python_branches_and_equality() -> None:
+    """A placeholder raises TraceError, naming the ops to use, on bool() and ==, like a z3 term."""
+    ops = TraceOps()
+    node = ops.add(ops.const(1.0), _Node("a0"))
+    assert ops.lines == ["t0 = (1.0 + a0)"]
+    with pytest.raises(TraceError, match=r"^a traced value cannot drive a Python branch; use ops.ite / ops.select$"):
+        bool(node)
+    with pytest.raises(TraceError, match=r"^compare traced values with ops.eq$"):
+        _ = node == node
+
+
+def test_trace_max_n_folds_left_and_ite_bool_picks_or_emits() -> None:
+    """The tracer's max_n is a left fold of max (constants folded); ite_bool is ite on booleans."""
+    ops = TraceOps()
+    assert ops.max_n([1.0, 3.0, 2.0]) == 3.0
+    out = ops.max_n([_Node("a0"), 2.0, _Node("a1")])
+    assert ops.lines == ["t0 = (a0 if a0 >= 2.0 else 2.0)", "t1 = (t0 if t0 >= a1 else a1)"]
+    assert isinstance(out, _Node) and out.code == "t1"
+    assert ops.ite_bool(True, _Node("a2"), False).code == "a2"
+    assert ops.ite_bool(False, _Node("a2"), False) is False
+    picked = ops.ite_bool(_Node("a3"), True, _Node("a4"))
+    assert ops.lines[-1] == "t2 = (True if a3 else a4)" and picked.code == "t2"
+
+
+def test_away_turns_to_the_roomier_forward_side() -> None:
+    """avoid.away: +1 (left) when the nearest forward-left range is at least the nearest forward-right one."""
+    from ark.behaviours.avoid import away
+    from ark.behaviours.common import derive
+    from ark.params import load
+    from ark.verify.ops import FLOAT
+    d = derive(load(), FLOAT)
+    left, right = d.forward_left[0], d.forward_right[0]
+
+    def ranges(near: dict[int, float]) -> tuple[float, ...]:
+        return tuple(near.get(i, 5.0) for i in range(len(d.bearings)))
+    assert away(ranges({right: 0.3}), d, FLOAT) == 1.0
+    assert away(ranges({left: 0.3}), d, FLOAT) == -1.0
+    assert away(ranges({left: 0.3, right: 0.3}), d, FLOAT) == 1.0
+
+
+def test_idle_proposal_wants_no_control_and_commands_a_stop() -> None:
+    """common.idle_proposal: inactive, v = omega = 0, in the interpretation's own types."""
+    from ark.behaviours.common import Proposal, idle_proposal
+    from ark.verify.ops import FLOAT
+    p = idle_proposal(FLOAT)
+    assert p == Proposal(False, 0.0, 0.0) and p.active is False
+    assert type(p.v) is float and type(p.omega) is float
