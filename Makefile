@@ -52,10 +52,12 @@ campaign: $(TESTENV)
 prove: $(RUNTIME)
 	$(BIN)/ark prove --write-report
 
-# mutmut over the proved code (see [tool.mutmut] in pyproject.toml and proofs/MUTATION.md); slow, not in CI
+# mutmut over the proved code (see [tool.mutmut] in pyproject.toml and proofs/MUTATION.md); slow, not in CI.
+# A fresh run (mutants/ removed) on one niced core, then the survivors and mutants no killer reaches.
 mutate: $(TESTENV)
 	$(PIP) -e '.[mutate]'
-	nice $(BIN)/mutmut run --max-children 2; $(BIN)/mutmut results
+	rm -rf mutants
+	nice -n 19 timeout 6000 $(BIN)/mutmut run --max-children 1; $(BIN)/mutmut results; $(BIN)/python tests/mutation/summary.py
 
 # the API reference, from the docstrings; any pdoc warning fails the build
 docs: $(DOCSENV)

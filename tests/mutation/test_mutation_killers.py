@@ -6,7 +6,6 @@ import pytest
 
 from ark import ReactiveController
 from ark.arbiter.fastpath import TraceError, TraceOps, _Node
-from ark.types import Pose
 
 
 def test_getpos_before_any_percept_is_the_origin_facing_east() -> None:

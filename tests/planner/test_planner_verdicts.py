@@ -66,7 +66,7 @@ def test_plan_9_each_missing_or_misshapen_part_is_rejected_alone(optimal: ark.Pl
 
 def test_plan_9_states_outside_the_lattice_are_rejected(optimal: ark.PlanResult) -> None:
     """PLAN-9: a labelled state numbered n_states (one past the last) or negative fails condition 11."""
-    cert, lat, states, labels, pred = _parts(optimal)
+    _, lat, states, labels, pred = _parts(optimal)
     for bad in (lat.n_states, -1):
         assert _verdict(optimal, labelled=np.append(states, bad), labels=np.append(labels, 1.0),
                         pred=np.append(pred, np.int8(2))) == _fail(11)
@@ -102,3 +102,68 @@ def test_plan_9_bottleneck_lower_bound_failures_say_so() -> None:
     prefix = "bottleneck lower bound: "
     assert not verdict.ok and verdict.message == prefix + CONDITIONS[verdict.condition]
     assert _verdict(result, below=None) == Verdict(False, prefix + "the reached set is missing")
+
+
+def test_plan_9_path_ending_at_an_unlabelled_goal_is_rejected(optimal: ark.PlanResult) -> None:
+    """PLAN-9: the path's goal state dropped from the labels, or labelled inf: condition 17 at that state."""
+    cert, _, states, labels, pred = _parts(optimal)
+    goal = int(np.asarray(cert.path)[-1])
+    keep = states != goal
+    assert _verdict(optimal, labelled=states[keep], labels=labels[keep], pred=pred[keep]) == _fail(17, goal)
+    assert _verdict(optimal, labels=np.where(states == goal, np.inf, labels)) == _fail(17, goal)
+
+
+def test_plan_9_costs_are_compared_with_a_relative_tolerance(optimal: ark.PlanResult) -> None:
+    """PLAN-9: a claimed cost off by half the tolerance (1e-9 x max(1, d*)) is accepted, by twice it rejected;
+    on a plan shorter than 2 m as on a long one."""
+    short = ark.plan(two_rooms(), (1.0, 1.0, 0.0), (2.5, 1.0, 0.0), resolution=0.1, headings=8)
+    assert short.ok and 1.0 < short.certificate.cost < 2.0 < optimal.certificate.cost
+    for result in (optimal, short):
+        dstar = result.certificate.cost
+        assert _verdict(result, cost=dstar + 0.5e-9 * dstar).ok
+        assert _verdict(result, cost=dstar + 2e-9 * dstar) == _fail(18)
+    # d* in (1, 2): 1.5 x 1e-9 x d* exceeds 1e-9 x max(1, d*) but not 2e-9
+    assert _verdict(short, cost=short.certificate.cost * (1 + 1.5e-9)) == _fail(18)
+
+
+def test_plan_9_tightness_is_checked_past_an_illegal_step_when_16_is_off(optimal: ark.PlanResult) -> None:
+    """PLAN-9: with condition 16 switched off, an illegal jump is skipped and a later slack step still fails 17,
+    at the state the slack step enters."""
+    cert, lat, states, _, _ = _parts(optimal)
+    labelled = set(states.tolist())
+    path = np.asarray(cert.path)
+    for i in range(len(path) - 2, 1, -1):
+        s = int(path[i])
+        slack = [t for _, t in _moves_turning(lat, s) if t in labelled]
+        if slack:
+            break
+    else:
+        pytest.fail("no labelled turn off the path")
+    detour = np.insert(path, i + 1, [slack[0], s])
+    assert _verdict(optimal, path=detour) == _fail(17, slack[0])
+    jumped = np.delete(detour, 1)
+    assert _verdict(optimal, path=jumped) == _fail(16, int(jumped[1]))
+    assert check(dataclasses.replace(cert, path=jumped), lat, without=frozenset({16})) == _fail(17, slack[0])
+
+
+def test_plan_9_a_missing_heuristic_is_zero(optimal: ark.PlanResult) -> None:
+    """PLAN-9: no heuristic means h2 = 0 everywhere: the verdict is the one for an all-zero heuristic."""
+    cert = optimal.certificate
+    assert cert.heuristic is not None
+    zero = _verdict(optimal, heuristic=np.zeros_like(cert.heuristic))
+    assert not zero.ok and _verdict(optimal, heuristic=None) == zero
+
+
+def test_plan_9_label_kernel_failures_name_the_state(optimal: ark.PlanResult) -> None:
+    """PLAN-9: a blocked state labelled as a start fails condition 1 at that very state."""
+    cert, lat, states, labels, pred = _parts(optimal)
+    s = int(np.flatnonzero(~lat.is_free()[0].reshape(-1))[0])
+    assert _verdict(optimal, starts=np.append(cert.starts, s), labelled=np.append(states, s),
+                    labels=np.append(labels, 0.0), pred=np.append(pred, np.int8(-1))) == _fail(1, s)
+
+
+def _moves_turning(lat: LatticeSpec, s: int) -> list[tuple[int, int]]:
+    """(code, target) of the two turns out of s."""
+    K, (H, W) = lat.headings, lat.shape
+    k, cell = divmod(s, H * W)
+    return [(0, ((k + 1) % K) * H * W + cell), (1, ((k - 1) % K) * H * W + cell)]
