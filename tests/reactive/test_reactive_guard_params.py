@@ -94,3 +94,16 @@ def test_guard_forwards_setpos_and_setgoal() -> None:
     assert inner.getpos() == Pose(1.0, 2.0, 0.5) and wrapped.getpos() == Pose(1.0, 2.0, 0.5)
     wrapped.setgoal([Pose(3.0, 2.0)])
     assert inner.goals == (Pose(3.0, 2.0),) and wrapped.getstat() is inner.getstat() is Status.MOVING
+
+
+def test_guarded_factory_builds_with_the_parameters_and_keeps_passive() -> None:
+    """``--guard``'s factory hands the parameters to the user's factory and guards with the chosen passivity."""
+    given: list[RobotParams] = []
+
+    def factory(params: RobotParams) -> Recording:
+        given.append(params)
+        return Recording(Command(5.0, 3.0))
+
+    static = GuardedFactory(factory, passive=False)(SLOW)
+    assert given == [SLOW] and given[0] is SLOW and static.passive is False
+    assert static.step(_percept(0.2)) == _governed(SLOW, 0.2, False) != _governed(SLOW, 0.2, True)
