@@ -61,3 +61,11 @@ def test_idle_proposal_wants_no_control_and_commands_a_stop() -> None:
     p = idle_proposal(FLOAT)
     assert p == Proposal(False, 0.0, 0.0) and p.active is False
     assert type(p.v) is float and type(p.omega) is float
+
+
+def test_progress_window_opens_at_the_stamp_with_nothing_counted() -> None:
+    """progress.init: ref 0, start at the stamp, no escapes, not blocked (the controller resets it at once)."""
+    from ark.arbiter.progress import ProgressState, init
+    from ark.verify.ops import FLOAT
+    assert init(3.5, FLOAT) == ProgressState(0.0, 3.5, 0.0, False)
+    assert init(3.5, FLOAT).blocked is False

@@ -21,6 +21,8 @@ def test_setgoal_errors_name_what_was_given() -> None:
         c.setgoal(7)  # type: ignore[arg-type]
     with pytest.raises(InvalidArgument, match=r"^setgoal needs Poses, got tuple$"):
         c.setgoal([Pose(1, 2), (3, 4)])  # type: ignore[list-item]
+    with pytest.raises(InvalidArgument, match=r"^pose components must be finite numbers, got Pose\(x=nan, y=0"):
+        c.setgoal(Pose(math.nan, 0))
 
 
 def _moved_then_emptied() -> ReactiveController:
