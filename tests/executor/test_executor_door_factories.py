@@ -8,6 +8,7 @@ import math
 import pytest
 
 from ark.behaviours.common import Inputs, derive
+from ark.doors.geometry import DoorGeometry, door_frame, door_geometry
 from ark.doors.transit import DoorMode, DoorState, _side_index, door_hold, door_transit
 from ark.errors import InvalidArgument
 from ark.params import load
@@ -73,3 +74,67 @@ def test_door_hold_reaches_a_panel_width_plus_radius_margin_and_avoid_distance()
         return bool(hold.step(state, _inputs(4.0 - distance, 1.5, front=near), D, FLOAT)[1].active)
 
     assert active(reach - 0.005) and not active(reach + 0.005)
+
+
+def _reference(state: DoorState[float], inputs: Inputs[float, bool], geometry: tuple[DoorGeometry, ...]
+               ) -> tuple[DoorState[float], tuple[bool, float, float]]:
+    """Door transit's step as the module docstring states it, on floats, door by door (first zone wins)."""
+    zone = None
+    for g in geometry:
+        along, normal = door_frame(g, inputs.x, inputs.y, FLOAT)
+        if abs(along) <= g.half_width and normal <= g.zone_depth:
+            zone = (g, normal)
+            break
+    goal_far = inputs.goal_dx ** 2 + inputs.goal_dy ** 2 > P.goal_tolerance ** 2
+    if zone is None or not inputs.has_goal or not goal_far:
+        mode = DoorMode.IDLE
+    else:
+        g, normal = zone
+        front = min(inputs.ranges[i] for i in D.front)
+        echo = normal / math.cos(P.front_half_angle) - P.radius + P.governor_margin
+        closed = front < g.wait_distance and front <= echo and abs(inputs.goal_bearing) <= math.pi / 4
+        mode = DoorMode.WAITING if closed else DoorMode.PASSING
+    since = state.since if mode == state.mode else inputs.stamp
+    if mode != DoorMode.PASSING:
+        return DoorState(mode, since), (mode != DoorMode.IDLE, 0.0, 0.0)
+    g, _ = zone  # type: ignore[misc]
+    v = g.speed * max(0.0, 1.0 - abs(inputs.goal_bearing) / (2 * P.heading_tolerance))
+    left, right = inputs.ranges[3], inputs.ranges[9]
+    centring = P.max_turn_rate * (left - right) / P.avoid_distance if max(left, right) < g.width / 2 else 0.0
+    steer = P.max_turn_rate * inputs.goal_bearing / (math.pi / 4) + centring
+    omega = max(-P.max_turn_rate, min(P.max_turn_rate, steer))
+    return DoorState(mode, since), (True, v, omega)
+
+
+def test_door_transit_follows_its_stated_rules_exactly() -> None:
+    """EXEC-10: on random states and inputs around two doors (zones, echo bound, wait distance, aim, centring,
+    clamps, mode stamps) the behaviour equals the rules of its module docstring."""
+    import random
+    doors = [DOOR, Door("e", (6.0, 0.5), (7.2, 0.5), "open")]  # a second, wider door on the line y = 0.5
+    transit = door_transit(doors, P)
+    geometry = door_geometry(doors, P)
+    rng = random.Random(11)
+    modes = {DoorMode.IDLE: 0, DoorMode.PASSING: 0, DoorMode.WAITING: 0}
+    for _ in range(2000):
+        state = DoorState(float(rng.choice(list(DoorMode))), rng.uniform(0.0, 5.0))
+        g = rng.choice(geometry)
+        along = rng.uniform(-g.half_width - 0.1, g.half_width + 0.1)
+        normal = rng.uniform(-g.zone_depth - 0.1, g.zone_depth + 0.1)
+        x, y = g.mx + along * g.ux - normal * g.uy, g.my + along * g.uy + normal * g.ux
+        echo = abs(normal) / math.cos(P.front_half_angle) - P.radius + P.governor_margin
+        ranges = [rng.choice([P.sonar_max_range, rng.uniform(0.1, 1.5)]) for _ in range(P.sonar_count)]
+        front = rng.choice([P.sonar_max_range, echo + rng.uniform(-0.03, 0.03), rng.uniform(0.1, 1.5),
+                            g.wait_distance + rng.uniform(-0.03, 0.03), min(echo, g.wait_distance) - 0.01])
+        for i in D.front:
+            ranges[i] = front + rng.choice([0.0, 0.0, 0.5])
+        bearing = rng.uniform(-3.0, 3.0) if rng.random() < 0.5 else rng.uniform(-0.5, 0.5)
+        dist = 0.05 if rng.random() < 0.2 else rng.uniform(0.0, 3.0)
+        inputs = Inputs(tuple(ranges), x, y, 0.0, rng.uniform(5.0, 9.0), dist * math.cos(bearing),
+                        dist * math.sin(bearing), bearing, 0.0, rng.random() < 0.9, False)
+        new, proposal = transit.step(state, inputs, D, FLOAT)
+        want_state, (active, v, omega) = _reference(state, inputs, geometry)
+        assert (float(new.mode), float(new.since)) == (float(want_state.mode), float(want_state.since))
+        assert bool(proposal.active) is active
+        assert proposal.v == pytest.approx(v, abs=1e-12) and proposal.omega == pytest.approx(omega, abs=1e-12)
+        modes[DoorMode(int(new.mode))] += 1
+    assert min(modes.values()) > 100, modes
