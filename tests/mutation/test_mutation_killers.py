@@ -69,3 +69,33 @@ def test_progress_window_opens_at_the_stamp_with_nothing_counted() -> None:
     from ark.verify.ops import FLOAT
     assert init(3.5, FLOAT) == ProgressState(0.0, 3.5, 0.0, False)
     assert init(3.5, FLOAT).blocked is False
+
+
+_BINARY = ["add", "sub", "mul", "lt", "le", "gt", "ge", "eq", "min", "max"]
+_UNARY = ["neg", "abs", "not_", "sqrt"]
+
+
+def test_trace_ops_fold_constants_and_generate_code_like_float() -> None:
+    """Every tracer op on constants folds to FLOAT's result; on placeholders its generated line computes it."""
+    import random
+
+    from ark.arbiter.fastpath import compile_transition
+    from ark.verify.ops import FLOAT
+    rng = random.Random(2)
+    values = [0.0, -0.0, 1.0, -2.5, 1e-300, *(rng.uniform(-3, 3) for _ in range(6))]
+    for a in values:
+        for b in [*values, a]:
+            for name in _BINARY:
+                assert getattr(TraceOps(), name)(a, b) == getattr(FLOAT, name)(a, b), (name, a, b)
+                traced = compile_transition(lambda x, y, ops, n=name: getattr(ops, n)(x, y), (a, b))
+                assert traced is not None and traced(a, b) == getattr(FLOAT, name)(a, b), (name, a, b)
+        for name in _UNARY:
+            arg = abs(a) if name == "sqrt" else a
+            assert getattr(TraceOps(), name)(arg) == getattr(FLOAT, name)(arg), (name, arg)
+            traced = compile_transition(lambda x, ops, n=name: getattr(ops, n)(x), (arg,))
+            assert traced is not None and traced(arg) == getattr(FLOAT, name)(arg), (name, arg)
+        assert TraceOps().div_const(a, 4.0) == FLOAT.div_const(a, 4.0)
+        div = compile_transition(lambda x, ops: ops.div_const(x, 4.0), (a,))
+        assert div is not None and div(a) == FLOAT.div_const(a, 4.0)
+    assert TraceOps().sqrt(-1e-18) == 0.0 and TraceOps().sqrt(4.0) == 2.0
+    assert compile_transition(lambda x, ops: ops.sqrt(x), (1.0,))(-1e-18) == 0.0  # type: ignore[misc]
