@@ -99,3 +99,13 @@ def test_trace_ops_fold_constants_and_generate_code_like_float() -> None:
         assert div is not None and div(a) == FLOAT.div_const(a, 4.0)
     assert TraceOps().sqrt(-1e-18) == 0.0 and TraceOps().sqrt(4.0) == 2.0
     assert compile_transition(lambda x, ops: ops.sqrt(x), (1.0,))(-1e-18) == 0.0  # type: ignore[misc]
+
+
+def test_trace_results_may_hold_constants_and_none_but_nothing_else() -> None:
+    """Results rebuild placeholders, numbers, bools and None; any other value refuses the trace, by name."""
+    from ark.arbiter.fastpath import _rebuild, compile_transition
+    both = compile_transition(lambda x, ops: (ops.add(x, 1.0), 2.0, True, None), (1.0,))
+    assert both is not None and both(0.5) == (1.5, 2.0, True, None)
+    assert compile_transition(lambda x, ops: "text", (1.0,)) is None
+    with pytest.raises(TraceError, match=r"^cannot rebuild a str result$"):
+        _rebuild("text", TraceOps())
