@@ -32,6 +32,9 @@ def test_side_sonars_are_the_ones_nearest_plus_and_minus_90_degrees() -> None:
     """The centring term reads the sonars at +90 (left) and -90 degrees (right)."""
     assert P.sonar_bearings[3] == pytest.approx(math.pi / 2) and P.sonar_bearings[9] == pytest.approx(-math.pi / 2)
     assert _side_index(P.sonar_bearings, math.pi / 2) == 3 and _side_index(P.sonar_bearings, -math.pi / 2) == 9
+    # on any ring: the least angle to the target, wrapped once round the circle
+    assert _side_index((math.pi / 2 - 0.3, math.pi / 2 + 0.6), math.pi / 2) == 0
+    assert _side_index((0.95 * math.pi, 0.1 * math.pi), -math.pi / 2) == 0
 
 
 def test_centring_reads_the_side_sonars() -> None:

@@ -69,3 +69,62 @@ def test_without_move_goals_are_reached_by_position() -> None:
         c = ReactiveController(behaviours=(ESCAPE, AVOID), fast=fast)
         _at(c, Pose(0.0, 0.0, 0.0), [Pose(0.02, 0.0)])
         assert c.getstat() is Status.GOAL and c.goals == ()
+
+
+def _drive_route(goals: list[Pose], start: Pose, seconds: float) -> list[Status]:
+    """Ideal kinematics along a route in open space; the status of every cycle."""
+    c = ReactiveController()
+    c.setpos(start)
+    c.step(percept(start, 0.0))
+    c.setgoal(goals)
+    pose, stamp, seen = start, 0.0, []
+    dt = PARAMS.control_period
+    while stamp < seconds and c.getstat() is not Status.GOAL:
+        stamp += dt
+        cmd = c.step(percept(pose, stamp, v=0.3))
+        seen.append(c.getstat())
+        pose = Pose(pose.x + cmd.v * math.cos(pose.theta) * dt, pose.y + cmd.v * math.sin(pose.theta) * dt,
+                    pose.theta + cmd.omega * dt)
+    return seen
+
+
+def test_progress_to_the_next_goal_is_measured_from_its_distance() -> None:
+    """CTL-5: after a goal is popped, the window for the next is its true distance: a robot driving steadily
+    across the origin to it (x or y) is never BLOCKED."""
+    for goals, start in (([Pose(-5.0, 0.0), Pose(5.0, 0.0)], Pose(-5.5, 0.0, 0.0)),
+                         ([Pose(0.0, -5.0), Pose(0.0, 5.0)], Pose(0.0, -5.5, math.pi / 2))):
+        seen = _drive_route(goals, start, PARAMS.blocked_window + 4.0)
+        assert Status.BLOCKED not in seen and len(seen) * PARAMS.control_period > PARAMS.blocked_window
+
+
+def test_boxed_in_on_an_intermediate_goal_is_blocked_at_once() -> None:
+    """CTL-5: goals remain after the one just reached, so no room all round is BLOCKED in that very cycle."""
+    boxed = tuple([PARAMS.escape_distance / 2] * PARAMS.sonar_count)
+    c = ReactiveController()
+    c.setpos(Pose(0.0, 0.0, 0.0))
+    c.step(percept(Pose(0.0, 0.0, 0.0), 0.0))
+    c.setgoal([Pose(0.0, 0.0), Pose(3.0, 0.0)])
+    c.step(percept(Pose(0.0, 0.0, 0.0), PARAMS.control_period, boxed))
+    assert c.goals == (Pose(3.0, 0.0),) and c.getstat() is Status.BLOCKED
+
+
+def test_decisions_record_the_proposal_when_clamped_and_the_stop_at_rest() -> None:
+    """CTL-1: a clamped decision keeps the arbitrated proposal; at rest the stop is recorded as nobody's, not
+    clamped, with the command it replaced."""
+    from ark.types import Command, Decision
+    c = ReactiveController(passive=True)
+    c.setpos(Pose(0.0, 0.0, 0.0))
+    near = ranges_with(s1=0.3)  # beside the corridor: move drives, the passive bound clamps it
+    c.step(percept(Pose(0.0, 0.0, 0.0), 0.0, near))
+    c.setgoal(Pose(3.0, 0.6))  # a little to the left: move drives and steers
+    cmd = c.step(percept(Pose(0.0, 0.0, 0.0), 0.1, near))
+    d = c.last_decision
+    assert d is not None and d.clamped and d.winner == "move" and d.command == cmd
+    assert d.proposed is not None and d.proposed.v > cmd.v > 0 and d.proposed.omega == cmd.omega > 0
+    rest = ReactiveController()
+    rest.setpos(Pose(0.0, 0.0, 0.0))
+    wall = ranges_with(s0=PARAMS.avoid_distance / 2)  # avoid would turn away from it
+    assert rest.step(percept(Pose(0.0, 0.0, 0.0), 0.0, wall)) == Command(0.0, 0.0)
+    turned = rest.last_decision
+    assert turned is not None and turned.command == Command(0.0, 0.0) and turned.proposed is not None
+    assert turned == Decision(Command(0.0, 0.0), "none", False, turned.proposed) and turned.proposed.omega != 0.0

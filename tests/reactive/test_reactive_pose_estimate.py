@@ -65,7 +65,7 @@ def test_bearings_equal_to_within_1e_9_absolute_are_accepted() -> None:
     near = tuple(b + 1e-12 for b in PARAMS.sonar_bearings)
     c.step(Percept(percept(Pose(0, 0), 0.0).ranges, near, Pose(0, 0)))
     far = tuple(b + 1e-6 for b in PARAMS.sonar_bearings)
-    with pytest.raises(InvalidArgument, match="bearings"):
+    with pytest.raises(InvalidArgument, match=r"^percept bearings differ from the robot's sonar bearings \(spec/robot"):
         c.step(Percept(percept(Pose(0, 0), 1.0).ranges, far, Pose(0, 0), stamp=1.0))
 
 
