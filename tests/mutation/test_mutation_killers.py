@@ -109,3 +109,20 @@ def test_trace_results_may_hold_constants_and_none_but_nothing_else() -> None:
     assert compile_transition(lambda x, ops: "text", (1.0,)) is None
     with pytest.raises(TraceError, match=r"^cannot rebuild a str result$"):
         _rebuild("text", TraceOps())
+
+
+def test_trace_select_picks_a_constant_branch_and_joins_traced_ones() -> None:
+    """select: a constant condition runs one thunk; a traced one traces both and joins them leaf by leaf, and
+    branches of different shapes (or pick_max's values and payloads of different lengths) refuse the trace."""
+    from ark.arbiter.fastpath import compile_transition
+    ops = TraceOps()
+    assert ops.select(True, lambda: 1.0, lambda: 2.0) == 1.0 and ops.select(False, lambda: 1.0, lambda: 2.0) == 2.0
+    joined = compile_transition(lambda x, ops: ops.select(ops.gt(x, 0.0), lambda: (1.0, x), lambda: (2.0, 3.0)),
+                                (1.0,))
+    assert joined is not None and joined(5.0) == (1.0, 5.0) and joined(-1.0) == (2.0, 3.0)
+    ragged = compile_transition(lambda x, ops: ops.select(ops.gt(x, 0.0), lambda: (1.0, 2.0), lambda: (3.0,)),
+                                (1.0,))
+    assert ragged is None
+    assert compile_transition(lambda x, ops: ops.pick_max([x, x, x], [1.0, 2.0]), (1.0,)) is None
+    picked = compile_transition(lambda x, y, ops: ops.pick_max([x, y], [1.0, 2.0]), (1.0, 1.0))
+    assert picked is not None and picked(1.0, 3.0) == 2.0 and picked(3.0, 3.0) == 1.0
