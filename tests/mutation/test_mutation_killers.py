@@ -126,3 +126,20 @@ def test_trace_select_picks_a_constant_branch_and_joins_traced_ones() -> None:
     assert compile_transition(lambda x, ops: ops.pick_max([x, x, x], [1.0, 2.0]), (1.0,)) is None
     picked = compile_transition(lambda x, y, ops: ops.pick_max([x, y], [1.0, 2.0]), (1.0, 1.0))
     assert picked is not None and picked(1.0, 3.0) == 2.0 and picked(3.0, 3.0) == 1.0
+
+
+def test_trace_and_or_not_fold_constants() -> None:
+    """and_/or_/not_: constants fold (a false one decides and_, a true one or_), one traced operand is passed
+    through, several are joined in one line."""
+    a, b = _Node("a0"), _Node("a1")
+    for name, unit, zero in (("and_", True, False), ("or_", False, True)):
+        ops = TraceOps()
+        op = getattr(ops, name)
+        assert op(unit, unit) is unit and op(unit, zero) is zero and op(zero, a) is zero and op() is unit
+        assert op(unit, a) is a and ops.lines == []
+        joined = op(a, unit, b)
+        word = name.rstrip("_")
+        assert ops.lines == [f"t0 = (a0 {word} a1)"] and joined.code == "t0"
+    ops = TraceOps()
+    assert ops.not_(True) is False and ops.not_(False) is True and ops.not_(a).code == "t0"
+    assert ops.lines == ["t0 = (not a0)"]
