@@ -10,6 +10,7 @@ from reactive_support import PARAMS, percept
 from ark import ReactiveController
 from ark.errors import InvalidArgument
 from ark.types import Command, Pose, Status
+from ark.verify.ops import FLOAT
 
 DT = PARAMS.control_period
 
@@ -71,3 +72,20 @@ def test_new_goals_open_a_fresh_progress_window() -> None:
                     pose.theta + cmd.omega * DT)
         stamp += DT
     assert pose.x > 2.0
+
+
+def test_a_new_controller_has_no_goals_is_at_goal_and_inits_with_the_derived_constants() -> None:
+    """CTL-2: before any message: no goals, GETSTAT GOAL; every behaviour's init is given the derived
+    constants of the controller's parameters."""
+    from ark.arbiter.arbiter import DEFAULT_BEHAVIOURS
+    from ark.behaviours.common import Behaviour, derive, idle_proposal
+    seen: list[object] = []
+
+    def init(d: object, ops: object) -> tuple[float]:
+        seen.append(d)
+        return (0.0,)
+
+    probe = Behaviour("probe", init, lambda state, inputs, d, ops: (state, idle_proposal(ops)))
+    c = ReactiveController(behaviours=(*DEFAULT_BEHAVIOURS, probe))
+    assert c.goals == () and c.getstat() is Status.GOAL
+    assert seen and all(d == derive(PARAMS, FLOAT) for d in seen)
