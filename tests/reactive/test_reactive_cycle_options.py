@@ -128,3 +128,29 @@ def test_decisions_record_the_proposal_when_clamped_and_the_stop_at_rest() -> No
     turned = rest.last_decision
     assert turned is not None and turned.command == Command(0.0, 0.0) and turned.proposed is not None
     assert turned == Decision(Command(0.0, 0.0), "none", False, turned.proposed) and turned.proposed.omega != 0.0
+
+
+def test_fast_and_interpreted_agree_at_speed_near_obstacles() -> None:
+    """CTL-1: the traced path takes the base's speed as an input like the interpreted one: where the governor's
+    braking clause (a speed the bound no longer allows) changes the command, both give the same decision."""
+    import random
+
+    from ark.behaviours.move import MOVE
+    rng = random.Random(4)
+    d = derive(PARAMS, FLOAT)
+    pair = tuple(ReactiveController(behaviours=(MOVE,), passive=True, fast=fast) for fast in (True, False))
+    assert pair[0].config.fast is not None and pair[1].config.fast is None
+    braking, stamp = 0, 0.0
+    for _ in range(120):
+        ranges = ranges_with(s0=rng.uniform(0.35, 0.5))
+        v = rng.uniform(0.15, 0.35)
+        for c in pair:
+            c.setpos(Pose(0.0, 0.0, 0.0))
+            c.step(percept(Pose(0.0, 0.0, 0.0), stamp, ranges, v=v))
+            c.setgoal(Pose(3.0, 0.0))
+            c.step(percept(Pose(0.0, 0.0, 0.0), stamp + 0.1, ranges, v=v))
+        stamp += 0.2
+        assert pair[0].last_decision == pair[1].last_decision
+        with_speed = governor.govern(PARAMS.max_speed, 0.0, ranges, d, FLOAT, passive=True, speed=v).v
+        braking += with_speed != governor.govern(PARAMS.max_speed, 0.0, ranges, d, FLOAT, passive=True).v
+    assert braking > 20
