@@ -154,3 +154,27 @@ def test_fast_and_interpreted_agree_at_speed_near_obstacles() -> None:
         with_speed = governor.govern(PARAMS.max_speed, 0.0, ranges, d, FLOAT, passive=True, speed=v).v
         braking += with_speed != governor.govern(PARAMS.max_speed, 0.0, ranges, d, FLOAT, passive=True).v
     assert braking > 20
+
+
+def test_defaults_are_position_only_and_static_and_bad_lists_are_refused() -> None:
+    """CTL-4: by default the controller neither aligns to theta nor allows for moving obstacles; an empty or
+    ambiguous behaviour list is refused, saying why."""
+    import pytest
+
+    from ark.errors import InvalidArgument
+    c = ReactiveController()
+    _at(c, Pose(1.0, 1.0, 2.0), [Pose(1.0, 1.0, 1.0)])
+    assert c.getstat() is Status.GOAL
+    d = derive(PARAMS, FLOAT)
+    near = ranges_with(s1=0.3)
+    static = governor.govern(PARAMS.max_speed, 0.0, near, d, FLOAT).v
+    assert static > governor.govern(PARAMS.max_speed, 0.0, near, d, FLOAT, passive=True).v
+    c = ReactiveController()
+    c.setpos(Pose(0.0, 0.0, 0.0))
+    c.step(percept(Pose(0.0, 0.0, 0.0), 0.0, near))
+    c.setgoal(Pose(3.0, 0.0))
+    assert c.step(percept(Pose(0.0, 0.0, 0.0), 0.1, near)).v == static
+    with pytest.raises(InvalidArgument, match=r"^a controller needs at least one behaviour$"):
+        ReactiveController(behaviours=())
+    with pytest.raises(InvalidArgument, match=r"^behaviour names must be unique, got \['avoid', 'avoid'\]$"):
+        ReactiveController(behaviours=(AVOID, AVOID))
