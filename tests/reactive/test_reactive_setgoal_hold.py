@@ -87,5 +87,5 @@ def test_a_new_controller_has_no_goals_is_at_goal_and_inits_with_the_derived_con
 
     probe = Behaviour("probe", init, lambda state, inputs, d, ops: (state, idle_proposal(ops)))
     c = ReactiveController(behaviours=(*DEFAULT_BEHAVIOURS, probe))
-    assert c.goals == () and c.getstat() is Status.GOAL
+    assert c.goals == () and c.getstat() is Status.GOAL and c.last_decision is None
     assert seen and all(d == derive(PARAMS, FLOAT) for d in seen)
