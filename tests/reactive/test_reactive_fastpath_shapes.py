@@ -40,7 +40,8 @@ def _compiled(before: Any, after: Any) -> bool:
 
 
 @pytest.mark.parametrize(("before", "after"), [(Box(0.0), Box(1.0)), (Pair(0.0), Pair(2.0)), ((0.0,), (3.0,)),
-                                               (Box(None), Box(None)), (Pair(Box(0.0)), Pair(Box(1.0)))])
+                                               (Box(None), Box(None)), (Pair(Box(0.0)), Pair(Box(1.0))),
+                                               (Box((0.0, Pair(1.0))), Box((2.0, Pair(3.0))))])
 def test_same_shape_keeps_the_fast_path(before: Any, after: Any) -> None:
     """A step that keeps every type and every None is traced."""
     assert _compiled(before, after)
