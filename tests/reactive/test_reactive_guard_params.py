@@ -5,6 +5,8 @@ from __future__ import annotations
 import tomllib
 from pathlib import Path
 
+from test_reactive_guard import Reckless, _percept
+
 import ark
 from ark.arbiter import governor
 from ark.arbiter.guard import Guarded, GuardedFactory
@@ -19,31 +21,19 @@ _TOML["motion"]["max_speed"] = _TOML["motion"]["max_reverse_speed"] = 0.1
 SLOW = from_mapping(_TOML, "slow robot")
 
 
-class Recording:
-    """Proposes a fixed command and remembers the percept it was given."""
+class Recording(Reckless):
+    """Proposes a fixed command, remembers the percepts it was given, reports a pose of its own."""
 
     def __init__(self, command: Command) -> None:
-        self.command = command
+        super().__init__(command)
         self.seen: list[Percept] = []
 
     def step(self, percept: Percept) -> Command:
         self.seen.append(percept)
-        return self.command
-
-    def setpos(self, pose: Pose) -> None: ...
+        return super().step(percept)
 
     def getpos(self) -> Pose:
         return Pose(1.0, 2.0, 3.0)
-
-    def setgoal(self, goals: object) -> None: ...
-
-    def getstat(self) -> Status:
-        return Status.MOVING
-
-
-def _percept(front: float) -> Percept:
-    ranges = tuple(front if i == 0 else 5.0 for i in range(P.sonar_count))
-    return Percept(ranges, P.sonar_bearings, Pose(0.0, 0.0, 0.0), 0.3, 0.0, 0.0)
 
 
 def _governed(params: RobotParams, front: float, passive: bool) -> Command:
