@@ -143,3 +143,11 @@ def test_trace_and_or_not_fold_constants() -> None:
     ops = TraceOps()
     assert ops.not_(True) is False and ops.not_(False) is True and ops.not_(a).code == "t0"
     assert ops.lines == ["t0 = (not a0)"]
+
+
+def test_trace_arguments_must_be_numbers_tuples_dataclasses_or_none() -> None:
+    """Any other argument refuses the trace, naming its type."""
+    from ark.arbiter.fastpath import _placeholders, compile_transition
+    assert compile_transition(lambda s, ops: 1.0, ("text",)) is None
+    with pytest.raises(TraceError, match=r"^cannot trace a str argument$"):
+        _placeholders("text", "p0", TraceOps(), [], [0])
