@@ -151,3 +151,34 @@ def test_trace_arguments_must_be_numbers_tuples_dataclasses_or_none() -> None:
     assert compile_transition(lambda s, ops: 1.0, ("text",)) is None
     with pytest.raises(TraceError, match=r"^cannot trace a str argument$"):
         _placeholders("text", "p0", TraceOps(), [], [0])
+
+
+def test_behaviours_start_idle_with_their_stated_initial_values() -> None:
+    """Avoid starts IDLE turning left (+1) since 0; escape starts IDLE at the origin, turning left, no duration."""
+    from ark.behaviours.avoid import AVOID, AvoidMode, AvoidState
+    from ark.behaviours.common import derive
+    from ark.behaviours.escape import ESCAPE, EscapeMode, EscapeState
+    from ark.params import load
+    from ark.verify.ops import FLOAT
+    d = derive(load(), FLOAT)
+    assert AVOID.init(d, FLOAT) == AvoidState(AvoidMode.IDLE, 1.0, 0.0)
+    assert ESCAPE.init(d, FLOAT) == EscapeState(EscapeMode.IDLE, 0.0, 0.0, 0.0, 1.0, 0.0)
+
+
+def test_progress_rule_unlatches_without_a_goal_and_never_fires_without_one() -> None:
+    """progress.step: with no goal the window resets (a latched BLOCKED clears) and the rule does not fire,
+    however long the window or however boxed in."""
+    from ark.arbiter.progress import ProgressState, step
+    from ark.behaviours.common import derive
+    from ark.params import load
+    from ark.verify.ops import FLOAT
+    params = load()
+    d = derive(params, FLOAT)
+    latched = ProgressState(1.0, 0.0, 0.0, True)
+    late = params.blocked_window + 1.0
+    out = step(latched, dist=1.0, stamp=late, has_goal=False, goal_changed=False, escape_started=False,
+               no_room=True, d=d, ops=FLOAT)
+    assert out == ProgressState(1.0, late, 0.0, False)
+    fired = step(ProgressState(1.0, 0.0, 0.0, False), dist=1.0, stamp=late, has_goal=True, goal_changed=False,
+                 escape_started=False, no_room=False, d=d, ops=FLOAT)
+    assert fired.blocked is True
