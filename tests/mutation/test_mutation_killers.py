@@ -1,0 +1,184 @@
+"""Tests that kill mutants the real mutation tool (``make mutate``) found alive in the proved code."""
+
+from __future__ import annotations
+
+import pytest
+
+from ark import ReactiveController
+from ark.arbiter.fastpath import TraceError, TraceOps, _Node
+
+
+def test_getpos_before_any_percept_is_the_origin_facing_east() -> None:
+    """CTL-2: with no percept and no SETPOS, GETPOS reports exactly the origin at heading 0."""
+    pose = ReactiveController().getpos()
+    assert (pose.x, pose.y, pose.theta) == (0.0, 0.0, 0.0)
+
+
+def test_traced_value_refuses_python_branches_and_equality() -> None:
+    """A placeholder raises TraceError, naming the ops to use, on bool() and ==, like a z3 term."""
+    ops = TraceOps()
+    node = ops.add(ops.const(1.0), _Node("a0"))
+    assert ops.lines == ["t0 = (1.0 + a0)"]
+    with pytest.raises(TraceError, match=r"^a traced value cannot drive a Python branch; use ops.ite / ops.select$"):
+        bool(node)
+    with pytest.raises(TraceError, match=r"^compare traced values with ops.eq$"):
+        _ = node == node
+
+
+def test_trace_max_n_folds_left_and_ite_bool_picks_or_emits() -> None:
+    """The tracer's max_n is a left fold of max (constants folded); ite_bool is ite on booleans."""
+    ops = TraceOps()
+    assert ops.max_n([1.0, 3.0, 2.0]) == 3.0
+    out = ops.max_n([_Node("a0"), 2.0, _Node("a1")])
+    assert ops.lines == ["t0 = (a0 if a0 >= 2.0 else 2.0)", "t1 = (t0 if t0 >= a1 else a1)"]
+    assert isinstance(out, _Node) and out.code == "t1"
+    assert ops.ite_bool(True, _Node("a2"), False).code == "a2"
+    assert ops.ite_bool(False, _Node("a2"), False) is False
+    picked = ops.ite_bool(_Node("a3"), True, _Node("a4"))
+    assert ops.lines[-1] == "t2 = (True if a3 else a4)" and picked.code == "t2"
+
+
+def test_away_turns_to_the_roomier_forward_side() -> None:
+    """avoid.away: +1 (left) when the nearest forward-left range is at least the nearest forward-right one."""
+    from ark.behaviours.avoid import away
+    from ark.behaviours.common import derive
+    from ark.params import load
+    from ark.verify.ops import FLOAT
+    d = derive(load(), FLOAT)
+    left, right = d.forward_left[0], d.forward_right[0]
+
+    def ranges(near: dict[int, float]) -> tuple[float, ...]:
+        return tuple(near.get(i, 5.0) for i in range(len(d.bearings)))
+    assert away(ranges({right: 0.3}), d, FLOAT) == 1.0
+    assert away(ranges({left: 0.3}), d, FLOAT) == -1.0
+    assert away(ranges({left: 0.3, right: 0.3}), d, FLOAT) == 1.0
+
+
+def test_idle_proposal_wants_no_control_and_commands_a_stop() -> None:
+    """common.idle_proposal: inactive, v = omega = 0, in the interpretation's own types."""
+    from ark.behaviours.common import Proposal, idle_proposal
+    from ark.verify.ops import FLOAT
+    p = idle_proposal(FLOAT)
+    assert p == Proposal(False, 0.0, 0.0) and p.active is False
+    assert type(p.v) is float and type(p.omega) is float
+
+
+def test_progress_window_opens_at_the_stamp_with_nothing_counted() -> None:
+    """progress.init: ref 0, start at the stamp, no escapes, not blocked (the controller resets it at once)."""
+    from ark.arbiter.progress import ProgressState, init
+    from ark.verify.ops import FLOAT
+    assert init(3.5, FLOAT) == ProgressState(0.0, 3.5, 0.0, False)
+    assert init(3.5, FLOAT).blocked is False
+
+
+_BINARY = ["add", "sub", "mul", "lt", "le", "gt", "ge", "eq", "min", "max"]
+_UNARY = ["neg", "abs", "not_", "sqrt"]
+
+
+def test_trace_ops_fold_constants_and_generate_code_like_float() -> None:
+    """Every tracer op on constants folds to FLOAT's result; on placeholders its generated line computes it."""
+    import random
+
+    from ark.arbiter.fastpath import compile_transition
+    from ark.verify.ops import FLOAT
+    rng = random.Random(2)
+    values = [0.0, -0.0, 1.0, -2.5, 1e-300, *(rng.uniform(-3, 3) for _ in range(6))]
+    for a in values:
+        for b in [*values, a]:
+            for name in _BINARY:
+                assert getattr(TraceOps(), name)(a, b) == getattr(FLOAT, name)(a, b), (name, a, b)
+                traced = compile_transition(lambda x, y, ops, n=name: getattr(ops, n)(x, y), (a, b))
+                assert traced is not None and traced(a, b) == getattr(FLOAT, name)(a, b), (name, a, b)
+        for name in _UNARY:
+            arg = abs(a) if name == "sqrt" else a
+            assert getattr(TraceOps(), name)(arg) == getattr(FLOAT, name)(arg), (name, arg)
+            traced = compile_transition(lambda x, ops, n=name: getattr(ops, n)(x), (arg,))
+            assert traced is not None and traced(arg) == getattr(FLOAT, name)(arg), (name, arg)
+        assert TraceOps().div_const(a, 4.0) == FLOAT.div_const(a, 4.0)
+        div = compile_transition(lambda x, ops: ops.div_const(x, 4.0), (a,))
+        assert div is not None and div(a) == FLOAT.div_const(a, 4.0)
+    assert TraceOps().sqrt(-1e-18) == 0.0 and TraceOps().sqrt(4.0) == 2.0
+    assert compile_transition(lambda x, ops: ops.sqrt(x), (1.0,))(-1e-18) == 0.0  # type: ignore[misc]
+
+
+def test_trace_results_may_hold_constants_and_none_but_nothing_else() -> None:
+    """Results rebuild placeholders, numbers, bools and None; any other value refuses the trace, by name."""
+    from ark.arbiter.fastpath import _rebuild, compile_transition
+    both = compile_transition(lambda x, ops: (ops.add(x, 1.0), 2.0, True, None), (1.0,))
+    assert both is not None and both(0.5) == (1.5, 2.0, True, None)
+    assert compile_transition(lambda x, ops: "text", (1.0,)) is None
+    with pytest.raises(TraceError, match=r"^cannot rebuild a str result$"):
+        _rebuild("text", TraceOps())
+
+
+def test_trace_select_picks_a_constant_branch_and_joins_traced_ones() -> None:
+    """select: a constant condition runs one thunk; a traced one traces both and joins them leaf by leaf, and
+    branches of different shapes (or pick_max's values and payloads of different lengths) refuse the trace."""
+    from ark.arbiter.fastpath import compile_transition
+    ops = TraceOps()
+    assert ops.select(True, lambda: 1.0, lambda: 2.0) == 1.0 and ops.select(False, lambda: 1.0, lambda: 2.0) == 2.0
+    joined = compile_transition(lambda x, ops: ops.select(ops.gt(x, 0.0), lambda: (1.0, x), lambda: (2.0, 3.0)),
+                                (1.0,))
+    assert joined is not None and joined(5.0) == (1.0, 5.0) and joined(-1.0) == (2.0, 3.0)
+    ragged = compile_transition(lambda x, ops: ops.select(ops.gt(x, 0.0), lambda: (1.0, 2.0), lambda: (3.0,)),
+                                (1.0,))
+    assert ragged is None
+    assert compile_transition(lambda x, ops: ops.pick_max([x, x, x], [1.0, 2.0]), (1.0,)) is None
+    picked = compile_transition(lambda x, y, ops: ops.pick_max([x, y], [1.0, 2.0]), (1.0, 1.0))
+    assert picked is not None and picked(1.0, 3.0) == 2.0 and picked(3.0, 3.0) == 1.0
+
+
+def test_trace_and_or_not_fold_constants() -> None:
+    """and_/or_/not_: constants fold (a false one decides and_, a true one or_), one traced operand is passed
+    through, several are joined in one line."""
+    a, b = _Node("a0"), _Node("a1")
+    for name, unit, zero in (("and_", True, False), ("or_", False, True)):
+        ops = TraceOps()
+        op = getattr(ops, name)
+        assert op(unit, unit) is unit and op(unit, zero) is zero and op(zero, a) is zero and op() is unit
+        assert op(unit, a) is a and ops.lines == []
+        joined = op(a, unit, b)
+        word = name.rstrip("_")
+        assert ops.lines == [f"t0 = (a0 {word} a1)"] and joined.code == "t0"
+    ops = TraceOps()
+    assert ops.not_(True) is False and ops.not_(False) is True and ops.not_(a).code == "t0"
+    assert ops.lines == ["t0 = (not a0)"]
+
+
+def test_trace_arguments_must_be_numbers_tuples_dataclasses_or_none() -> None:
+    """Any other argument refuses the trace, naming its type."""
+    from ark.arbiter.fastpath import _placeholders, compile_transition
+    assert compile_transition(lambda s, ops: 1.0, ("text",)) is None
+    with pytest.raises(TraceError, match=r"^cannot trace a str argument$"):
+        _placeholders("text", "p0", TraceOps(), [], [0])
+
+
+def test_behaviours_start_idle_with_their_stated_initial_values() -> None:
+    """Avoid starts IDLE turning left (+1) since 0; escape starts IDLE at the origin, turning left, no duration."""
+    from ark.behaviours.avoid import AVOID, AvoidMode, AvoidState
+    from ark.behaviours.common import derive
+    from ark.behaviours.escape import ESCAPE, EscapeMode, EscapeState
+    from ark.params import load
+    from ark.verify.ops import FLOAT
+    d = derive(load(), FLOAT)
+    assert AVOID.init(d, FLOAT) == AvoidState(AvoidMode.IDLE, 1.0, 0.0)
+    assert ESCAPE.init(d, FLOAT) == EscapeState(EscapeMode.IDLE, 0.0, 0.0, 0.0, 1.0, 0.0)
+
+
+def test_progress_rule_unlatches_without_a_goal_and_never_fires_without_one() -> None:
+    """progress.step: with no goal the window resets (a latched BLOCKED clears) and the rule does not fire,
+    however long the window or however boxed in."""
+    from ark.arbiter.progress import ProgressState, step
+    from ark.behaviours.common import derive
+    from ark.params import load
+    from ark.verify.ops import FLOAT
+    params = load()
+    d = derive(params, FLOAT)
+    latched = ProgressState(1.0, 0.0, 0.0, True)
+    late = params.blocked_window + 1.0
+    out = step(latched, dist=1.0, stamp=late, has_goal=False, goal_changed=False, escape_started=False,
+               no_room=True, d=d, ops=FLOAT)
+    assert out == ProgressState(1.0, late, 0.0, False)
+    fired = step(ProgressState(1.0, 0.0, 0.0, False), dist=1.0, stamp=late, has_goal=True, goal_changed=False,
+                 escape_started=False, no_room=False, d=d, ops=FLOAT)
+    assert fired.blocked is True
