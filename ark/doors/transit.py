@@ -12,7 +12,8 @@ planner): ``m`` its midpoint, ``u`` the unit vector along it, ``n`` its normal, 
 distance: a robot that enters the zone at top speed can still stop before its front sonar reads
 ``avoid_distance`` of the door.
 
-Modes (an explicit state machine), active only in a zone and with a goal not yet reached:
+Modes (an explicit state machine), active only in a zone and with a goal not yet reached that is no nearer
+than the door's line (``dist >= n``: it may lie beyond the door; a goal in the room beside it is not a crossing):
 
 * ``IDLE``: outside every zone (or no goal): inactive, move drives.
 * ``WAITING``: the nearest front-sonar range ``f`` (``|bearing| <= front_half_angle``) is below the wait

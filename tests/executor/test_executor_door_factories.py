@@ -85,7 +85,9 @@ def _reference(state: DoorState[float], inputs: Inputs[float, bool], geometry: t
     zone = None
     for g in geometry:
         along, normal = door_frame(g, inputs.x, inputs.y, FLOAT)
-        if abs(along) <= g.half_width and normal <= g.zone_depth:
+        # a zone counts only for a goal no nearer than the door's line (one that may lie beyond the door)
+        if abs(along) <= g.half_width and normal <= g.zone_depth and inputs.goal_dx ** 2 + inputs.goal_dy ** 2 >= \
+                normal ** 2:
             zone = (g, normal)
             break
     goal_far = inputs.goal_dx ** 2 + inputs.goal_dy ** 2 > P.goal_tolerance ** 2
