@@ -142,14 +142,19 @@ def _avoid_queries() -> list[Query]:
     ]
 
 
-def _goal_first_queries() -> list[Query]:
-    s = fresh("gf")
-    p, d, ops = s.p, s.d, s.ops
+def _on_executor_list(tag: str) -> tuple[Symbolic, Any, Any, list[common.Behaviour], list[str], tuple[Any, ...],
+                                        list[Any]]:
+    """Fresh symbols, ranges and inputs, the executor's list with its names, and symbolic states for it."""
+    s = fresh(tag)
     ranges = s.ranges()
-    inputs = s.inputs(ranges)
-    listed = executor_behaviours()
-    names = [b.name for b in listed]
-    states, ok = states_for(s, listed, "gf")
+    listed = list(executor_behaviours())
+    states, ok = states_for(s, listed, tag)
+    return s, ranges, s.inputs(ranges), listed, [b.name for b in listed], states, ok
+
+
+def _goal_first_queries() -> list[Query]:
+    s, ranges, inputs, listed, names, states, ok = _on_executor_list("gf")
+    p, d, ops = s.p, s.d, s.ops
     at, m_at = names.index("goal_first"), names.index("move")
     _, prop = listed[at].step(states[at], inputs, d, ops)
     _, moved = listed[m_at].step(states[at], inputs, d, ops)  # move's transition from goal first's own state
@@ -276,13 +281,8 @@ def _door_speed(p: Any) -> Fraction:
 
 
 def _door_hold_queries() -> list[Query]:
-    s = fresh("hold")
+    s, ranges, inputs, listed, names, states, ok = _on_executor_list("hold")
     p, d, ops = s.p, s.d, s.ops
-    ranges = s.ranges()
-    inputs = s.inputs(ranges)
-    listed = executor_behaviours()
-    names = [b.name for b in listed]
-    states, ok = states_for(s, listed, "hold")
     at = names.index("door_hold")
     new, prop = listed[at].step(states[at], inputs, d, ops)
     _, arb = arbiter.arbitrate(listed, states, inputs, d, ops)
