@@ -181,10 +181,13 @@ class Abstraction:
     def _progress(self, n: int, escapes: int, blocked: bool, level: int, started: bool, boxed: bool, dn: int,
                   drop: int) -> tuple[int, int, bool, int]:
         eps, dt = self.eps, self.dt
-        ref = level * eps - eps / 2 if level > 0 else 0.0
+        # representatives at the top of their bands (a level L holds refs in ((L-1) eps, L eps]): a drop of one
+        # level from the top of a band to the top of the next is exactly progress_epsilon, the least progress
+        # the rule counts, so every drop the concrete rule can make is one the model makes
+        ref = level * eps
         state = progress.ProgressState(ref, 0.0, float(escapes), blocked)
         stamp = min(n + dn, self.k) * dt
-        dist = (level - drop) * eps - eps / 2 if drop else ref
+        dist = (level - drop) * eps if drop else ref
         very_near = (self.p.sonar_min_range + self.p.escape_distance) / 2
         ranges = (very_near if boxed else self.p.sonar_max_range,) * self.p.sonar_count
         out = progress.step(state, dist=max(dist, 0.0), stamp=stamp, has_goal=True, goal_changed=False,

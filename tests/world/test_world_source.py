@@ -135,8 +135,8 @@ def _changed(item: Item, salt: int) -> Item:
         return dataclasses.replace(flipped, state="open" if item.state != "open" else "closed") if isinstance(
             item, Door
         ) else flipped
-    if isinstance(item, Cylinder):
-        return dataclasses.replace(item, radius=item.radius / 2)
+    if isinstance(item, Cylinder):  # halved, unless that underflows to 0 (a subnormal radius): then doubled
+        return dataclasses.replace(item, radius=item.radius / 2 if item.radius / 2 > 0 else item.radius * 2)
     if isinstance(item, Landmark):
         return dataclasses.replace(item, kind=f"k{salt}")
     assert isinstance(item, Region)
