@@ -26,6 +26,7 @@ $(BIN)/python:
 
 $(RUNTIME): pyproject.toml | $(BIN)/python
 	@echo "== installing ark and its runtime dependencies into $(VENV)"
+	$(BIN)/python -m pip install --no-compile 'setuptools>=77' wheel  # the build backend, also in an older .venv
 	$(PIP) -e .
 	touch $@
 
