@@ -327,8 +327,14 @@ def _door_hold_queries() -> list[Query]:
         Query.valid(f"door hold active => the executor's list ({' > '.join(names)}) gives escape's command or door "
                     "hold's (it wins over avoid)", [*s.hyps, *ok, prop.active],
                     z3.Or(arb.winner == escape_i, arb.winner == at)),
-        Query.valid("door hold waiting and winning => the executor's command has no forward speed, governed or not",
-                    [*s.hyps, *ok, prop.active, filled, arb.winner == at], z3.And(arb.v == 0, arb.governed.v == 0)),
+        Query.valid("door hold waiting and winning => the executor's arbitrated command has no forward speed",
+                    [*s.hyps, *ok, prop.active, filled, arb.winner == at], arb.v == 0),
+        # with the one above, by congruence (equals replaced by equals): the governed command has none either.
+        # Proved on the governed term with the arbitrated speed replaced by 0, not on the whole list at once,
+        # which takes z3 some 15 s
+        Query.valid("... and so the governed command has none: the executor's governed speed with the arbitrated "
+                    "speed replaced by 0 is 0", [*s.hyps, *ok], z3.substitute(arb.governed.v, (arb.v, z3.RealVal(0)))
+                    == 0),
     ]
 
 

@@ -163,6 +163,8 @@ def run(args: argparse.Namespace) -> int:
         if proving is not None:
             proving.cancel()
         return 1
+    if not args.maps_only:
+        compile_kernels()  # on the core the maps leave free, while the proofs go on
     if proving is not None:
         _step(2, steps, "discharge the proof obligations (ark prove --check-report, begun beside the maps)")
         if proving.show() != 0:
@@ -177,6 +179,29 @@ def run(args: argparse.Namespace) -> int:
     status = run_demo(args.out / "task")
     _step(steps, steps, "the paper's task on the industrial bay: go and point the camera at dial 3")
     return max(status, acquire.show())
+
+
+def compile_kernels() -> None:
+    """Compile (or load from numba's cache) the jitted kernels both tasks run, in this process.
+
+    The demo calls it while the proofs run, before it forks the dial-3 task, so the task inherits the compiled
+    code: on a fresh checkout each task would otherwise compile its own copy of the planner's kernels (some
+    15 s of CPU), side by side. Small plans of the tasks' own types compile the same specialisations.
+    """
+    import numpy as np
+
+    import ark
+    from ark.executor.acquire_demo import ACQUIRE_LANDMARK, ACQUIRE_MAP, ACQUIRE_START
+    from ark.executor.demo import DEMO_MAP
+    from ark.params import load
+    from ark.planner.acquire import plan_acquire
+    from ark.sim.sonar import SonarRing
+    from ark.world.parser import load_world
+
+    ark.plan(load_world(DEMO_MAP), "RoboticsLab", "Jenkin", metric="clearance", resolution=0.2)
+    plan_acquire(load_world(ACQUIRE_MAP), ACQUIRE_START, ACQUIRE_LANDMARK, metric="clearance", resolution=0.4)
+    SonarRing(load()).true_ranges(0.0, 0.0, 0.0, np.zeros((1, 4)), np.zeros((1, 3)), np.zeros(1, dtype=np.int64),
+                                  np.zeros(1, dtype=np.int64))
 
 
 def _acquire_task(out_dir: Path) -> int:
