@@ -105,7 +105,7 @@ def _lattice(rng: np.random.Generator, rows: int, cols: int, headings: int) -> A
     free = np.ascontiguousarray(np.broadcast_to(free_cells, (headings, rows, cols)).copy())
     weight = np.ones((rows, cols)) + rng.integers(0, 3, (rows, cols)).astype(np.float64)
     step_cost = np.hypot(vectors[:, 0], vectors[:, 1]).astype(np.float64)
-    return lat.LatticeSpec(free, weight, step_cost, 0.5, vectors, swept, swept_n)
+    return lat.LatticeSpec.from_free(free, weight, step_cost, 0.5, vectors, swept, swept_n)
 
 
 def _checker_parts() -> list[Part]:
@@ -180,7 +180,7 @@ def _model_holds(cert: Any, lat: Any) -> str:
     edges = []
     for s in range(n):
         k, cell = divmod(s, hw)
-        if not free[k if free.shape[0] > 1 else 0, cell // W, cell % W]:
+        if not C._bit(free, k if free.shape[0] > 1 else 0, cell // W, cell % W):  # the checker's own bit reading
             continue
         for m in range(3):
             k2, r2, c2, cost = C._step(free, swept, swept_n, weight, step_cost, turn, vectors, k, cell // W,

@@ -53,8 +53,8 @@ __all__ = ["Endpoint", "PlanResult", "plan"]
 Endpoint = str | Pose | Sequence[float]
 IntArray = npt.NDArray[np.int64]
 
-# Per cell, besides the search's tables: occupancy and free space (1 + 1), region cost, weight and the
-# heuristic (8 each), resampling and rasterising temporaries (about 24).
+# Per cell, besides the search's tables: occupancy (1), free space as bits (1/8 a plane: counted as 1), region
+# cost, weight and the heuristic (8 each), resampling and rasterising temporaries (about 24).
 GRID_BYTES_PER_CELL = 1 + 1 + 8 + 8 + 8 + 24
 
 
@@ -293,12 +293,11 @@ def plan(
         return endpoint("start-outside-map", "start", None)
     if goal_cell is None:
         return endpoint("goal-outside-map", "goal", None)
-    free = grid.free
-    free_start = np.array([s for s in starts.tolist() if free[state_parts(s, shape)]], dtype=np.int64)
+    free_start = np.array([s for s in starts.tolist() if grid.state_free(*state_parts(s, shape))], dtype=np.int64)
     if len(free_start) == 0:
         return endpoint("start-in-collision", "start", start_cell)
     goal_heads = range(K) if goal_k < 0 else (goal_k,)
-    if not any(grid.free[k, goal_cell[0], goal_cell[1]] for k in goal_heads):
+    if not any(grid.state_free(k, goal_cell[0], goal_cell[1]) for k in goal_heads):
         return endpoint("goal-in-collision", "goal", goal_cell)
     starts = free_start
     lattice = build_lattice(

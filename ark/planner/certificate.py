@@ -95,24 +95,31 @@ CONDITIONS = {
 
 
 @numba.njit(cache=True, inline="always")
-def _fwd(free: BoolArray, swept: IntArray, swept_n: IntArray, k: int, r: int, c: int) -> bool:  # pragma: no cover
+def _bit(free: ByteArray, fk: int, r: int, c: int) -> bool:  # pragma: no cover
+    """The checker's reading of the packed free space: bit ``c & 7`` of byte ``c >> 3`` of row r, plane fk."""
+    return bool((free[fk, r, c >> 3] >> (c & 7)) & 1)
+
+
+@numba.njit(cache=True, inline="always")
+def _fwd(free: ByteArray, swept: IntArray, swept_n: IntArray, k: int, r: int, c: int) -> bool:  # pragma: no cover
     """The checker's own forward-move rule: the state and every cell the move sweeps are free for heading k
-    (``free`` is (K, H, W), or (1, H, W) when shared by every heading); off the grid is blocked."""
-    Kf, H, W = free.shape
+    (``free`` is (K, H, bytes) bits, or (1, H, bytes) when shared by every heading); off the grid is blocked
+    (the bits past the last column are 0, so bounding columns by the bytes' width is exact)."""
+    Kf, H, B = free.shape
     fk = k if Kf > 1 else 0
-    if not free[fk, r, c]:
+    if not _bit(free, fk, r, c):
         return False
     for j in range(swept_n[k]):
         rr = r + swept[k, j, 1]
         cc = c + swept[k, j, 0]
-        if not (0 <= rr < H and 0 <= cc < W) or not free[fk, rr, cc]:
+        if not (0 <= rr < H and 0 <= cc < 8 * B) or not _bit(free, fk, rr, cc):
             return False
     return True
 
 
 @numba.njit(cache=True, inline="always")
 def _step(  # pragma: no cover
-    free: BoolArray,
+    free: ByteArray,
     swept: IntArray,
     swept_n: IntArray,
     weight: FloatArray,
@@ -132,7 +139,7 @@ def _step(  # pragma: no cover
     Kf = free.shape[0]
     if i < 2:
         k2 = (k + 1 if k + 1 < K else 0) if i == 0 else (k - 1 if k > 0 else K - 1)
-        return k2, r, c, (turn_cost if free[k2 if Kf > 1 else 0, r, c] else -1.0)
+        return k2, r, c, (turn_cost if _bit(free, k2 if Kf > 1 else 0, r, c) else -1.0)
     r2 = r + vectors[k, 1]
     c2 = c + vectors[k, 0]
     if not _fwd(free, swept, swept_n, k, r, c):
@@ -143,7 +150,7 @@ def _step(  # pragma: no cover
 
 @numba.njit(cache=True)
 def _move_cost(  # pragma: no cover
-    free: BoolArray,
+    free: ByteArray,
     swept: IntArray,
     swept_n: IntArray,
     weight: FloatArray,
@@ -155,12 +162,13 @@ def _move_cost(  # pragma: no cover
 ) -> float:
     """The cost of the move from state a to state b, or -1.0 when it is not a legal move."""
     K = vectors.shape[0]
-    Kf, H, W = free.shape
+    Kf = free.shape[0]
+    H, W = weight.shape
     HW = H * W
     if not (0 <= a < K * HW and 0 <= b < K * HW):
         return -1.0
     ka, ra, ca = a // HW, (a % HW) // W, a % W
-    if not free[ka if Kf > 1 else 0, ra, ca]:
+    if not _bit(free, ka if Kf > 1 else 0, ra, ca):
         return -1.0
     for i in range(3):
         k2, r2, c2, cost = _step(free, swept, swept_n, weight, step_cost, turn_cost, vectors, ka, ra, ca, i)
@@ -171,7 +179,7 @@ def _move_cost(  # pragma: no cover
 
 @numba.njit(cache=True, nogil=True)
 def _path_costs(  # pragma: no cover
-    free: BoolArray,
+    free: ByteArray,
     swept: IntArray,
     swept_n: IntArray,
     weight: FloatArray,
@@ -189,13 +197,13 @@ def _path_costs(  # pragma: no cover
 
 @numba.njit(cache=True, nogil=True)
 def _inconsistent(  # pragma: no cover
-    free: BoolArray, swept: IntArray, swept_n: IntArray, weight: FloatArray, step_cost: FloatArray,
+    free: ByteArray, swept: IntArray, swept_n: IntArray, weight: FloatArray, step_cost: FloatArray,
     vectors: IntArray, h: FloatArray, tol: float,
 ) -> int:
     """The first state whose legal forward move breaks h(u) <= c + h(v), or -1. Moves with h(u) <= h(v) hold
     whatever their cost (costs are >= 0), so only the others have their legality looked up."""
     K = vectors.shape[0]
-    _, H, W = free.shape
+    H, W = weight.shape
     for r in range(H):
         for c in range(W):
             hu = h[r, c]
@@ -262,14 +270,14 @@ def _cover_turns(vectors: IntArray, k: int, dx: int, dy: int) -> int:  # pragma:
 
 @numba.njit(cache=True)
 def _bound(  # pragma: no cover
-    free: BoolArray, swept: IntArray, swept_n: IntArray, weight: FloatArray, step_cost: FloatArray,
+    free: ByteArray, swept: IntArray, swept_n: IntArray, weight: FloatArray, step_cost: FloatArray,
     turn_cost: float, vectors: IntArray, h: FloatArray, goal_mask: ByteArray, goal_cell: int, r: int, c: int,
     out: FloatArray,
 ) -> None:
     """The heading-aware bound h(., c) of the module docstring, for every heading at cell (r, c) (``goal_cell``
     the single goal cell, or -1 when there are several: then the turn count T is left out)."""
     K = vectors.shape[0]
-    W = free.shape[2]
+    W = weight.shape[1]
     v = r * W + c
     if (goal_mask[v >> 3] >> (v & 7)) & 1:  # a goal cell
         out[:] = 0.0
@@ -297,7 +305,7 @@ def _bound(  # pragma: no cover
 
 @numba.njit(cache=True, nogil=True)
 def _check_labels(  # pragma: no cover
-    free: BoolArray,
+    free: ByteArray,
     swept: IntArray,
     swept_n: IntArray,
     weight: FloatArray,
@@ -324,7 +332,8 @@ def _check_labels(  # pragma: no cover
     such state has a labelled, legal, tight predecessor.
     """
     K = vectors.shape[0]
-    Kf, H, W = free.shape
+    Kf = free.shape[0]
+    H, W = weight.shape
     HW = H * W
     cellslot = np.full(HW, -1, dtype=np.int32)
     code, pos = _index(states, K, HW, cellslot, on)
@@ -371,7 +380,7 @@ def _check_labels(  # pragma: no cover
         cell = s - k * HW
         r = cell // W
         c = cell - r * W
-        if not free[k if Kf > 1 else 0, r, c] and on[1]:
+        if not _bit(free, k if Kf > 1 else 0, r, c) and on[1]:
             return 1, s
         if not start_flag[pos[i]]:
             needed += 1
@@ -381,7 +390,7 @@ def _check_labels(  # pragma: no cover
                 k2 = (k + 1 if k + 1 < K else 0) if m == 0 else (k - 1 if k > 0 else K - 1)
                 r2 = r
                 c2 = c
-                if not free[k2 if Kf > 1 else 0, r, c]:
+                if not _bit(free, k2 if Kf > 1 else 0, r, c):
                     continue
                 cost = turn_cost
             else:
@@ -421,7 +430,7 @@ def _check_labels(  # pragma: no cover
 
 @numba.njit(cache=True, nogil=True)
 def _check_closed(  # pragma: no cover
-    free: BoolArray,
+    free: ByteArray,
     swept: IntArray,
     swept_n: IntArray,
     weight: FloatArray,
@@ -437,7 +446,8 @@ def _check_closed(  # pragma: no cover
     """Conditions 8-10 and 20 over the reached set (``on`` as for :func:`_check_labels`; ``goals`` sorted, and
     ``goal_mask`` a bit per cell holding one)."""
     K = vectors.shape[0]
-    Kf, H, W = free.shape
+    Kf = free.shape[0]
+    H, W = weight.shape
     HW = H * W
     cellslot = np.full(HW, -1, dtype=np.int32)
     code, pos = _index(reached, K, HW, cellslot, on)
@@ -458,7 +468,7 @@ def _check_closed(  # pragma: no cover
         cell = s - k * HW
         r = cell // W
         c = cell - r * W
-        if not free[k if Kf > 1 else 0, r, c] and on[8]:
+        if not _bit(free, k if Kf > 1 else 0, r, c) and on[8]:
             return 8, s
         if (goal_mask[cell >> 3] >> (cell & 7)) & 1 and on[10]:
             i = np.searchsorted(goals, s)
@@ -539,8 +549,8 @@ def _as_states(states: BoolArray | IntArray) -> IntArray:
     return np.ascontiguousarray(arr, dtype=np.int64)
 
 
-def _args(lat: LatticeSpec) -> tuple[BoolArray, IntArray, IntArray, FloatArray, FloatArray, float, IntArray]:
-    free = np.ascontiguousarray(lat.free)
+def _args(lat: LatticeSpec) -> tuple[ByteArray, IntArray, IntArray, FloatArray, FloatArray, float, IntArray]:
+    free = np.ascontiguousarray(lat.free_bits)
     return free, lat.swept, lat.swept_n, lat.weight, lat.step_cost, float(lat.turn_cost), lat.vectors
 
 
@@ -670,8 +680,8 @@ def check(cert: Certificate, lattice: LatticeSpec, *, without: frozenset[int] = 
     on[list(without)] = False
     n = lattice.n_states
     hw = lattice.shape[0] * lattice.shape[1]
-    free = lattice.is_free()
     if cert.kind == "endpoint":
+        free = lattice.is_free()
         r, c = cert.cell
         rows, cols = lattice.shape
         if not (0 <= r < rows and 0 <= c < cols):

@@ -37,7 +37,7 @@ from scipy import ndimage
 
 from ark.errors import InvalidArgument
 from ark.params import load as load_params
-from ark.planner.lattice import HEADING_COUNTS, heading_angles
+from ark.planner.lattice import HEADING_COUNTS, ByteArray, heading_angles, pack_mask, unpack_mask
 from ark.world.model import Cylinder, Point, Wall, World
 from ark.world.raster import OccupancyRaster
 from ark.world.rosmap import FilterMask
@@ -254,15 +254,16 @@ def _distance_field(occupied: BoolArray, res: float) -> FloatArray:
 class Grid:
     """A rasterised map ready to search (see the module docstring for every rule).
 
-    ``occupied`` and ``dist`` are (rows, cols); ``free`` is (K, rows, cols) (a read-only view of
-    ``free_cells`` when free space does not depend on heading); ``free_cells`` is (1, rows, cols) in that case
-    and ``free`` itself otherwise; ``region_cost`` is the forward cost multiplier per cell (regions, unknown
-    doors and speed masks); ``origin`` is the (x, y) of cell (0, 0)'s centre. ``dist`` is computed on first use
-    (only the ``clearance`` metric reads it).
+    ``occupied`` and ``dist`` are (rows, cols); ``free_bits`` is the free space as bits (a bit a state, as
+    :func:`~ark.planner.lattice.pack_mask` packs it: the lattice and its kernels read it in place), one plane
+    (1, rows, bytes) when free space does not depend on heading, else one per heading; ``free_cells`` unpacks
+    it and ``free`` is that as (K, rows, cols) (a read-only view when one plane is shared); ``region_cost`` is
+    the forward cost multiplier per cell (regions, unknown doors and speed masks); ``origin`` is the (x, y) of
+    cell (0, 0)'s centre. ``dist`` is computed on first use (only the ``clearance`` metric reads it).
     """
 
     occupied: BoolArray
-    free_cells: BoolArray
+    free_bits: ByteArray
     region_cost: FloatArray
     resolution: float
     origin: Point
@@ -287,11 +288,23 @@ class Grid:
         return self.headings * self.shape[0] * self.shape[1]
 
     @property
+    def free_cells(self) -> BoolArray:
+        """``free_bits`` unpacked: (1, rows, cols), or (K, rows, cols) when free space depends on heading (a new
+        array, a byte a state)."""
+        return unpack_mask(self.free_bits, self.shape[1])
+
+    @property
     def free(self) -> BoolArray:
-        """``free[k, r, c]``: the footprint fits at cell (r, c) with heading k."""
-        if self.free_cells.shape[0] == self.headings:
-            return self.free_cells
-        return np.broadcast_to(self.free_cells, (self.headings, *self.shape))
+        """``free[k, r, c]``: the footprint fits at cell (r, c) with heading k (unpacked: a new array)."""
+        free = self.free_cells
+        if free.shape[0] == self.headings:
+            return free
+        return np.broadcast_to(free, (self.headings, *self.shape))
+
+    def state_free(self, k: int, row: int, col: int) -> bool:
+        """Whether the footprint fits at cell (row, col) with heading k (read from the bits, nothing unpacked)."""
+        plane = k if self.free_bits.shape[0] > 1 else 0
+        return bool((int(self.free_bits[plane, row, col >> 3]) >> (col & 7)) & 1)
 
     @cached_property
     def dist(self) -> FloatArray:
@@ -317,7 +330,8 @@ class Grid:
         _mark_segment(touched, self.origin, self.resolution, p, q)
         if self.cell_of(*p) is None or self.cell_of(*q) is None:
             return False
-        return bool(self.free[:, touched].all())
+        rows, cols = np.nonzero(touched)
+        return bool(((self.free_bits[:, rows, cols >> 3] >> (cols & 7).astype(np.uint8)) & 1).all())
 
     @classmethod
     def from_world(
@@ -420,7 +434,7 @@ class Grid:
         kernels = footprint_kernels(footprint, margin, res, headings)
         return cls(
             occupied=occupied,
-            free_cells=_free_space(occupied, kernels, outside=True),
+            free_bits=pack_mask(_free_space(occupied, kernels, outside=True)),
             region_cost=cost,
             resolution=float(res),
             origin=(float(origin[0]), float(origin[1])),
@@ -493,11 +507,11 @@ class Grid:
         if not added.any():
             return self
         occupied = self.occupied | added
-        if self.free_cells.shape[0] == 1:
-            free = self.free_cells & ~_blocked(added, self.kernels[0], outside=False)[None]
+        if self.free_bits.shape[0] == 1:
+            blocked = pack_mask(_blocked(added, self.kernels[0], outside=False))[None]
         else:
-            free = np.stack([self.free_cells[k] & ~_blocked(added, kern, False) for k, kern in enumerate(self.kernels)])
-        return replace(self, occupied=occupied, free_cells=free)
+            blocked = pack_mask(np.stack([_blocked(added, kern, False) for kern in self.kernels]))
+        return replace(self, occupied=occupied, free_bits=self.free_bits & ~blocked)
 
     def with_obstacle(self, obstacle: Wall | Cylinder) -> Grid:
         """A new grid with ``obstacle`` added permanently; only the obstacle is rasterised.

@@ -104,10 +104,11 @@ class LabelCertificate:
 
 def _forward(lat: LatticeSpec) -> BoolArray:
     """Forward legality, derived here: the state free and free for its heading at every swept offset."""
-    K, H, W = lat.free.shape
-    ok = lat.free.copy()
+    free = lat.free
+    K, H, W = free.shape
+    ok = free.copy()
     for k in range(K):
-        plane = np.pad(lat.free[k], 3, constant_values=False)
+        plane = np.pad(free[k], 3, constant_values=False)
         for j in range(int(lat.swept_n[k])):
             dx, dy = int(lat.swept[k, j, 0]), int(lat.swept[k, j, 1])
             ok[k] &= plane[3 + dy : 3 + dy + H, 3 + dx : 3 + dx + W]
@@ -116,7 +117,7 @@ def _forward(lat: LatticeSpec) -> BoolArray:
 
 def _field_max(lat: LatticeSpec) -> FloatArray:
     """The largest field value a forward move sweeps, derived here (cells off the grid count as +inf)."""
-    K, H, W = lat.free.shape
+    K, (H, W) = lat.free_bits.shape[0], lat.shape
     out = np.full((K, H, W), -np.inf)
     if lat.bottleneck is None:
         return out
@@ -231,15 +232,15 @@ def _check(  # pragma: no cover
 def objective(problem: LabelProblem, cert: LabelCertificate, path: IntArray) -> float | None:
     """The objective of ``path`` under ``cert``'s mode (None when a step is not a legal allowed move)."""
     lat = _lattice(problem, cert)
-    fwd, fmax = _forward(lat), _field_max(lat)
-    _K, H, W = lat.free.shape
+    fwd, fmax, free = _forward(lat), _field_max(lat), lat.free
+    H, W = lat.shape
     tol = 1e-9 * max(1.0, cert.limit) if np.isfinite(cert.limit) else 0.0
     a, x = 0.0, 0.0
     for s, t in zip(path[:-1].tolist(), path[1:].tolist(), strict=True):
         k, rem = divmod(int(s), H * W)
         r, c = divmod(rem, W)
         for m in range(3):
-            legal, k2, r2, c2, step, w, f = _move(lat.free, fwd, lat.weight, fmax, lat.step_cost,
+            legal, k2, r2, c2, step, w, f = _move(free, fwd, lat.weight, fmax, lat.step_cost,
                                                   float(lat.turn_cost), lat.vectors, problem.length, k, r, c, m)
             if legal and (k2 * H + r2) * W + c2 == t:
                 allowed, a, x = _extend(cert.mode, a, x, step, w, f, bool(problem.fix[k2, r2, c2]), cert.limit, tol)
@@ -289,8 +290,8 @@ def _check_one(problem: LabelProblem, cert: LabelCertificate) -> Verdict:
 def check(cert: LabelCertificate, problem: LabelProblem) -> Verdict:
     """Verify ``cert`` against ``problem`` independently of the search (see the module docstring)."""
     if cert.kind == "endpoint":
-        n = problem.lattice.n_states
-        if any(0 <= int(s) < n and problem.lattice.free.ravel()[int(s)] for s in problem.starts):
+        n, free = problem.lattice.n_states, problem.lattice.free.ravel()
+        if any(0 <= int(s) < n and free[int(s)] for s in problem.starts):
             return Verdict(False, "a start state is free")
         return Verdict(True, "every start state is outside the map or in collision")
     if cert.first is not None:

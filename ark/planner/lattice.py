@@ -29,10 +29,12 @@ __all__ = [
     "heading_angles",
     "move_vectors",
     "nearest_heading",
+    "pack_mask",
     "state_index",
     "state_parts",
     "swept_max",
     "swept_offsets",
+    "unpack_mask",
 ]
 
 HEADING_COUNTS = (4, 8, 16)
@@ -44,6 +46,19 @@ _KNIGHTS = ((2, 1), (1, 2), (-1, 2), (-2, 1), (-2, -1), (-1, -2), (1, -2), (2, -
 IntArray = npt.NDArray[np.int64]
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
+ByteArray = npt.NDArray[np.uint8]
+
+
+def pack_mask(mask: BoolArray) -> ByteArray:
+    """A boolean mask as bits along its last axis: cell c is bit ``c & 7`` of byte ``c >> 3``; the bits past the
+    last column are 0 (so a reader may bound-check against eight times the byte count)."""
+    return np.packbits(np.asarray(mask, dtype=bool), axis=-1, bitorder="little")
+
+
+def unpack_mask(bits: ByteArray, cols: int) -> BoolArray:
+    """Inverse of :func:`pack_mask` for a mask ``cols`` wide (a new array, a byte a cell)."""
+    out: BoolArray = np.unpackbits(bits, axis=-1, count=cols, bitorder="little").view(np.bool_)
+    return out
 
 
 def move_vectors(headings: int) -> IntArray:
@@ -163,16 +178,17 @@ def state_parts(state: int, shape: tuple[int, int]) -> tuple[int, int, int]:
 class LatticeSpec:
     """The weighted lattice as arrays (states are ``(k * H + row) * W + col``).
 
-    - ``free[k, r, c]``: the footprint fits at cell (r, c) with heading k; ``free`` may instead be
-      (1, rows, cols), the same free space at every heading (a circular footprint): see :meth:`is_free`.
-    - A forward move from (k, r, c) to (k, r + dy, c + dx) is legal when every swept cell is free for k; it
-      costs ``step_cost[k] * (weight[r, c] + weight[r + dy, c + dx]) / 2``.
+    - ``free_bits``: which states the footprint fits, as :func:`pack_mask` bits along the columns (a bit a
+      state: the search and the checker read it in place). It is (K, rows, bytes), or (1, rows, bytes) when
+      every heading shares the same free space (a circular footprint). :attr:`free` unpacks it.
+    - ``weight`` (rows, cols): a forward move from (k, r, c) to (k, r + dy, c + dx) is legal when every swept
+      cell is free for k; it costs ``step_cost[k] * (weight[r, c] + weight[r + dy, c + dx]) / 2``.
     - A rotation (k -> k +- 1 mod K) is legal when both states are free; it costs ``turn_cost``.
     - ``bottleneck`` (uncertainty metric only): a per-cell value whose maximum over every cell a path's
       centre visits is minimised before the additive cost.
     """
 
-    free: BoolArray
+    free_bits: ByteArray
     weight: FloatArray
     step_cost: FloatArray
     turn_cost: float
@@ -180,6 +196,23 @@ class LatticeSpec:
     swept: IntArray
     swept_n: IntArray
     bottleneck: FloatArray | None = None
+
+    @classmethod
+    def from_free(
+        cls,
+        free: BoolArray,
+        weight: FloatArray,
+        step_cost: FloatArray,
+        turn_cost: float,
+        vectors: IntArray,
+        swept: IntArray,
+        swept_n: IntArray,
+        bottleneck: FloatArray | None = None,
+    ) -> LatticeSpec:
+        """The lattice of a boolean free space ``free`` (K, rows, cols) or (1, rows, cols), packed to bits."""
+        if free.ndim != 3 or free.shape[1:] != weight.shape:
+            raise InvalidArgument(f"free space {free.shape} does not match the weights {weight.shape}")
+        return cls(pack_mask(free), weight, step_cost, turn_cost, vectors, swept, swept_n, bottleneck)
 
     @property
     def headings(self) -> int:
@@ -189,29 +222,37 @@ class LatticeSpec:
     @property
     def shape(self) -> tuple[int, int]:
         """(rows, cols) of the grid."""
-        return int(self.free.shape[1]), int(self.free.shape[2])
+        return int(self.weight.shape[0]), int(self.weight.shape[1])
 
     @property
     def n_states(self) -> int:
         """K * rows * cols."""
         return self.headings * self.shape[0] * self.shape[1]
 
+    @property
+    def free(self) -> BoolArray:
+        """``free_bits`` unpacked: (K or 1, rows, cols) booleans (a new array, a byte a state)."""
+        return unpack_mask(self.free_bits, self.shape[1])
+
     def is_free(self) -> BoolArray:
-        """``free`` as (K, rows, cols) (a read-only view when it is shared by every heading)."""
-        if self.free.shape[0] == self.headings:
-            return self.free
-        return np.broadcast_to(self.free, (self.headings, *self.shape))
+        """:attr:`free` as (K, rows, cols) (a read-only view when one plane is shared by every heading)."""
+        free = self.free
+        if free.shape[0] == self.headings:
+            return free
+        return np.broadcast_to(free, (self.headings, *self.shape))
 
     def per_heading(self) -> LatticeSpec:
-        """This lattice with ``free`` as a contiguous (K, rows, cols) array, for kernels that index every heading."""
-        if self.free.shape[0] == self.headings:
+        """This lattice with a plane of ``free_bits`` per heading, for kernels that index every heading."""
+        if self.free_bits.shape[0] == self.headings:
             return self
-        return replace(self, free=np.ascontiguousarray(self.is_free()))
+        planes = np.broadcast_to(self.free_bits, (self.headings, *self.free_bits.shape[1:]))
+        return replace(self, free_bits=np.ascontiguousarray(planes))
 
     def restricted(self, limit: float, *, strict: bool) -> LatticeSpec:
         """The sub-lattice whose cells have ``bottleneck < limit`` (strict) or ``<= limit``, as a plain lattice."""
         if self.bottleneck is None:
             raise InvalidArgument("restricted() needs a lattice with a bottleneck field")
         keep = self.bottleneck < limit if strict else self.bottleneck <= limit
-        free = np.ascontiguousarray(self.free & keep[None, :, :])
-        return LatticeSpec(free, self.weight, self.step_cost, self.turn_cost, self.vectors, self.swept, self.swept_n)
+        free_bits = np.ascontiguousarray(self.free_bits & pack_mask(keep)[None, :, :])
+        return LatticeSpec(free_bits, self.weight, self.step_cost, self.turn_cost, self.vectors, self.swept,
+                           self.swept_n)

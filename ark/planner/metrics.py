@@ -112,7 +112,7 @@ def build_lattice(
     vecs = move_vectors(K)
     swept, swept_n = swept_offsets(K)
     if metric == "steps":
-        return LatticeSpec(grid.free_cells, np.ones(grid.shape), np.ones(K), 1.0, vecs, swept, swept_n)
+        return LatticeSpec(grid.free_bits, np.ones(grid.shape), np.ones(K), 1.0, vecs, swept, swept_n)
     if turn_cost is None:
         turn_cost = grid.robot_radius * 2 * math.pi / K
     if not (math.isfinite(turn_cost) and turn_cost > 0):
@@ -130,4 +130,4 @@ def build_lattice(
             raise InvalidArgument("the uncertainty-bound metric needs the start cell")
         bottleneck = uncertainty_field(grid, start_cell, fix_range)
     weight = np.ascontiguousarray(weight)
-    return LatticeSpec(grid.free_cells, weight, step, float(turn_cost), vecs, swept, swept_n, bottleneck)
+    return LatticeSpec(grid.free_bits, weight, step, float(turn_cost), vecs, swept, swept_n, bottleneck)

@@ -82,18 +82,25 @@ H2_OPEN, H2_FINAL, H2_DONE = 0, 1, 2
 
 
 @numba.njit(cache=True, inline="always")
+def _is_free(free: ByteArray, fk: int, r: int, c: int) -> bool:  # pragma: no cover
+    """Bit c of row r of plane fk of the packed free space (see :func:`~ark.planner.lattice.pack_mask`)."""
+    return bool((free[fk, r, c >> 3] >> (c & 7)) & 1)
+
+
+@numba.njit(cache=True, inline="always")
 def _legal(  # pragma: no cover
-    free: BoolArray, kf: int, swept: IntArray, swept_n: IntArray, k: int, r: int, c: int
+    free: ByteArray, kf: int, swept: IntArray, swept_n: IntArray, k: int, r: int, c: int
 ) -> bool:
-    """The forward move out of (k, r, c) is legal: the state and every swept cell free for heading k."""
-    _, H, W = free.shape
+    """The forward move out of (k, r, c) is legal: the state and every swept cell free for heading k (the bits
+    past the last column are 0, so bounding columns by the bytes' width is exact)."""
+    _, H, B = free.shape
     fk = k * kf
-    if not free[fk, r, c]:
+    if not _is_free(free, fk, r, c):
         return False
     for j in range(swept_n[k]):
         r2 = r + swept[k, j, 1]
         c2 = c + swept[k, j, 0]
-        if r2 < 0 or r2 >= H or c2 < 0 or c2 >= W or not free[fk, r2, c2]:
+        if r2 < 0 or r2 >= H or c2 < 0 or c2 >= 8 * B or not _is_free(free, fk, r2, c2):
             return False
     return True
 
@@ -190,7 +197,7 @@ def _h2(h: FloatArray, hstate: CodeArray, floor: float, lam: float, sr: int, sc:
 
 @numba.njit(cache=True, nogil=True)
 def _cell_heuristic(  # pragma: no cover
-    free: BoolArray,
+    free: ByteArray,
     swept: IntArray,
     swept_n: IntArray,
     weight: FloatArray,
@@ -227,7 +234,7 @@ def _cell_heuristic(  # pragma: no cover
     """
     K = vectors.shape[0]
     kf = 1 if free.shape[0] > 1 else 0
-    _, H, W = free.shape
+    H, W = weight.shape
     sr = start_cell // W
     sc = start_cell - sr * W
     n = ctr[0]
@@ -328,7 +335,7 @@ def _sector(vectors: IntArray, angles: FloatArray, dx: int, dy: int) -> int:  # 
 
 @numba.njit(cache=True)
 def _turn_bound(  # pragma: no cover
-    free: BoolArray,
+    free: ByteArray,
     kf: int,
     swept: IntArray,
     swept_n: IntArray,
@@ -352,7 +359,7 @@ def _turn_bound(  # pragma: no cover
     at cell (r, c) (see the module docstring; ``turns[k, sector]`` is T, and ``goal_cell`` -1 leaves it out).
     Returns whether every ``h2`` it read was exact (settled), so that ``out`` never changes with F."""
     K = vectors.shape[0]
-    W = free.shape[2]
+    W = weight.shape[1]
     sr = start_cell // W
     sc = start_cell - sr * W
     exact: bool = hstate[r * W + c] != H2_OPEN
@@ -419,7 +426,7 @@ def turns_to_cover(headings: int) -> IntArray:
 
 @numba.njit(cache=True, nogil=True)
 def _search(  # pragma: no cover
-    free: BoolArray,
+    free: ByteArray,
     swept: IntArray,
     swept_n: IntArray,
     weight: FloatArray,
@@ -474,7 +481,7 @@ def _search(  # pragma: no cover
     """
     K = vectors.shape[0]
     kf = 1 if free.shape[0] > 1 else 0
-    _, H, W = free.shape
+    H, W = weight.shape
     HW = H * W
     n = ctr[0]
     used = ctr[1]
@@ -545,7 +552,7 @@ def _search(  # pragma: no cover
                 code = FROM_START
             elif m < 2:  # rotations: m 0 turns to k - 1 (reached "from k + 1", code 1), m 1 to k + 1 (code 0)
                 k2 = (k - 1 if k > 0 else K - 1) if m == 0 else (k + 1 if k + 1 < K else 0)
-                if not free[k2 * kf, r, c]:
+                if not _is_free(free, k2 * kf, r, c):
                     continue
                 cell2 = r * W + c
                 code = 1 - m
@@ -728,7 +735,7 @@ def _run(lattice: LatticeSpec, starts: IntArray, goals: IntArray, mode: int) -> 
 
     def extend_h2() -> None:
         nonlocal h2k, h2s
-        while _cell_heuristic(lattice.free, lattice.swept, lattice.swept_n, lattice.weight, lattice.step_cost,
+        while _cell_heuristic(lattice.free_bits, lattice.swept, lattice.swept_n, lattice.weight, lattice.step_cost,
                               lattice.vectors, gcells, start_cell, lam, slack, hcell, hstate, h2k, h2s, h2ctr,
                               bound_at) == NEED_ROOM:
             h2k, h2s = _grown(h2k, GROWTH * len(h2k) // 2), _grown(h2s, GROWTH * len(h2s) // 2)
@@ -750,7 +757,7 @@ def _run(lattice: LatticeSpec, starts: IntArray, goals: IntArray, mode: int) -> 
     ctr = np.zeros(5, dtype=np.int64)
     while True:
         goal = _search(
-            lattice.free, lattice.swept, lattice.swept_n, lattice.weight, cellval, lattice.step_cost,
+            lattice.free_bits, lattice.swept, lattice.swept_n, lattice.weight, cellval, lattice.step_cost,
             float(lattice.turn_cost), lattice.vectors, starts, gmask, gcells, gheads, mode, hcell, hstate, hf, hi,
             angles, turns, cellslot, tie_scale, scell, sgen, sdist, sh, spred, sflag, hk, hs, ctr,
         )

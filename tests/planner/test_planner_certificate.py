@@ -14,7 +14,7 @@ from planner_worlds import two_rooms
 
 import ark
 from ark.planner.certificate import Certificate, check
-from ark.planner.lattice import state_parts
+from ark.planner.lattice import pack_mask, state_parts
 
 
 def _dense(result: ark.PlanResult) -> ark.PlanResult:
@@ -84,7 +84,7 @@ def test_plan_9_dropped_edge_is_rejected(optimal: ark.PlanResult) -> None:
     k, r, c = state_parts(int(optimal.certificate.path[6]), lat.shape)
     free = lat.is_free().copy()
     free[k, r, c] = False
-    assert not check(optimal.certificate, dataclasses.replace(lat, free=free)).ok
+    assert not check(optimal.certificate, dataclasses.replace(lat, free_bits=pack_mask(free))).ok
 
 
 def test_plan_9_path_through_occupied_cell_is_rejected(optimal: ark.PlanResult) -> None:

@@ -56,8 +56,8 @@ def test_plan_15_plot_and_export_recheck(tmp_path: Path) -> None:
     assert data["free"].ndim == 3 and data["free"].shape[0] == int(data["headings"]) == 8
     assert data["vectors"].shape == (8, 2) and float(data["resolution"]) == pytest.approx(0.05)
     assert data["origin"] == pytest.approx([0.025, 0.025])
-    lattice = LatticeSpec(data["free"], data["weight"], data["step_cost"], float(data["turn_cost"]), data["vectors"],
-                          data["swept"], data["swept_n"])
+    lattice = LatticeSpec.from_free(data["free"], data["weight"], data["step_cost"], float(data["turn_cost"]),
+                                    data["vectors"], data["swept"], data["swept_n"])
     total = path_cost(lattice, data["states"])  # the checker's own move rules on the exported lattice
     assert total is not None
     assert total > 20

@@ -37,8 +37,8 @@ def _open_lattice(K: int, H: int, W: int, seed: int) -> LatticeSpec:
     free = (rng.random((H, W)) < 0.85)[None]
     vecs = move_vectors(K)
     swept, swept_n = swept_offsets(K)
-    return LatticeSpec(np.ascontiguousarray(free), np.ones((H, W)), np.hypot(vecs[:, 0], vecs[:, 1]) * 0.05, 0.04,
-                       vecs, swept, swept_n)
+    step = np.hypot(vecs[:, 0], vecs[:, 1]) * 0.05
+    return LatticeSpec.from_free(np.ascontiguousarray(free), np.ones((H, W)), step, 0.04, vecs, swept, swept_n)
 
 
 @pytest.mark.parametrize(("K", "seed"), [(16, 1), (16, 2), (8, 3)])

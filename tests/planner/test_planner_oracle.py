@@ -41,14 +41,14 @@ def problems(draw: st.DrawFn) -> tuple[LatticeSpec, np.ndarray, int, int]:
         turn = float(draw(st.sampled_from([0.01, 0.05, 0.3])))
     u = np.round(rng.random((H, W)) * 4) / 2  # few distinct values: bottleneck ties
     swept, swept_n = swept_offsets(K)
-    lattice = LatticeSpec(np.ascontiguousarray(free), weight, step, turn, move_vectors(K), swept, swept_n, u)
     start_cell = draw(st.integers(0, H * W - 1))
     any_start = draw(st.booleans())
     heads = range(K) if any_start else [draw(st.integers(0, K - 1))]
     starts = np.array([k * H * W + start_cell for k in heads if free[k].reshape(-1)[start_cell]], dtype=np.int64)
     if len(starts) == 0:
         starts = np.array([k * H * W + start_cell for k in heads][:1], dtype=np.int64)
-        lattice.free.reshape(-1)[starts] = True
+        free.reshape(-1)[starts] = True
+    lattice = LatticeSpec.from_free(np.ascontiguousarray(free), weight, step, turn, move_vectors(K), swept, swept_n, u)
     goal_cell = draw(st.integers(0, H * W - 1))
     goal_k = draw(st.integers(-1, K - 1))
     return lattice, starts, goal_cell, goal_k

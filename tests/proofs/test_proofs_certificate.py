@@ -17,7 +17,7 @@ def _spec(free_cells: np.ndarray, weight: np.ndarray, headings: int) -> lattice.
     swept, swept_n = lattice.swept_offsets(headings)
     free = np.ascontiguousarray(np.broadcast_to(free_cells, (headings, *free_cells.shape)).copy())
     step = np.hypot(vectors[:, 0], vectors[:, 1]).astype(np.float64)
-    return lattice.LatticeSpec(free, weight, step, 0.5, vectors, swept, swept_n)
+    return lattice.LatticeSpec.from_free(free, weight, step, 0.5, vectors, swept, swept_n)
 
 
 def _oracle(lat: lattice.LatticeSpec, start: int, goal_cell: int) -> float:
