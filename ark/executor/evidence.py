@@ -61,7 +61,7 @@ def predicted_ranges(grid: Grid, pose: Pose, bearings: Sequence[float], params: 
     outside = (rows < 0) | (rows >= nrows) | (cols < 0) | (cols >= ncols)
     hit = outside.copy()
     inside = ~outside
-    hit[inside] = grid.occupied[rows[inside], cols[inside]]
+    hit[inside] = grid.occupied_at(rows[inside], cols[inside])
     first = np.where(hit.any(axis=-1), hit.argmax(axis=-1), len(steps))  # (beams, rays): first hit step
     dist = np.where(first < len(steps), steps[np.minimum(first, len(steps) - 1)] - res / 2, np.inf)
     nearest = dist.min(axis=1) - params.radius

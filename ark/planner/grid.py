@@ -254,15 +254,16 @@ def _distance_field(occupied: BoolArray, res: float) -> FloatArray:
 class Grid:
     """A rasterised map ready to search (see the module docstring for every rule).
 
-    ``occupied`` and ``dist`` are (rows, cols); ``free_bits`` is the free space as bits (a bit a state, as
-    :func:`~ark.planner.lattice.pack_mask` packs it: the lattice and its kernels read it in place), one plane
+    ``occupied_bits`` is the occupancy as bits (a bit a cell, as :func:`~ark.planner.lattice.pack_mask` packs
+    it; ``occupied`` unpacks it to (rows, cols)); ``dist`` is (rows, cols); ``free_bits`` is the free space as
+    bits (a bit a state: the lattice and its kernels read it in place), one plane
     (1, rows, bytes) when free space does not depend on heading, else one per heading; ``free_cells`` unpacks
     it and ``free`` is that as (K, rows, cols) (a read-only view when one plane is shared); ``region_cost`` is
     the forward cost multiplier per cell (regions, unknown doors and speed masks); ``origin`` is the (x, y) of
     cell (0, 0)'s centre. ``dist`` is computed on first use (only the ``clearance`` metric reads it).
     """
 
-    occupied: BoolArray
+    occupied_bits: ByteArray
     free_bits: ByteArray
     region_cost: FloatArray
     resolution: float
@@ -280,7 +281,7 @@ class Grid:
     @property
     def shape(self) -> tuple[int, int]:
         """(rows, cols)."""
-        return int(self.occupied.shape[0]), int(self.occupied.shape[1])
+        return int(self.region_cost.shape[0]), int(self.region_cost.shape[1])
 
     @property
     def n_states(self) -> int:
@@ -300,6 +301,16 @@ class Grid:
         if free.shape[0] == self.headings:
             return free
         return np.broadcast_to(free, (self.headings, *self.shape))
+
+    @property
+    def occupied(self) -> BoolArray:
+        """``occupied_bits`` unpacked: (rows, cols), True where the map is occupied (a new array)."""
+        return unpack_mask(self.occupied_bits, self.shape[1])
+
+    def occupied_at(self, rows: npt.NDArray[np.int64], cols: npt.NDArray[np.int64]) -> BoolArray:
+        """Whether each cell (rows[i], cols[i]) (all on the grid) is occupied, read from the bits."""
+        out: BoolArray = ((self.occupied_bits[rows, cols >> 3] >> (cols & 7).astype(np.uint8)) & 1).astype(bool)
+        return out
 
     def state_free(self, k: int, row: int, col: int) -> bool:
         """Whether the footprint fits at cell (row, col) with heading k (read from the bits, nothing unpacked)."""
@@ -433,7 +444,7 @@ class Grid:
             radius = max(math.hypot(float(x), float(y)) for x, y in footprint)
         kernels = footprint_kernels(footprint, margin, res, headings)
         return cls(
-            occupied=occupied,
+            occupied_bits=pack_mask(occupied),
             free_bits=pack_mask(_free_space(occupied, kernels, outside=True)),
             region_cost=cost,
             resolution=float(res),
@@ -503,15 +514,16 @@ class Grid:
 
     def _with_occupied(self, added: BoolArray) -> Grid:
         """A new grid with the cells ``added`` occupied; free space shrinks by their footprint dilation."""
-        added = added & ~self.occupied
+        before = self.occupied
+        added = added & ~before
         if not added.any():
             return self
-        occupied = self.occupied | added
+        occupied = before | added
         if self.free_bits.shape[0] == 1:
             blocked = pack_mask(_blocked(added, self.kernels[0], outside=False))[None]
         else:
             blocked = pack_mask(np.stack([_blocked(added, kern, False) for kern in self.kernels]))
-        return replace(self, occupied=occupied, free_bits=self.free_bits & ~blocked)
+        return replace(self, occupied_bits=pack_mask(occupied), free_bits=self.free_bits & ~blocked)
 
     def with_obstacle(self, obstacle: Wall | Cylinder) -> Grid:
         """A new grid with ``obstacle`` added permanently; only the obstacle is rasterised.
@@ -519,7 +531,7 @@ class Grid:
         Free space shrinks by the footprint-dilated new cells only; the distance field is recomputed on first
         use (one exact transform), region costs are kept.
         """
-        added = np.zeros_like(self.occupied)
+        added = np.zeros(self.shape, dtype=bool)
         _mark_obstacle(added, self.origin, self.resolution, obstacle)
         grid = self._with_occupied(added)
         if grid is self:

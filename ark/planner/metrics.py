@@ -80,10 +80,11 @@ def fix_cells(grid: Grid, fix_range: float | None = None) -> BoolArray:
     """Cells from which some landmark is within ``fix_range`` metres with line of sight."""
     reach_m = load_params().sonar_max_range if fix_range is None else fix_range
     out = np.zeros(grid.shape, dtype=bool)
+    occupied = grid.occupied
     for x, y in grid.landmarks:
         lc = (x - grid.origin[0]) / grid.resolution
         lr = (y - grid.origin[1]) / grid.resolution
-        _visible_from(grid.occupied, float(lr), float(lc), float(reach_m / grid.resolution), out)
+        _visible_from(occupied, float(lr), float(lc), float(reach_m / grid.resolution), out)
     return out
 
 
