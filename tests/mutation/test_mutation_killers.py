@@ -182,3 +182,18 @@ def test_progress_rule_unlatches_without_a_goal_and_never_fires_without_one() ->
     fired = step(ProgressState(1.0, 0.0, 0.0, False), dist=1.0, stamp=late, has_goal=True, goal_changed=False,
                  escape_started=False, no_room=False, d=d, ops=FLOAT)
     assert fired.blocked is True
+
+
+def test_first_in_corridor_needs_a_goal() -> None:
+    """goal_first.first_in_corridor is False without a goal, whatever the goal offsets hold."""
+    from ark.behaviours.common import Inputs, derive
+    from ark.behaviours.goal_first import first_in_corridor
+    from ark.params import load
+    from ark.verify.ops import FLOAT
+
+    p = load()
+    d = derive(p, FLOAT)
+    ranges = (p.sonar_max_range,) * p.sonar_count
+    with_goal = Inputs(ranges, 0.0, 0.0, 0.0, 1.0, 0.5, 0.0, 0.0, 0.0, True, False)
+    assert first_in_corridor(with_goal, d, FLOAT)
+    assert not first_in_corridor(with_goal._replace(has_goal=False), d, FLOAT)
