@@ -197,3 +197,56 @@ def test_first_in_corridor_needs_a_goal() -> None:
     with_goal = Inputs(ranges, 0.0, 0.0, 0.0, 1.0, 0.5, 0.0, 0.0, 0.0, True, False)
     assert first_in_corridor(with_goal, d, FLOAT)
     assert not first_in_corridor(with_goal._replace(has_goal=False), d, FLOAT)
+
+
+@pytest.mark.parametrize("degrees", [(-20.0, 100.0, 220.0), (20.0, 140.0, 260.0)])
+def test_avoid_on_a_ring_with_no_forward_sonar_on_one_side(degrees: tuple[float, float, float]) -> None:
+    """A ring with no forward sonar on one side (a user's variant robot): avoid takes that side's room as the
+    sonars' full range and steps without error, turning towards the open side."""
+    import math
+
+    from ark.behaviours import avoid
+    from ark.behaviours.common import Inputs, derive
+    from ark.params import load
+    from ark.verify.ops import FLOAT
+
+    p = load()
+    p = p.replace(sonar_count=3, sonar_bearings=tuple(math.atan2(math.sin(math.radians(a)), math.cos(math.radians(a)))
+                                                      for a in degrees))
+    d = derive(p, FLOAT)
+    assert (not d.forward_left) != (not d.forward_right)  # exactly one side has none
+    near = p.avoid_distance / 2
+    inputs = Inputs((near,) * 3, 0.0, 0.0, 0.0, 1.0, 2.0, 0.0, 0.0, 0.0, True, False)
+    _, proposal = avoid.step(avoid.init(d, FLOAT), inputs, d, FLOAT)
+    assert proposal.active and proposal.v == 0.0
+    assert (proposal.omega > 0) == (not d.forward_left)  # the empty side reads max range: the open one
+
+
+def test_arbitrate_refuses_states_not_matching_the_behaviours() -> None:
+    """arbitrate pairs behaviours with their states strictly: one state too few is an error, not a silent drop."""
+    from ark.arbiter.arbiter import DEFAULT_BEHAVIOURS, arbitrate, initial_states
+    from ark.behaviours.common import Inputs, derive
+    from ark.params import load
+    from ark.verify.ops import FLOAT
+
+    p = load()
+    d = derive(p, FLOAT)
+    states = initial_states(DEFAULT_BEHAVIOURS, d, FLOAT)
+    inputs = Inputs((p.sonar_max_range,) * p.sonar_count, 0.0, 0.0, 0.0, 1.0, 2.0, 0.0, 0.0, 0.0, True, False)
+    arbitrate(DEFAULT_BEHAVIOURS, states, inputs, d, FLOAT)
+    with pytest.raises(ValueError, match="zip"):
+        arbitrate(DEFAULT_BEHAVIOURS, states[:-1], inputs, d, FLOAT)
+
+
+def test_move_reached_needs_a_goal() -> None:
+    """move.reached is False without a goal, even with the goal offsets at zero."""
+    from ark.behaviours import move
+    from ark.behaviours.common import Inputs, derive
+    from ark.params import load
+    from ark.verify.ops import FLOAT
+
+    p = load()
+    d = derive(p, FLOAT)
+    here = Inputs((p.sonar_max_range,) * p.sonar_count, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, True, False)
+    assert move.reached(here, d, FLOAT)
+    assert not move.reached(here._replace(has_goal=False), d, FLOAT)
