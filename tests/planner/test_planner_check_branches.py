@@ -64,6 +64,16 @@ def test_a_goal_endpoint_with_a_heading_needs_only_that_heading_blocked() -> Non
     lat2 = _lattice(_free((2, 1, 3)))
     assert check(_endpoint("goal", (1, 3), goal_k=2), lat2) == BLOCKED
     assert check(_endpoint("goal", (1, 3), goal_k=0), lat2) == HAS_FREE
+    last = _lattice(_free((K - 1, 1, 3)))  # only the last heading blocked: any heading (-1) is still free
+    assert check(_endpoint("goal", (1, 3)), last) == HAS_FREE
+
+
+def test_a_start_endpoint_ignores_the_goal_heading() -> None:
+    """A start endpoint is judged by its start states even when the certificate names a goal heading."""
+    r, c = 2, 3
+    lat = _lattice(_free((0, r, c)))
+    assert check(_endpoint("start", (r, c), [state_index(1, r, c - 1, SHAPE)], goal_k=0), lat) == ELSEWHERE
+    assert check(_endpoint("start", (r, c), [state_index(1, r, c, SHAPE)], goal_k=0), lat) == START_FREE
 
 
 def test_a_start_endpoint_is_judged_by_its_own_start_states() -> None:
