@@ -338,6 +338,14 @@ def _door_hold_queries() -> list[Query]:
     ]
 
 
+def _front_half(bearings: Sequence[float], backwards: bool) -> list[int]:
+    """The sonars whose transducer faces the direction of travel (less than 90 degrees off it), derived here
+    from the ring alone: each such beam starts on the rim inside the swept corridor's band, so a reading at or
+    below the minimum range may be an obstacle in the corridor."""
+    travel = math.pi if backwards else 0.0
+    return [i for i, b in enumerate(bearings) if math.cos(b - travel) > 1e-12]
+
+
 def _blanking_queries() -> list[Query]:
     """A reading at or below the minimum range counts as no room in every corridor bound."""
     queries = []
@@ -349,9 +357,11 @@ def _blanking_queries() -> list[Query]:
         side = "behind" if backwards else "ahead"
         free = common.free_distance(ranges, terms, d, ops)
         v, w, u = s.real("blk_v"), s.real("blk_w"), s.real("blk_u")
-        blanked = z3.Or(*[ranges[t.index] <= d.blanking for t in terms])
+        # the sonars that count are derived here, not taken from the code's own corridor terms
+        facing = _front_half(s.p.sonar_bearings, backwards)
+        blanked = z3.Or(*[ranges[i] <= d.blanking for i in facing])
         queries.append(Query.valid(
-            f"a corridor sonar ({side}: {', '.join(str(t.index) for t in terms)}) at or below the minimum range "
+            f"a sonar facing the travel ({side}: {', '.join(map(str, facing))}) at or below the minimum range "
             f"=> free distance {side} 0", [*s.hyps, blanked], free == 0))
         limit = d.max_reverse_speed if backwards else d.max_speed
         for passive in (False, True):

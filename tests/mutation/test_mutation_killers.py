@@ -250,3 +250,78 @@ def test_move_reached_needs_a_goal() -> None:
     here = Inputs((p.sonar_max_range,) * p.sonar_count, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, True, False)
     assert move.reached(here, d, FLOAT)
     assert not move.reached(here._replace(has_goal=False), d, FLOAT)
+
+
+def _rel(bearing: float, backwards: bool) -> float:
+    """|b'|: the bearing's angle from the direction of travel, in [0, pi]."""
+    import math
+
+    return math.acos(max(-1.0, min(1.0, math.cos(bearing - (math.pi if backwards else 0.0)))))
+
+
+@pytest.mark.parametrize("backwards", [False, True])
+def test_corridor_terms_follow_the_sonar_term_formulas(backwards: bool) -> None:
+    """SonarTerm's docstring, recomputed here: every sonar less than 90 degrees off the travel, with offset
+    R cos b' - R, gain cos(min(|b'| + w/2, 90 degrees)) and cut R (1 - sin|b'|) / sin(|b'| - w/2) (none when the
+    beam straddles the travel)."""
+    import math
+
+    from ark.behaviours.common import _corridor_cut, derive
+    from ark.params import load
+    from ark.verify.ops import FLOAT
+
+    p = load()
+    d = derive(p, FLOAT)
+    radius, half = p.radius, p.sonar_beam_width / 2.0
+    expected = []
+    for i, bearing in enumerate(p.sonar_bearings):
+        rel = _rel(bearing, backwards)
+        if rel >= math.pi / 2.0 - 1e-12:
+            continue
+        cut = None if rel <= half else radius * (1.0 - math.sin(rel)) / math.sin(rel - half)
+        expected.append((i, radius * math.cos(rel) - radius, math.cos(min(rel + half, math.pi / 2.0)), cut))
+    terms = d.behind_terms if backwards else d.ahead_terms
+    assert [t.index for t in terms] == [e[0] for e in expected]
+    for t, (_, offset, gain, cut) in zip(terms, expected, strict=True):
+        assert t.offset == pytest.approx(offset, abs=1e-12) and t.gain == pytest.approx(gain, abs=1e-12)
+        assert (t.cut is None) == (cut is None) and (cut is None or t.cut == pytest.approx(cut, rel=1e-12))
+    assert _corridor_cut(p, half) == math.inf  # a beam whose inner edge is the travel itself straddles it
+
+
+@pytest.mark.parametrize("backwards", [False, True])
+def test_heading_spread_is_the_turn_until_stopped(backwards: bool) -> None:
+    """heading_spread = max_turn_rate (tau + (u + A tau) / b), u the top speed of that direction."""
+    from ark.behaviours.common import heading_spread
+    from ark.params import load
+
+    p = load()
+    u = p.max_reverse_speed if backwards else p.max_speed
+    want = p.max_turn_rate * (p.reaction_latency + (u + p.max_accel * p.reaction_latency) / p.max_brake)
+    assert heading_spread(p, backwards) == pytest.approx(want, rel=1e-12)
+
+
+@pytest.mark.parametrize("backwards", [False, True])
+def test_passive_terms_follow_the_passive_term_formulas(backwards: bool) -> None:
+    """PassiveTerm's docstring, recomputed here: reach = qc / g and scale = g / qb per sonar, with
+    c = cos(max(0, |b'| - w/2 - phi)) (0 from 90 degrees on), g = cos(w/2), qb = c (u / 2b + (A/b + 1) tau) + V/b,
+    qc = c (A/b + 1) A tau^2 / 2 + (A/b + 1) tau V + margin."""
+    import math
+
+    from ark.behaviours.common import derive, heading_spread
+    from ark.params import load
+    from ark.verify.ops import FLOAT
+
+    p = load()
+    d = derive(p, FLOAT)
+    a, b, tau, v_max = p.max_accel, p.max_brake, p.reaction_latency, p.person_speed
+    u = p.max_reverse_speed if backwards else p.max_speed
+    ab1, half, phi = a / b + 1.0, p.sonar_beam_width / 2.0, heading_spread(p, backwards)
+    g = math.cos(half)
+    terms = d.passive_behind if backwards else d.passive_ahead
+    assert [t.index for t in terms] == list(range(p.sonar_count))
+    for t, bearing in zip(terms, p.sonar_bearings, strict=True):
+        off = max(0.0, _rel(bearing, backwards) - half - phi)
+        c = math.cos(off) if off < math.pi / 2.0 else 0.0
+        qb = c * (u / (2 * b) + ab1 * tau) + v_max / b
+        qc = c * ab1 * a * tau * tau / 2 + ab1 * tau * v_max + p.governor_margin
+        assert t.reach == pytest.approx(qc / g, rel=1e-9) and t.scale == pytest.approx(g / qb, rel=1e-9)
