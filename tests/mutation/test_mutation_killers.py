@@ -252,6 +252,19 @@ def test_move_reached_needs_a_goal() -> None:
     assert not move.reached(here._replace(has_goal=False), d, FLOAT)
 
 
+def _robots() -> list[object]:
+    """The bundled robot and a variant whose braking is not 1 m/s^2 (so / b and * b differ) and whose ring
+    has a sonar 80 degrees off the heading (its beam's far edge past 90 degrees)."""
+    import math
+
+    from ark.params import load
+
+    p = load()
+    variant = p.replace(max_brake=1.6, max_accel=0.7).replace(
+        sonar_count=3, sonar_bearings=(0.0, math.radians(80.0), math.radians(-160.0)))
+    return [p, variant]
+
+
 def _rel(bearing: float, backwards: bool) -> float:
     """|b'|: the bearing's angle from the direction of travel, in [0, pi]."""
     import math
@@ -259,18 +272,18 @@ def _rel(bearing: float, backwards: bool) -> float:
     return math.acos(max(-1.0, min(1.0, math.cos(bearing - (math.pi if backwards else 0.0)))))
 
 
+@pytest.mark.parametrize("robot", [0, 1])
 @pytest.mark.parametrize("backwards", [False, True])
-def test_corridor_terms_follow_the_sonar_term_formulas(backwards: bool) -> None:
+def test_corridor_terms_follow_the_sonar_term_formulas(backwards: bool, robot: int) -> None:
     """SonarTerm's docstring, recomputed here: every sonar less than 90 degrees off the travel, with offset
     R cos b' - R, gain cos(min(|b'| + w/2, 90 degrees)) and cut R (1 - sin|b'|) / sin(|b'| - w/2) (none when the
     beam straddles the travel)."""
     import math
 
     from ark.behaviours.common import _corridor_cut, derive
-    from ark.params import load
     from ark.verify.ops import FLOAT
 
-    p = load()
+    p = _robots()[robot]  # type: ignore[assignment]
     d = derive(p, FLOAT)
     radius, half = p.radius, p.sonar_beam_width / 2.0
     expected = []
@@ -288,30 +301,30 @@ def test_corridor_terms_follow_the_sonar_term_formulas(backwards: bool) -> None:
     assert _corridor_cut(p, half) == math.inf  # a beam whose inner edge is the travel itself straddles it
 
 
+@pytest.mark.parametrize("robot", [0, 1])
 @pytest.mark.parametrize("backwards", [False, True])
-def test_heading_spread_is_the_turn_until_stopped(backwards: bool) -> None:
+def test_heading_spread_is_the_turn_until_stopped(backwards: bool, robot: int) -> None:
     """heading_spread = max_turn_rate (tau + (u + A tau) / b), u the top speed of that direction."""
     from ark.behaviours.common import heading_spread
-    from ark.params import load
 
-    p = load()
+    p = _robots()[robot]  # type: ignore[assignment]
     u = p.max_reverse_speed if backwards else p.max_speed
     want = p.max_turn_rate * (p.reaction_latency + (u + p.max_accel * p.reaction_latency) / p.max_brake)
     assert heading_spread(p, backwards) == pytest.approx(want, rel=1e-12)
 
 
+@pytest.mark.parametrize("robot", [0, 1])
 @pytest.mark.parametrize("backwards", [False, True])
-def test_passive_terms_follow_the_passive_term_formulas(backwards: bool) -> None:
+def test_passive_terms_follow_the_passive_term_formulas(backwards: bool, robot: int) -> None:
     """PassiveTerm's docstring, recomputed here: reach = qc / g and scale = g / qb per sonar, with
     c = cos(max(0, |b'| - w/2 - phi)) (0 from 90 degrees on), g = cos(w/2), qb = c (u / 2b + (A/b + 1) tau) + V/b,
     qc = c (A/b + 1) A tau^2 / 2 + (A/b + 1) tau V + margin."""
     import math
 
     from ark.behaviours.common import derive, heading_spread
-    from ark.params import load
     from ark.verify.ops import FLOAT
 
-    p = load()
+    p = _robots()[robot]  # type: ignore[assignment]
     d = derive(p, FLOAT)
     a, b, tau, v_max = p.max_accel, p.max_brake, p.reaction_latency, p.person_speed
     u = p.max_reverse_speed if backwards else p.max_speed
