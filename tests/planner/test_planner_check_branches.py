@@ -158,3 +158,30 @@ def test_a_tall_lattice_plan_to_its_last_cell_checks() -> None:
                                 swept, swept_n)
     cert = _optimal(lat, 0, tall[0] * tall[1] - 1)
     assert check(cert, lat) == Verdict(True)
+
+
+def test_a_bottleneck_plan_from_one_start_state_checks() -> None:
+    """A bottleneck certificate with a single start state (a start pose with its heading) checks."""
+    from planner_worlds import two_rooms
+
+    import ark
+
+    result = ark.plan(two_rooms(), (1.0, 1.0, 0.0), "East", resolution=0.1, headings=8, metric="uncertainty-bound")
+    assert result.ok and result.lattice is not None and result.certificate.bottleneck is not None
+    assert len(result.certificate.starts) == 1
+    assert check(result.certificate, result.lattice) == Verdict(True)
+
+
+def test_a_plan_to_goals_in_two_cells_checks() -> None:
+    """Goal states in two cells (as an acquisition goal set has): the search's certificate checks, with the
+    turn count left out of the bound (it is defined for one goal cell)."""
+    from ark.planner import search
+
+    lat = _lattice(_free())
+    goals = np.array([state_index(k, r, COLS - 1, SHAPE) for r in (0, ROWS - 1) for k in range(K)], dtype=np.int64)
+    start = np.array([state_index(2, 1, 0, SHAPE)], dtype=np.int64)  # facing away from both goals
+    out = search.shortest(lat, start, -1, goals=goals)
+    assert out.goal >= 0
+    cert = Certificate("optimal", start, -1, -1, float(out.label(out.goal)), out.dense_labels(), out.dense_pred(),
+                       out.path(), heuristic=out.heuristic.copy(), goals=goals)
+    assert check(cert, lat) == Verdict(True)
