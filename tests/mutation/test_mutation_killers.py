@@ -338,3 +338,38 @@ def test_passive_terms_follow_the_passive_term_formulas(backwards: bool, robot: 
         qb = c * (u / (2 * b) + ab1 * tau) + v_max / b
         qc = c * ab1 * a * tau * tau / 2 + ab1 * tau * v_max + p.governor_margin
         assert t.reach == pytest.approx(qc / g, rel=1e-9) and t.scale == pytest.approx(g / qb, rel=1e-9)
+
+
+@pytest.mark.parametrize("robot", [0, 1])
+def test_derive_sectors_and_stop_distance_coefficients(robot: int) -> None:
+    """derive's sonar sectors are the sonars within the half angles (a sonar at a half angle, to rounding,
+    counts as inside), and the governor's stop-distance coefficients are qb = (A/b + 1) tau and
+    qc = (A/b + 1) A tau^2 / 2 + margin, plus V / b and (A/b + 1) tau V when obstacles move. The variant robot
+    has 24 sonars, so that sonars sit exactly at the 15 and 75 degree half angles, and braking that is not 1."""
+    import math
+
+    from ark.behaviours.common import derive
+    from ark.params import load
+    from ark.verify.ops import FLOAT
+
+    p = load()
+    if robot:
+        p = p.replace(max_brake=1.6, max_accel=0.7).replace(
+            sonar_count=24, sonar_bearings=tuple(math.remainder(2 * math.pi * i / 24, 2 * math.pi) for i in range(24)))
+    d = derive(p, FLOAT)
+
+    def within(angle: float) -> tuple[int, ...]:
+        return tuple(i for i, b in enumerate(p.sonar_bearings) if abs(b) <= angle + 1e-9)
+
+    assert d.front == within(p.front_half_angle) and d.forward == within(p.forward_half_angle)
+    if robot:
+        assert {1, 23} <= set(d.front) and {5, 19} <= set(d.forward)  # the sonars at +-15 and +-75 degrees
+    assert d.forward_left == tuple(i for i in d.forward if p.sonar_bearings[i] > 0)
+    assert d.forward_right == tuple(i for i in d.forward if p.sonar_bearings[i] < 0)
+    a, b, tau, v_max = p.max_accel, p.max_brake, p.reaction_latency, p.person_speed
+    ab1 = a / b + 1.0
+    assert d.qa == pytest.approx(1 / (2 * b), rel=1e-12)
+    assert d.qb == pytest.approx(ab1 * tau, rel=1e-12)
+    assert d.qc == pytest.approx(ab1 * a * tau * tau / 2 + p.governor_margin, rel=1e-12)
+    assert d.qb_passive == pytest.approx(ab1 * tau + v_max / b, rel=1e-12)
+    assert d.qc_passive == pytest.approx(ab1 * a * tau * tau / 2 + p.governor_margin + ab1 * tau * v_max, rel=1e-12)
