@@ -373,3 +373,8 @@ def test_derive_sectors_and_stop_distance_coefficients(robot: int) -> None:
     assert d.qc == pytest.approx(ab1 * a * tau * tau / 2 + p.governor_margin, rel=1e-12)
     assert d.qb_passive == pytest.approx(ab1 * tau + v_max / b, rel=1e-12)
     assert d.qc_passive == pytest.approx(ab1 * a * tau * tau / 2 + p.governor_margin + ab1 * tau * v_max, rel=1e-12)
+    # avoid keeps turning until the corridor is clear past avoid_distance + R, and changes side only for more
+    # than R of extra room (avoid's module docstring)
+    assert d.avoid_clear == pytest.approx(p.avoid_distance + p.radius, rel=1e-12)
+    assert d.avoid_hysteresis == pytest.approx(p.radius, rel=1e-12)
+    assert d.avoid_pass_time == pytest.approx(p.avoid_distance / p.max_speed, rel=1e-12)
