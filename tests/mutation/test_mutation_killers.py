@@ -354,7 +354,7 @@ def test_derive_sectors_and_stop_distance_coefficients(robot: int) -> None:
 
     p = load()
     if robot:
-        p = p.replace(max_brake=1.6, max_accel=0.7).replace(
+        p = p.replace(max_brake=1.6, max_accel=0.7, max_turn_rate=0.8).replace(
             sonar_count=24, sonar_bearings=tuple(math.remainder(2 * math.pi * i / 24, 2 * math.pi) for i in range(24)))
     d = derive(p, FLOAT)
 
@@ -378,3 +378,5 @@ def test_derive_sectors_and_stop_distance_coefficients(robot: int) -> None:
     assert d.avoid_clear == pytest.approx(p.avoid_distance + p.radius, rel=1e-12)
     assert d.avoid_hysteresis == pytest.approx(p.radius, rel=1e-12)
     assert d.avoid_pass_time == pytest.approx(p.avoid_distance / p.max_speed, rel=1e-12)
+    assert d.corridor_sq == pytest.approx(p.radius**2, rel=1e-12)  # the swept corridor's half-width, squared
+    assert d.seconds_per_radian == pytest.approx(1 / p.max_turn_rate, rel=1e-12)
