@@ -330,14 +330,21 @@ def test_passive_terms_follow_the_passive_term_formulas(backwards: bool, robot: 
     u = p.max_reverse_speed if backwards else p.max_speed
     ab1, half, phi = a / b + 1.0, p.sonar_beam_width / 2.0, heading_spread(p, backwards)
     g = math.cos(half)
-    terms = d.passive_behind if backwards else d.passive_ahead
-    assert [t.index for t in terms] == list(range(p.sonar_count))
-    for t, bearing in zip(terms, p.sonar_bearings, strict=True):
-        off = max(0.0, _rel(bearing, backwards) - half - phi)
-        c = math.cos(off) if off < math.pi / 2.0 else 0.0
-        qb = c * (u / (2 * b) + ab1 * tau) + v_max / b
-        qc = c * ab1 * a * tau * tau / 2 + ab1 * tau * v_max + p.governor_margin
-        assert t.reach == pytest.approx(qc / g, rel=1e-9) and t.scale == pytest.approx(g / qb, rel=1e-9)
+    for moving, terms in ((True, d.passive_behind if backwards else d.passive_ahead),
+                          (False, d.static_behind if backwards else d.static_ahead)):
+        v = v_max if moving else 0.0  # still obstacles: V = 0, and a sonar the path never turns towards bounds nothing
+        expected = []
+        for i, bearing in enumerate(p.sonar_bearings):
+            off = max(0.0, _rel(bearing, backwards) - half - phi)
+            c = math.cos(off) if off < math.pi / 2.0 else 0.0
+            if c == 0.0 and not moving:
+                continue
+            qb = c * (u / (2 * b) + ab1 * tau) + v / b
+            qc = c * ab1 * a * tau * tau / 2 + ab1 * tau * v + p.governor_margin
+            expected.append((i, qc / g, g / qb))
+        assert [t.index for t in terms] == [e[0] for e in expected]
+        for t, (_, reach, scale) in zip(terms, expected, strict=True):
+            assert t.reach == pytest.approx(reach, rel=1e-9) and t.scale == pytest.approx(scale, rel=1e-9)
 
 
 @pytest.mark.parametrize("robot", [0, 1])
@@ -354,7 +361,7 @@ def test_derive_sectors_and_stop_distance_coefficients(robot: int) -> None:
 
     p = load()
     if robot:
-        p = p.replace(max_brake=1.6, max_accel=0.7, max_turn_rate=0.8).replace(
+        p = p.replace(max_brake=1.6, max_accel=0.7, max_turn_rate=0.8, max_turn_accel=1.5, person_speed=0.8).replace(
             sonar_count=24, sonar_bearings=tuple(math.remainder(2 * math.pi * i / 24, 2 * math.pi) for i in range(24)))
     d = derive(p, FLOAT)
 
@@ -380,3 +387,5 @@ def test_derive_sectors_and_stop_distance_coefficients(robot: int) -> None:
     assert d.avoid_pass_time == pytest.approx(p.avoid_distance / p.max_speed, rel=1e-12)
     assert d.corridor_sq == pytest.approx(p.radius**2, rel=1e-12)  # the swept corridor's half-width, squared
     assert d.seconds_per_radian == pytest.approx(1 / p.max_turn_rate, rel=1e-12)
+    assert d.turn_reversal == pytest.approx(2 * p.max_turn_rate / p.max_turn_accel, rel=1e-12)
+    assert d.four_qa == pytest.approx(2 / b, rel=1e-12)
