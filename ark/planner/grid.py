@@ -37,7 +37,7 @@ from scipy import ndimage
 
 from ark.errors import InvalidArgument
 from ark.params import load as load_params
-from ark.planner.lattice import HEADING_COUNTS, ByteArray, heading_angles, pack_mask, unpack_mask
+from ark.planner.lattice import HEADING_COUNTS, ByteArray, heading_angles, pack_mask, read_mask, unpack_mask
 from ark.world.model import Cylinder, Point, Wall, World
 from ark.world.raster import OccupancyRaster
 from ark.world.rosmap import FilterMask
@@ -309,13 +309,12 @@ class Grid:
 
     def occupied_at(self, rows: npt.NDArray[np.int64], cols: npt.NDArray[np.int64]) -> BoolArray:
         """Whether each cell (rows[i], cols[i]) (all on the grid) is occupied, read from the bits."""
-        out: BoolArray = ((self.occupied_bits[rows, cols >> 3] >> (cols & 7).astype(np.uint8)) & 1).astype(bool)
-        return out
+        return read_mask(self.occupied_bits, rows, cols)
 
     def state_free(self, k: int, row: int, col: int) -> bool:
         """Whether the footprint fits at cell (row, col) with heading k (read from the bits, nothing unpacked)."""
         plane = k if self.free_bits.shape[0] > 1 else 0
-        return bool((int(self.free_bits[plane, row, col >> 3]) >> (col & 7)) & 1)
+        return bool(read_mask(self.free_bits[plane], [row], [col])[0])
 
     @cached_property
     def dist(self) -> FloatArray:
@@ -342,7 +341,7 @@ class Grid:
         if self.cell_of(*p) is None or self.cell_of(*q) is None:
             return False
         rows, cols = np.nonzero(touched)
-        return bool(((self.free_bits[:, rows, cols >> 3] >> (cols & 7).astype(np.uint8)) & 1).all())
+        return bool(read_mask(self.free_bits, rows, cols).all())
 
     @classmethod
     def from_world(

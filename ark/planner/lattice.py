@@ -30,6 +30,7 @@ __all__ = [
     "move_vectors",
     "nearest_heading",
     "pack_mask",
+    "read_mask",
     "state_index",
     "state_parts",
     "swept_max",
@@ -53,6 +54,13 @@ def pack_mask(mask: BoolArray) -> ByteArray:
     """A boolean mask as bits along its last axis: cell c is bit ``c & 7`` of byte ``c >> 3``; the bits past the
     last column are 0 (so a reader may bound-check against eight times the byte count)."""
     return np.packbits(np.asarray(mask, dtype=bool), axis=-1, bitorder="little")
+
+
+def read_mask(bits: ByteArray, rows: npt.ArrayLike, cols: npt.ArrayLike) -> BoolArray:
+    """The packed mask's cells (rows[i], cols[i]), all on the grid, read in place (over every leading plane)."""
+    r, c = np.asarray(rows, dtype=np.int64), np.asarray(cols, dtype=np.int64)
+    out: BoolArray = ((bits[..., r, c >> 3] >> (c & 7).astype(np.uint8)) & 1).astype(bool)
+    return out
 
 
 def unpack_mask(bits: ByteArray, cols: int) -> BoolArray:
