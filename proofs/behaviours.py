@@ -139,7 +139,31 @@ def _avoid_queries() -> list[Query]:
                                 *[x == p.exact("sonar.max_range") for x in ranges[1:]],
                                 inputs.goal_dx == Fraction(1, 5), inputs.goal_dy == 0, inputs.v == Fraction(1, 10)],
                       z3.And(arb.winner == m_at, arb.governed.v > 0)),
+        _side_rechosen_query(s, ranges, inputs, hyps),
     ]
+
+
+def _side_rechosen_query(s: Symbolic, ranges: Any, inputs: Any, hyps: list[Any]) -> Query:
+    """Avoid turning right into something directly in front, with more room on the left, turns left (BEH-6).
+
+    The sectors come from ``robot.toml`` here (front within ``front_half_angle``, forward within
+    ``forward_half_angle``), not from the code's index sets; "more room" is the nearest forward-left range
+    exceeding the nearest forward-right one by more than the radius.
+    """
+    p, d, ops = s.p, s.d, s.ops
+    bearings = p.sonar_bearings
+    front = [i for i, b in enumerate(bearings) if abs(b) <= p.front_half_angle + 1e-12]
+    left = [i for i, b in enumerate(bearings) if 1e-12 < b <= p.forward_half_angle + 1e-12]
+    right = [i for i, b in enumerate(bearings) if -p.forward_half_angle - 1e-12 <= b < -1e-12]
+    r = p.exact("base.diameter") / 2
+    turning = avoid.AvoidState(z3.RealVal(int(avoid.AvoidMode.TURNING)), z3.RealVal(-1), z3.Real("avd3_since"))
+    new, prop = avoid.AVOID.step(turning, inputs, d, ops)
+    close = z3.Or(*[ranges[i] < p.exact("behaviour.escape_distance") for i in front])
+    roomier = z3.Or(*[z3.And(*[ranges[i] > ranges[j] + r for i in left]) for j in right])
+    return Query.valid("avoid turning right with a front sonar within the escape distance and more room on the left "
+                       "turns left (it chooses its side again, as escape turns to the most open side)",
+                       [*hyps, close, roomier], z3.And(new.direction == 1, prop.active,
+                                                        prop.omega == p.exact("motion.max_turn_rate")))
 
 
 def _on_executor_list(tag: str) -> tuple[Symbolic, Any, Any, list[common.Behaviour], list[str], tuple[Any, ...],

@@ -129,6 +129,14 @@ def _avoid_in_open_space() -> AbstractContextManager[None]:
     return swap(avoid, "threat", threat)
 
 
+def _side_kept() -> AbstractContextManager[None]:
+    """avoid chooses its side only when a threat appears (it turns on into what escape just turned from)."""
+    def chooses_side(mode: Any, seen: Any, ranges: Any, d: Any, ops: Any) -> Any:
+        return ops.and_(ops.eq(mode, avoid.AvoidMode.IDLE), seen)
+
+    return swap(avoid, "chooses_side", chooses_side)
+
+
 @contextmanager
 def _blanking_ignored() -> Iterator[None]:
     """free_distance without the blanking rule (a reading at the minimum range counts as that range)."""
@@ -284,6 +292,8 @@ def mutants() -> list[Mutant]:
                _executor_order_wrong, ("ARB-1/priority", "BEH/avoid")),
         Mutant("avoid-in-open-space", "avoid reacts to anything within twice its distance (it acts in open space)",
                _avoid_in_open_space, ("LIVE-1/progress",)),
+        Mutant("avoid-side-kept", "avoid keeps its side while turning into something directly in front",
+               _side_kept, ("BEH/avoid",)),
         Mutant("blanking-ignored-in-corridor", "the corridor bound reads a blanked sonar as its minimum range",
                _blanking_ignored, ("SAFE-4/blanking",)),
         Mutant("door-drives-while-waiting", "door transit proposes speed while waiting at a filled doorway",

@@ -10,7 +10,8 @@ Modes (an explicit state machine):
   forward beams that lies outside the corridor (a door frame or a wall passing alongside) is no threat,
   however near. On a threat go to ``TURNING``, committed to a side: the side of the previous avoidance
   (initially left), unless the nearest forward range on the other side exceeds that side's by more than
-  the robot's radius (then the other side).
+  the robot's radius (then the other side). The side is chosen again whenever, turning, a front sonar reads
+  below the escape distance (:func:`chooses_side`).
 * ``TURNING``: speed 0, turn at ``max_turn_rate`` in the chosen direction (kept while turning); it stays
   active until no threat is seen and the corridor is free beyond ``avoid_distance + radius``
   (hysteresis), then goes to ``PASSING``.
@@ -31,7 +32,7 @@ from typing import Any, Generic, NamedTuple, TypeVar
 from ark.behaviours.common import Behaviour, Derived, Inputs, Proposal, free_distance
 from ark.verify.ops import Ops
 
-__all__ = ["AVOID", "AvoidMode", "AvoidState", "away", "flank_threat", "init", "step", "threat"]
+__all__ = ["AVOID", "AvoidMode", "AvoidState", "away", "chooses_side", "flank_threat", "init", "step", "threat"]
 
 R = TypeVar("R")
 B = TypeVar("B")
@@ -94,6 +95,15 @@ def committed(previous: R, ranges: tuple[R, ...], d: Derived[R], ops: Ops[R, B])
     return ops.ite(ops.gt(other, ops.add(kept, d.avoid_hysteresis)), ops.neg(previous), previous)
 
 
+def chooses_side(mode: R, seen: B, ranges: tuple[R, ...], d: Derived[R], ops: Ops[R, B]) -> B:
+    """Whether avoid picks its side (:func:`committed`) this cycle: when a threat appears (from ``IDLE``), and again
+    while ``TURNING`` whenever a front sonar reads below the escape distance. Escape then takes over and turns
+    to the most open side; a turn kept to the old side would undo escape's as soon as it ends, and the two would
+    hold the robot in a pocket for ever."""
+    blocked_ahead = ops.lt(ops.min_n([ranges[i] for i in d.front]), d.escape_distance)
+    return ops.or_(ops.and_(ops.eq(mode, _IDLE), seen), ops.and_(ops.eq(mode, _TURNING), blocked_ahead))
+
+
 def step(state: AvoidState[R], inputs: Inputs[R, B], d: Derived[R],
          ops: Ops[R, B]) -> tuple[AvoidState[R], Proposal[R, B]]:
     """One cycle of avoid (see the module docstring for the transitions)."""
@@ -102,7 +112,7 @@ def step(state: AvoidState[R], inputs: Inputs[R, B], d: Derived[R],
     turning = ops.eq(state.mode, _TURNING)
     still = ops.and_(turning, ops.lt(free_distance(ranges, d.ahead_terms, d, ops), d.avoid_clear))
     active = ops.or_(seen, still)
-    start = ops.and_(ops.eq(state.mode, _IDLE), seen)
+    start = chooses_side(state.mode, seen, ranges, d, ops)
     direction = ops.select(start, lambda: committed(state.direction, ranges, d, ops), lambda: state.direction)
     # a turn that has cleared the corridor is followed by a short pass straight ahead, so move does not turn
     # straight back into what was just avoided

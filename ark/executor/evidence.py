@@ -23,10 +23,11 @@ from ark.params import RobotParams
 from ark.planner.grid import Grid
 from ark.types import Pose
 
-__all__ = ["EVIDENCE_SLACK", "Echo", "echoes", "predicted_ranges", "unexplained"]
+__all__ = ["ARC_POINTS", "EVIDENCE_SLACK", "Echo", "arc", "echoes", "predicted_ranges", "unexplained"]
 
 EVIDENCE_SLACK = 0.1  # m: beyond the sonar's accuracy and the grid's cells, what a reading must fall short by
 _RAYS = 7  # rays fanned across one beam
+ARC_POINTS = 5  # points across a beam's width on which an echo's surface may lie
 
 
 @dataclass(frozen=True, slots=True)
@@ -79,6 +80,19 @@ def echoes(grid: Grid, pose: Pose, ranges: Sequence[float], bearings: Sequence[f
         found.append(Echo(b, r, e, pose.x + (params.radius + r) * math.cos(a),
                           pose.y + (params.radius + r) * math.sin(a)))
     return tuple(found)
+
+
+def arc(pose: Pose, echo: Echo, params: RobotParams, points: int = ARC_POINTS) -> tuple[tuple[float, float], ...]:
+    """Where the surface behind ``echo`` may be: ``points`` points across the beam's width at the echo's range.
+
+    A sonar reports the nearest surface anywhere in its cone, so the surface lies on this arc, not necessarily on
+    the beam's axis: a wall met obliquely is nearest at the cone's edge, and the axis point at that range is free
+    floor short of it.
+    """
+    half = params.sonar_beam_width / 2
+    reach = params.radius + echo.range
+    angles = pose.theta + echo.bearing + np.linspace(-half, half, points)
+    return tuple((pose.x + reach * float(np.cos(a)), pose.y + reach * float(np.sin(a))) for a in angles)
 
 
 def unexplained(found: Sequence[Echo], grid: Grid, params: RobotParams, *, reach: float,

@@ -8,7 +8,8 @@ Blockages come only with evidence (:mod:`ark.executor.evidence`), first match wi
 
 1. ``door``: an unexplained echo lies on the segment (within the evidence tolerance) of a door the grid plans as
    passable: the whole door becomes a wall (the supervisor replans without it);
-2. ``sensed``: a disc of one cell's radius at each unexplained echo, where it was sensed;
+2. ``sensed``: discs of one cell's radius across each unexplained echo's arc (:func:`ark.executor.evidence.arc`:
+   the surface is somewhere on it, at the measured range within the beam's width), save any on the goal's disc;
 3. ``stalls``: after ``k`` stalls at one place (the supervisor's count, no echo to show), a disc of one cell's
    radius on the first pose of the current route more than ``radius + escape_distance`` ahead of the robot (that
    pose's cell is free, so the disc removes at least it): the untraversed cells, with "k stalls here" as evidence.
@@ -30,7 +31,7 @@ import numpy.typing as npt
 
 from ark.doors.approach import structure_clearance, through_doors
 from ark.doors.geometry import point_segment
-from ark.executor.evidence import EVIDENCE_SLACK, Echo, echoes, unexplained
+from ark.executor.evidence import EVIDENCE_SLACK, Echo, arc, echoes, unexplained
 from ark.params import RobotParams
 from ark.planner.api import Endpoint, PlanResult, plan
 from ark.planner.grid import Grid
@@ -241,8 +242,9 @@ class GridRoutePlanner:
         found = echoes(self.grid, pose, ranges, bearings, self.params)
         return unexplained(found, self.grid, self.params, reach=evidence_reach(self.params))
 
-    def _door_of(self, found: Sequence[Echo]) -> Door | None:
-        """A passable door on whose segment an unexplained echo lies (the nearest such echo's), if any."""
+    def _door_of(self, pose: Pose, found: Sequence[Echo]) -> Door | None:
+        """A passable door on whose segment an unexplained echo's arc (:func:`~ark.executor.evidence.arc`) lies (the
+        nearest such echo's), if any."""
         closed = self._closed_doors()
         tol = EVIDENCE_SLACK + 2 * self.grid.resolution
         best: tuple[float, Door] | None = None
@@ -250,21 +252,40 @@ class GridRoutePlanner:
             for door in self.doors:
                 if door.name in closed:
                     continue
-                dist, _ = point_segment(e.x, e.y, door.start, door.end)
+                dist = min(point_segment(x, y, door.start, door.end)[0] for x, y in arc(pose, e, self.params))
                 if dist <= tol and (best is None or dist < best[0]):
                     best = (dist, door)
         return None if best is None else best[1]
 
-    def _sensed_items(self, found: Sequence[Echo]) -> tuple[tuple[Wall | Cylinder, ...], Door | None]:
-        door = self._door_of(found)
+    def _sensed_items(self, pose: Pose, found: Sequence[Echo]) -> tuple[tuple[Wall | Cylinder, ...], Door | None]:
+        """The shut door the echoes show, else discs of one cell's radius across each echo's arc: the surface is
+        somewhere on it, so a blockage never lies wholly on free floor."""
+        door = self._door_of(pose, found)
         if door is not None:
             return (Wall(f"closed:{door.name}", door.start, door.end),), door
-        return tuple(Cylinder("sensed", (e.x, e.y), self.grid.resolution) for e in found), None
+        keep = self.params.radius + self.grid.resolution
+        goal = self._goal_xy()
+        return tuple(Cylinder("sensed", xy, self.grid.resolution) for e in found for xy in arc(pose, e, self.params)
+                     if goal is None or math.hypot(xy[0] - goal[0], xy[1] - goal[1]) > keep), None
+
+    def _goal_xy(self) -> tuple[float, float] | None:
+        """The goal's point, whose disc a sensed arc never closes: the map leaves it free, and an obstacle truly
+        on it is found by the stalls there (EXEC-19), not by an arc's overreach."""
+        goal = self.goal
+        if isinstance(goal, str):
+            world = self.grid.world
+            if world is None:
+                return None
+            place = world.place(goal)
+            return place.x, place.y
+        if isinstance(goal, Pose):
+            return goal.x, goal.y
+        return float(goal[0]), float(goal[1])
 
     def evidence_key(self, pose: Pose, found: Sequence[Echo], route: Route) -> Any:
         """What fixes the replan at ``pose``: the cells the echoes fall in (or the door), the start cell, the heading,
         the route; two keys equal means one replan serves both."""
-        door = self._door_of(found)
+        door = self._door_of(pose, found)
         cells = frozenset(self.grid.cell_of(e.x, e.y) for e in found) if door is None else None
         return (door.name if door else None, cells, self.grid.cell_of(pose.x, pose.y), _heading_bin(pose, self.grid),
                 id(route))
@@ -294,7 +315,7 @@ class GridRoutePlanner:
 
     def sensed(self, pose: Pose, found: Sequence[Echo], expires_at: float | None) -> tuple[GridRoutePlanner, Blockage]:
         """A planner holding the obstacle the unexplained echoes ``found`` show, and that blockage."""
-        items, door = self._sensed_items(found)
+        items, door = self._sensed_items(pose, found)
         new, removed, xy = self._with(items, door.name if door else None, expires_at)
         kind = "door" if door is not None else "sensed"
         return new, Blockage(kind, items, removed, door.name if door else None, tuple(found), 0, xy, expires_at)

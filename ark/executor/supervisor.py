@@ -16,14 +16,17 @@ and polls GETSTAT, GETPOS and the robot clock every ``poll_period`` seconds of r
   blockage placed where it was sensed (:meth:`RoutePlanner.sensed`: the door the echo lies on, else discs at the
   echoes), which expires ``blockage_lifetime`` seconds later in ``transient`` mode and stays for good in
   ``permanent`` mode (the paper's semantics), and the planner runs again from the robot's pose.
+* While a segment runs, every three control periods, unexplained echoes whose place lies within ``radius + 0.1`` m
+  of the route ahead are a *sensed ahead* blockage (expiring or permanent by the same rules) and the robot replans
+  at once, before the reactive layer has to turn away from an obstacle the map lacks (EXEC-25).
 * Without evidence the failure is a *stall* (the controller's, not the map's): it is recovered without touching
   the map, by replanning from the pose (the first stall at a place) or by backing off to a pose of the driven
   path ``backoff_distance`` behind and replanning from there (later ones). Stalls are counted per *place* (a square
   of side ``place_size``); the ``stalls_per_place``-th stall at a place closes the untraversed cells ahead on the
   route instead (:meth:`RoutePlanner.stalled`, evidence "k stalls here").
 * Termination (EXEC-4): every failure is one of (a) a recovery without a map change, at most
-  ``stalls_per_place - 1`` per place before that place's failures close cells; (b) a permanent blockage, which
-  removes at least one free cell of the permanent grid; (c) an expiring blockage, at most
+  ``stalls_per_place - 1`` per place before that place's failures close cells; (b) a permanent blockage (a failure's
+  or a sensed-ahead one), which removes at least one free cell of the permanent grid; (c) an expiring blockage, at most
   ``transient_per_place`` per place (later ones at the place are permanent). With ``F`` free cells and ``P``
   places, a task sees at most ``F + P * (stalls_per_place - 1 + transient_per_place)`` failures (``transient_per_place``
   counts 0 in ``permanent`` mode), each after a finite allowance or wait, so it ends: SUCCESS at the goal,
@@ -78,7 +81,8 @@ class SupervisorConfig:
     ``blockage_lifetime`` seconds, at most ``transient_per_place`` per place, then permanent) or ``permanent``;
     ``patience`` (``None``: half the ``blocked_window`` in ``transient`` mode, 0 in ``permanent`` mode) is how long
     the robot is held still before evidence becomes a blockage; ``stalls_per_place`` stalls at a ``place_size``
-    square close cells there; a back-off goes ``backoff_distance`` back along the driven path.
+    square close cells there; a back-off goes ``backoff_distance`` back along the driven path. ``sense_ahead``
+    maps unexplained echoes on the route ahead while the robot drives (EXEC-25); off, only a failure asks the sonars.
     """
 
     time_factor: float = 2.0
@@ -94,6 +98,7 @@ class SupervisorConfig:
     stalls_per_place: int = 3
     place_size: float = 1.0
     backoff_distance: float = 0.5
+    sense_ahead: bool = True
 
     def __post_init__(self) -> None:
         if not self.time_factor >= 1.0:
@@ -323,6 +328,7 @@ class Supervisor:
         self._clock_seen = (self._t, time.monotonic())
         last_status: Status | None = None
         still_since = self._t
+        next_look = self._t
         while True:
             status, pose = self._poll(link)
             if status is not last_status:
@@ -335,6 +341,18 @@ class Supervisor:
                 # progress towards the new current subgoal from this moment
                 link.setgoal(list(progress.route.subgoals[progress.index :]))
             timed_out = self._t > progress.deadline
+            if status is not Status.BLOCKED and not timed_out and sonar is not None and self.config.sense_ahead \
+                    and self._t >= next_look and len(self._replans) + len(self._recoveries) < limit:
+                next_look = self._t + self.params.control_period * 3
+                sensed = self._sense_ahead(planner, pose, progress, sonar)
+                if sensed is not None:
+                    planner, route = sensed
+                    self._log_route("plan", route)
+                    if not route.ok:
+                        return self._no_path(link, pose, route)
+                    progress = self._send(link, route, pose)
+                    still_since = self._t
+                    continue
             if status is not Status.BLOCKED and not timed_out:
                 if pool is not None and sonar is not None:
                     if len(self._path) < 2 or not _same_place(self._path[-2][1], pose):
@@ -407,6 +425,35 @@ class Supervisor:
                 return self._no_path(link, pose, route)
             progress = self._send(link, route, pose)
             still_since = self._t  # the robot sets off on the new route: not a stop to plan for
+
+    def _sense_ahead(self, planner: RoutePlanner, pose: Pose, progress: _Progress,
+                     sonar: Sonar) -> tuple[RoutePlanner, Route] | None:
+        """Unexplained echoes that close the route ahead: the planner holding them and the route replanned."""
+        planner = planner.expire(self._t)
+        found = self._evidence(planner, pose, sonar)
+        if not found:
+            return None
+        ahead = _route_ahead(progress.route, pose)
+        near = self.params.radius + 0.1
+        if not any(math.hypot(e.x - q.x, e.y - q.y) <= near for e in found for q in ahead):
+            return None
+        place = self._place(pose)
+        expires = None
+        if self.config.transient and self._transients.get(place, 0) < self.config.transient_per_place:
+            expires = self._t + self.config.blockage_lifetime
+        detected = time.monotonic()
+        new_planner, blockage = planner.sensed(pose, found, expires)
+        if blockage.cells_removed == 0:
+            return None
+        if blockage.expires_at is not None:
+            self._transients[place] = self._transients.get(place, 0) + 1
+        route = new_planner.plan(pose)
+        latency = time.monotonic() - detected
+        self._replans.append(Replan(self._t, "sensed ahead", pose, blockage, latency, False, route))
+        self.log.emit("replan", self._t, cause="sensed ahead", pose=pose, blockage=blockage.describe(),
+                      cells_removed=blockage.cells_removed, latency_ms=round(latency * 1000, 3),
+                      speculative=False, number=len(self._replans))
+        return new_planner, route
 
     def _poll(self, link: ReactiveLink) -> tuple[Status, Pose]:
         """Let a poll period pass; read status, pose and clock; record the pose (FAILED on a frozen clock)."""
@@ -565,6 +612,15 @@ def _plan_sensed(planner: RoutePlanner, pose: Pose, found: tuple[Echo, ...],
     """Add the sensed blockage and plan from ``pose``: the replan, whether foreground or background."""
     new_planner, blockage = planner.sensed(pose, found, expires)
     return new_planner, blockage, new_planner.plan(pose)
+
+
+def _route_ahead(route: Route, pose: Pose) -> tuple[Pose, ...]:
+    """The route's poses from the one nearest ``pose`` on."""
+    poses = route.poses
+    if not poses:
+        return ()
+    i = min(range(len(poses)), key=lambda k: (poses[k].x - pose.x) ** 2 + (poses[k].y - pose.y) ** 2)
+    return poses[i:]
 
 
 def _same_place(a: Pose, b: Pose) -> bool:

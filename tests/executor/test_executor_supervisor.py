@@ -12,6 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ark.executor.events import EventLog
+from ark.executor.evidence import ARC_POINTS
 from ark.executor.planning import GridRoutePlanner
 from ark.executor.server import ReactiveServer, ServerThread, paced
 from ark.executor.simsession import SimSession
@@ -56,15 +57,17 @@ def test_success_without_replans(world: World, params: RobotParams) -> None:
     assert log.events[-1]["outcome"] == "SUCCESS"
 
 
-def test_closed_door_wait_then_replan_without_it(world: World, params: RobotParams) -> None:
-    """EXEC-2, EXEC-9: door_a is shut: the robot waits before it, BLOCKED follows, the supervisor walls the door
-    off and the second route through door_b reaches the goal."""
+@pytest.mark.parametrize("sense_ahead", [False, True])
+def test_closed_door_wait_then_replan_without_it(world: World, params: RobotParams, sense_ahead: bool) -> None:
+    """EXEC-2, EXEC-9, EXEC-25: door_a is shut: the robot waits before it, BLOCKED follows, the supervisor walls the
+    door off and the second route through door_b reaches the goal; sensing ahead, the door's echoes wall it off
+    as soon as they are seen, with no BLOCKED."""
     session = _session(world, params, closed=["door_a"])
-    result = Supervisor(params).run(_planner(world, params), session.loop)
+    result = Supervisor(params, SupervisorConfig(sense_ahead=sense_ahead)).run(_planner(world, params), session.loop)
     assert result.outcome is Outcome.SUCCESS, result.reason
     assert len(result.replans) == 1
     replan = result.replans[0]
-    assert replan.cause == "BLOCKED"
+    assert replan.cause == ("sensed ahead" if sense_ahead else "BLOCKED")
     assert replan.blockage.kind == "door" and replan.blockage.door == "door_a"
     assert replan.blockage.cells_removed > 0
     assert replan.route.length_m > result.routes[0].length_m  # the longer way round
@@ -191,12 +194,13 @@ def test_sensed_blockage_is_where_the_echo_was(world: World, params: RobotParams
         result = Supervisor(params, config).run(_planner(world, params, resolution=0.1), link)
         replan = result.replans[0]
         b = replan.blockage
-        assert b.kind == "sensed" and len(b.items) == 1 and b.cells_removed >= 1
+        assert b.kind == "sensed" and len(b.items) == ARC_POINTS and b.cells_removed >= 1  # the echo's arc
         echo = b.evidence[0]
         assert echo.range == pytest.approx(0.4) and echo.expected > 1.0
         sensed_x = START.x + params.radius + 0.4
-        assert b.items[0].center == pytest.approx((sensed_x, START.y))  # type: ignore[union-attr]
-        assert replan.blocked_xy and all(math.dist(c, (sensed_x, START.y)) <= 0.2 for c in replan.blocked_xy)
+        assert b.items[ARC_POINTS // 2].center == pytest.approx((sensed_x, START.y))  # type: ignore[union-attr]
+        arc_xy = [item.center for item in b.items]  # type: ignore[union-attr]
+        assert replan.blocked_xy and all(min(math.dist(c, a) for a in arc_xy) <= 0.2 for c in replan.blocked_xy)
         if mode == "transient":
             patience = params.blocked_window / 2
             assert replan.t >= patience and replan.expires_at == pytest.approx(replan.t + config.blockage_lifetime)
@@ -258,7 +262,8 @@ def test_speculative_replan_matches_foreground(world: World, params: RobotParams
     results = {}
     for concurrent in (False, True):
         link = StuckLink(START, Status.MOVING, wall_per_robot_second=0.02, ranges=_wall_ahead(0.4))
-        config = SupervisorConfig(time_slack=2.0, concurrent=concurrent, max_replans=1, blockages="permanent")
+        config = SupervisorConfig(time_slack=2.0, concurrent=concurrent, max_replans=1, blockages="permanent",
+                                  sense_ahead=False)  # the failure's replan, planned in the background or not
         results[concurrent] = Supervisor(params, config).run(_planner(world, params, resolution=0.1), link)
     plain, spec = results[False], results[True]
     assert [r.blockage.describe() for r in plain.replans] == [r.blockage.describe() for r in spec.replans]
@@ -421,7 +426,7 @@ def test_background_replans_only_where_the_robot_stops(world: World, params: Rob
     planned for that spot and used when BLOCKED comes: one replan computed in all, not one per polled pose."""
     counts: list[int] = []
     link = DriveThenStopLink(START, drive_s=2.0, blocked_after=params.blocked_window)
-    config = SupervisorConfig(time_slack=30.0, max_replans=1, blockages="permanent")
+    config = SupervisorConfig(time_slack=30.0, max_replans=1, blockages="permanent", sense_ahead=False)
     planner = CountingPlanner(_planner(world, params, resolution=0.1), counts)
     result = Supervisor(params, config).run(planner, link)  # type: ignore[arg-type]
     assert result.replans and result.replans[0].cause == "BLOCKED"
