@@ -36,6 +36,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--sequential", action="store_true", help="no background (concurrent) replanning")
     parser.add_argument("--permanent-blockages", action="store_true",
                         help="blockages never expire (the paper's semantics; default: they expire, docs/LIVENESS.md)")
+    parser.add_argument("--sense-ahead", action="store_true",
+                        help="map unexplained echoes on the route ahead while driving and replan at once (EXEC-25)")
     parser.add_argument("--time-scale", type=float, default=1.0,
                         help="with --connect: the server's --speed (robot seconds per wall second)")
     parser.add_argument("--timeout", type=float, default=5.0, help="with --connect: seconds to wait for a reply")
@@ -65,7 +67,8 @@ def run(args: argparse.Namespace) -> int:
         goal = parse_pose(world, args.goal, "--to")
         start = parse_pose(world, args.start, "--from") if args.start else None
         config = SupervisorConfig(concurrent=not args.sequential,
-                                  blockages="permanent" if args.permanent_blockages else "transient")
+                                  blockages="permanent" if args.permanent_blockages else "transient",
+                                  sense_ahead=args.sense_ahead)
         if args.connect and args.plot:
             raise ArkError("--plot draws an in-process run; it cannot be used with --connect")
         if args.connect:

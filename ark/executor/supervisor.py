@@ -16,9 +16,9 @@ and polls GETSTAT, GETPOS and the robot clock every ``poll_period`` seconds of r
   blockage placed where it was sensed (:meth:`RoutePlanner.sensed`: the door the echo lies on, else discs at the
   echoes), which expires ``blockage_lifetime`` seconds later in ``transient`` mode and stays for good in
   ``permanent`` mode (the paper's semantics), and the planner runs again from the robot's pose.
-* While a segment runs, every three control periods, unexplained echoes whose place lies within ``radius + 0.1`` m
-  of the route ahead are a *sensed ahead* blockage (expiring or permanent by the same rules) and the robot replans
-  at once, before the reactive layer has to turn away from an obstacle the map lacks (EXEC-25).
+* With ``sense_ahead``: while a segment runs, every three control periods, unexplained echoes within
+  ``radius + 0.1`` m of the route ahead are a *sensed ahead* blockage (expiring or permanent by the same rules)
+  and the robot replans at once, before the reactive layer must turn from an obstacle the map lacks (EXEC-25).
 * Without evidence the failure is a *stall* (the controller's, not the map's): it is recovered without touching
   the map, by replanning from the pose (the first stall at a place) or by backing off to a pose of the driven
   path ``backoff_distance`` behind and replanning from there (later ones). Stalls are counted per *place* (a square
@@ -81,8 +81,9 @@ class SupervisorConfig:
     ``blockage_lifetime`` seconds, at most ``transient_per_place`` per place, then permanent) or ``permanent``;
     ``patience`` (``None``: half the ``blocked_window`` in ``transient`` mode, 0 in ``permanent`` mode) is how long
     the robot is held still before evidence becomes a blockage; ``stalls_per_place`` stalls at a ``place_size``
-    square close cells there; a back-off goes ``backoff_distance`` back along the driven path. ``sense_ahead``
-    maps unexplained echoes on the route ahead while the robot drives (EXEC-25); off, only a failure asks the sonars.
+    square close cells there; a back-off goes ``backoff_distance`` back along the driven path. ``sense_ahead`` (off
+    by default: measured, it trades phantoms for unjustified failures, docs/LIVENESS.md) maps unexplained echoes on
+    the route ahead while the robot drives (EXEC-25); off, only a failure asks the sonars.
     """
 
     time_factor: float = 2.0
@@ -98,7 +99,7 @@ class SupervisorConfig:
     stalls_per_place: int = 3
     place_size: float = 1.0
     backoff_distance: float = 0.5
-    sense_ahead: bool = True
+    sense_ahead: bool = False
 
     def __post_init__(self) -> None:
         if not self.time_factor >= 1.0:

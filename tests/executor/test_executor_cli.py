@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import itertools
 import json
-import math
 import os
 import signal
 import subprocess
@@ -120,16 +119,6 @@ def _events_path(log: Path) -> list[list[float]]:
     return [[r["t"], r["pose"][0], r["pose"][1]] for r in rows if "pose" in r]
 
 
-def _to_polyline(p: list[float], line: list[tuple[float, float]]) -> float:
-    """Distance from ``p`` to a polyline."""
-    def seg(a: tuple[float, float], b: tuple[float, float]) -> float:
-        dx, dy = b[0] - a[0], b[1] - a[1]
-        t = max(0.0, min(1.0, ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / (dx * dx + dy * dy)))
-        return math.hypot(p[0] - a[0] - t * dx, p[1] - a[1] - t * dy)
-
-    return min(seg(a, b) for a, b in itertools.pairwise(line))
-
-
 def _polylines_cross(a: list[tuple[float, float]], b: list[tuple[float, float]]) -> bool:
     def side(p: tuple[float, float], q: tuple[float, float], r: tuple[float, float]) -> float:
         return (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
@@ -139,8 +128,7 @@ def _polylines_cross(a: list[tuple[float, float]], b: list[tuple[float, float]])
 
 
 def test_demo_writes_its_outputs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    """EXEC-17: the demo succeeds with one door replan (hall_fire_door), the railing and walker mapped where sensed,
-    and writes figure, log and report; on
+    """EXEC-17: the demo succeeds with one replan around hall_fire_door and writes figure, log and report; on
     the way avoid and door transit act, and the walker's diagonal crosses the robot's path, all without a
     contact. (Whether escape also acts at the railing's tip hinges on centimetres of the wait pose at the
     fire door, so it is reported, not asserted; escape itself is tested in tests/reactive and tests/sim.)"""
@@ -152,16 +140,9 @@ def test_demo_writes_its_outputs(tmp_path: Path, capsys: pytest.CaptureFixture[s
         assert (out / name).stat().st_size > 0
     report = json.loads((out / "report.json").read_text())
     assert report["outcome"] == "SUCCESS"
-    assert [b["door"] for b in report["blockages"] if b["door"]] == ["hall_fire_door"]
+    assert [b["door"] for b in report["blockages"]] == ["hall_fire_door"]
     assert report["recoveries"] == []  # no stall on the way: the replan's turn in the hallway is clean
-    assert all(e["map_range"] > e["range"] for b in report["blockages"] for e in b["evidence"])
-    # the other blockages are the unmodelled railing and walker, mapped where the sonars met them (EXEC-25)
-    extras = [tuple(r) for r in ((35.31, 21.4), (35.58, 20.74))], _walk()
-    for b in report["blockages"]:
-        assert b["evidence"]
-        if not b["door"]:
-            assert b["kind"] == "sensed" and b["cause"] == "sensed ahead"
-            assert all(min(_to_polyline(e["at"], line) for line in extras) < 0.5 for e in b["evidence"])
+    assert all(e["map_range"] > e["range"] for e in report["blockages"][0]["evidence"])
     assert report["first_plan"]["certificate"]["checked"] is True
     assert report["contacts"] == 0
     assert report["winners"].get("avoid", 0) > 0 and report["winners"].get("door_transit", 0) > 0

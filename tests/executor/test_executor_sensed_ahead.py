@@ -86,7 +86,7 @@ def test_a_box_on_the_route_is_mapped_before_the_robot_must_turn(params: RobotPa
     scenario = Scenario(start=(start.x, start.y, 0.0), world=world,
                         boxes=(Box("crate", (3.0, 1.5), (0.4, 0.6), 0.0),))
     run = run_in_process(world, start, goal, params, scenario=scenario,
-                         config=SupervisorConfig(concurrent=False))
+                         config=SupervisorConfig(concurrent=False, sense_ahead=True))
     r = run.result
     assert r.outcome is Outcome.SUCCESS, r.reason
     ahead = [p for p in r.replans if p.cause == "sensed ahead"]
@@ -102,6 +102,7 @@ def test_a_box_beside_the_route_adds_nothing(params: RobotParams) -> None:
     world = _hall()
     start, goal = Pose(0.8, 0.8, 0.0), Pose(5.2, 0.8, 0.0)
     scenario = Scenario(start=(start.x, start.y, 0.0), world=world, boxes=(Box("crate", (3.0, 2.5), (0.4, 0.4), 0.0),))
-    run = run_in_process(world, start, goal, params, scenario=scenario, config=SupervisorConfig(concurrent=False))
+    run = run_in_process(world, start, goal, params, scenario=scenario,
+                         config=SupervisorConfig(concurrent=False, sense_ahead=True))
     assert run.result.outcome is Outcome.SUCCESS, run.result.reason
     assert run.result.replans == () and run.result.recoveries == ()
