@@ -107,6 +107,10 @@ class AcquireRoutePlanner:
         """The same planner without the transient blockages that have lapsed by robot time ``t``."""
         return replace(self, inner=self.inner.expire(t))
 
+    def next_expiry(self) -> float | None:
+        """When the earliest transient blockage lapses, as for a place goal."""
+        return self.inner.next_expiry()
+
     def with_blockages(self, result: TaskResult) -> AcquireRoutePlanner:
         """This planner with every permanent blockage a finished supervisor run added, for the next round (the
         transient ones have lapsed or will: the next round's evidence adds them again if they are still there)."""

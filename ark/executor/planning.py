@@ -157,6 +157,10 @@ class RoutePlanner(Protocol):
         """The planner without the blockages that have expired by robot time ``t``."""
         ...
 
+    def next_expiry(self) -> float | None:
+        """When the earliest expiring blockage held lapses (robot time), ``None`` when none is held."""
+        ...
+
 
 @dataclass(frozen=True)
 class GridRoutePlanner:
@@ -330,6 +334,10 @@ class GridRoutePlanner:
         items = (Cylinder("stalls", (q.x, q.y), self.grid.resolution),)
         new, removed, xy = self._with(items, None, None)
         return new, Blockage("stalls", items, removed, None, (), stalls, xy, None)
+
+    def next_expiry(self) -> float | None:
+        """When the earliest expiring blockage lapses (robot time), ``None`` when none is held."""
+        return min((h.expires_at for h in self.held), default=None)
 
     def expire(self, t: float) -> GridRoutePlanner:
         """The planner without the blockages whose time has come (the grid rebuilt from the permanent one)."""

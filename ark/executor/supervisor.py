@@ -349,6 +349,7 @@ class Supervisor:
                 if sensed is not None:
                     planner, route = sensed
                     self._log_route("plan", route)
+                    planner, pose, route = self._outwait(link, planner, pose, route)
                     if not route.ok:
                         return self._no_path(link, pose, route)
                     progress = self._send(link, route, pose)
@@ -405,6 +406,7 @@ class Supervisor:
                 if count < self.config.stalls_per_place:
                     kind = "wait" if waited_out else "replan" if count == 1 else "backoff"
                     route = self._recover(link, planner, pose, cause, place, kind)
+                    planner, pose, route = self._outwait(link, planner, pose, route)
                     if not route.ok:
                         return self._no_path(link, pose, route)
                     progress = self._send(link, route, pose)
@@ -422,6 +424,7 @@ class Supervisor:
                 link.setgoal([pose])
                 return Outcome.FAILED, "closing the cells ahead after the stalls here removed no free cell"
             self._log_route("plan", route)
+            planner, pose, route = self._outwait(link, planner, pose, route)
             if not route.ok:
                 return self._no_path(link, pose, route)
             progress = self._send(link, route, pose)
@@ -505,6 +508,26 @@ class Supervisor:
             if math.hypot(q.x - pose.x, q.y - pose.y) >= self.config.backoff_distance:
                 return Pose(q.x, q.y, math.atan2(q.y - pose.y, q.x - pose.x))
         return None
+
+    def _outwait(self, link: ReactiveLink, planner: RoutePlanner, pose: Pose,
+                 route: Route) -> tuple[RoutePlanner, Pose, Route]:
+        """No path while expiring blockages are held: hold still until the earliest lapses, drop it, plan again.
+
+        A person who stood in the way and left must not end the task CANNOT_COMPLETE. Each wait ends at least one
+        expiring blockage, and a task makes finitely many (EXEC-21), so there are finitely many waits.
+        """
+        while not route.ok:
+            until = planner.next_expiry()
+            if until is None:
+                break
+            link.setgoal([pose])
+            self.log.emit("outwait", self._t, until=round(until, 3), pose=pose)
+            while self._t < until:
+                _, pose = self._poll(link)
+            planner = planner.expire(self._t)
+            route = planner.plan(pose)
+            self._log_route("plan", route)
+        return planner, pose, route
 
     def _no_path(self, link: ReactiveLink, pose: Pose, route: Route) -> tuple[Outcome, str]:
         link.setgoal([pose])  # hold position: nothing left to try

@@ -21,7 +21,7 @@ from ark.params import RobotParams
 from ark.planner.grid import Grid
 from ark.sim.scenario import DoorSchedule, Scenario
 from ark.types import Pose, Status
-from ark.world.model import World
+from ark.world.model import Wall, World
 
 START = Pose(1.5, 1.5, 0.0)
 
@@ -432,3 +432,46 @@ def test_background_replans_only_where_the_robot_stops(world: World, params: Rob
     assert result.replans and result.replans[0].cause == "BLOCKED"
     assert result.replans[0].speculative
     assert len(counts) == 1
+
+
+def _corridor() -> World:
+    """An 8 m corridor 0.6 m wide: one way from end to end."""
+    walls = (Wall("s", (0.0, 1.2), (8.0, 1.2)), Wall("n", (8.0, 1.8), (0.0, 1.8)),
+             Wall("w", (0.0, 1.8), (0.0, 1.2)), Wall("e", (8.0, 1.2), (8.0, 1.8)))
+    return World("corridor", (0.0, 8.0), (0.0, 3.0), None, (), walls, (), (), ())
+
+
+def test_a_person_who_blocks_the_only_way_is_waited_out(params: RobotParams) -> None:
+    """EXEC-21: a person standing in the only corridor becomes an expiring blockage and leaves no path; the robot
+    is held still until the blockage lapses and then planned through, not ended CANNOT_COMPLETE; in permanent
+    mode the same blockage ends the task CANNOT_COMPLETE at once."""
+    lifetime = 20.0
+
+    class Leaves(StuckLink):
+        """The person stands 0.4 m ahead for 12 s; once the corridor is clear the robot drives to the goal."""
+
+        def wait(self, seconds: float) -> None:
+            super().wait(seconds)
+            if self.t > 12.0:
+                self.ranges = _wall_ahead(params.sonar_max_range)
+                self.status = Status.MOVING
+            if self.status is Status.MOVING and self.goals and self.t > lifetime:
+                self.pose = self.goals[-1]
+                self.status = Status.GOAL
+
+    grid = Grid.from_world(_corridor(), resolution=0.05, headings=16)
+    for mode in ("transient", "permanent"):
+        planner = GridRoutePlanner.for_grid(grid, (6.5, 1.5), params, metric="clearance")
+        link = Leaves(START, Status.BLOCKED, ranges=_wall_ahead(0.4))
+        log = EventLog()
+        config = SupervisorConfig(concurrent=False, blockages=mode, blockage_lifetime=lifetime)
+        result = Supervisor(params, config, log=log).run(planner, link)
+        outwaits = [e for e in log.events if e["kind"] == "outwait"]
+        if mode == "transient":
+            assert result.outcome is Outcome.SUCCESS, result.reason
+            assert len(result.replans) == 1 and result.replans[0].expires_at is not None
+            assert not result.replans[0].route.ok  # the blockage left no way: the wait, not a give-up
+            assert len(outwaits) == 1 and outwaits[0]["until"] == pytest.approx(result.replans[0].expires_at)
+            assert result.routes[-1].ok
+        else:
+            assert result.outcome is Outcome.CANNOT_COMPLETE and not outwaits
