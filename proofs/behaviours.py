@@ -95,6 +95,20 @@ def _escape_queries() -> list[Query]:
         Query.valid("escape never drives forward, and reverses no faster than max_reverse_speed", hyps,
                     z3.And(prop.v <= 0, prop.v >= -p.exact("motion.max_reverse_speed"))),
     ]
+    # backing done (the backup distance travelled): a turn only while the corridor ahead is still short of the
+    # avoid distance; with it free beyond (what was in front has moved away) escape lets go at once
+    ahead = common.free_distance(ranges, d.ahead_terms, d, ops)
+    done = [*hyps, state.mode == int(escape.EscapeMode.BACKING),
+            (inputs.x - state.x0) ** 2 + (inputs.y - state.y0) ** 2 >= p.exact("behaviour.backup_distance") ** 2]
+    avoid_d = p.exact("behaviour.avoid_distance")
+    queries += [
+        Query.valid("backing done and the corridor ahead free beyond the avoid distance => escape is IDLE and "
+                    "inactive (no turn away from a doorway that has opened)", [*done, ahead >= avoid_d],
+                    z3.And(new_state.mode == int(escape.EscapeMode.IDLE), z3.Not(prop.active))),
+        Query.valid("backing done and the corridor ahead within the avoid distance => escape turns in place",
+                    [*done, ahead < avoid_d],
+                    z3.And(new_state.mode == int(escape.EscapeMode.TURNING), prop.active, prop.v == 0)),
+    ]
     return queries
 
 
@@ -411,9 +425,10 @@ def obligations() -> list[Obligation]:
     """Behaviour invariants (BEH)."""
     anything = "every behaviour state; any inputs; sonar ranges within the sensor's range"
     return [
-        from_queries("BEH/escape", ["BEH-3", "BEH-4"],
+        from_queries("BEH/escape", ["BEH-3", "BEH-4", "BEH-5"],
                      "escape never backs up when the rear sonars show no room (within its back-up distance), "
-                     "and takes control when an obstacle is directly in front within the escape distance",
+                     "takes control when an obstacle is directly in front within the escape distance, and turns "
+                     "after backing only while the corridor ahead is still short of the avoid distance",
                      anything, _escape_queries),
         from_queries("BEH/avoid", ["BEH-6"],
                      "avoid proposes forward speed only when it sees no threat (a PASSING witness shows it may), so "

@@ -129,6 +129,11 @@ def _avoid_in_open_space() -> AbstractContextManager[None]:
     return swap(avoid, "threat", threat)
 
 
+def _escape_turns_from_open_way() -> AbstractContextManager[None]:
+    """escape turns after backing even when the way ahead has opened (it points away from an open doorway)."""
+    return swap(escape, "reopened", lambda ranges, d, ops: ops.false)
+
+
 def _side_kept() -> AbstractContextManager[None]:
     """avoid chooses its side only when a threat appears (it turns on into what escape just turned from)."""
     def chooses_side(mode: Any, seen: Any, ranges: Any, d: Any, ops: Any) -> Any:
@@ -292,6 +297,8 @@ def mutants() -> list[Mutant]:
                _executor_order_wrong, ("ARB-1/priority", "BEH/avoid")),
         Mutant("avoid-in-open-space", "avoid reacts to anything within twice its distance (it acts in open space)",
                _avoid_in_open_space, ("LIVE-1/progress",)),
+        Mutant("escape-turns-from-open-way", "escape turns after backing though the corridor ahead has opened",
+               _escape_turns_from_open_way, ("BEH/escape",)),
         Mutant("avoid-side-kept", "avoid keeps its side while turning into something directly in front",
                _side_kept, ("BEH/avoid",)),
         Mutant("blanking-ignored-in-corridor", "the corridor bound reads a blanked sonar as its minimum range",

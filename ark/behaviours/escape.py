@@ -8,7 +8,8 @@ Modes (an explicit state machine):
   else straight to ``TURNING``.
 * ``BACKING``: reverse at ``max_reverse_speed``. When the odometry shows ``backup_distance`` travelled
   from where backing started, or the free distance behind falls to ``backup_distance + rear_clearance`` or
-  less, go to ``TURNING``.
+  less, go to ``TURNING``; or to ``IDLE`` if the corridor ahead is by then free beyond ``avoid_distance``
+  (:func:`reopened`: what was in front has moved away, like a door panel swinging open).
 * ``TURNING``: turn in place towards the most open sonar direction (chosen on entry) at
   ``max_turn_rate`` for ``|bearing| / max_turn_rate + 2 max_turn_rate / max_turn_accel`` seconds of percept
   time (the second term: the base reversing a full-rate turn), then ``IDLE``.
@@ -24,7 +25,7 @@ from typing import Any, Generic, NamedTuple, TypeVar
 from ark.behaviours.common import Behaviour, Derived, Inputs, Proposal, free_distance
 from ark.verify.ops import Ops
 
-__all__ = ["ESCAPE", "EscapeMode", "EscapeState", "init", "most_open", "step"]
+__all__ = ["ESCAPE", "EscapeMode", "EscapeState", "init", "most_open", "reopened", "step"]
 
 R = TypeVar("R")
 B = TypeVar("B")
@@ -72,6 +73,11 @@ def most_open(ranges: tuple[R, ...], d: Derived[R], ops: Ops[R, Any]) -> tuple[R
     return direction, duration
 
 
+def reopened(ranges: tuple[R, ...], d: Derived[R], ops: Ops[R, Any]) -> Any:
+    """Whether the swept corridor ahead is free beyond the avoid distance (what escape backed off has gone)."""
+    return ops.ge(free_distance(ranges, d.ahead_terms, d, ops), d.avoid_distance)
+
+
 def step(state: EscapeState[R], inputs: Inputs[R, B], d: Derived[R],
          ops: Ops[R, B]) -> tuple[EscapeState[R], Proposal[R, B]]:
     """One cycle of escape (see the module docstring for the transitions)."""
@@ -86,7 +92,10 @@ def step(state: EscapeState[R], inputs: Inputs[R, B], d: Derived[R],
     triggered = ops.and_(idle, threat)
     start_backing = ops.and_(triggered, room_behind)
     end_backing = ops.and_(backing, ops.or_(backed, ops.not_(room_behind)))
-    start_turning = ops.or_(ops.and_(triggered, ops.not_(room_behind)), end_backing)
+    # backed off something that has since moved away (a door panel swinging open): the way ahead is open, so no
+    # turn from it (a turn would point the robot away from an open doorway for the whole of its duration)
+    start_turning = ops.or_(ops.and_(triggered, ops.not_(room_behind)),
+                            ops.and_(end_backing, ops.not_(reopened(ranges, d, ops))))
     is_backing = ops.or_(start_backing, ops.and_(backing, ops.not_(end_backing)))
     is_turning = ops.or_(start_turning, ops.and_(turning, ops.not_(turned)))
     mode = ops.ite(is_backing, _BACKING, ops.ite(is_turning, _TURNING, _IDLE))
