@@ -203,11 +203,14 @@ def _goal_first_queries() -> list[Query]:
                    inputs.goal_dx <= ahead)
     reached = inputs.goal_dx * inputs.goal_dx + inputs.goal_dy * inputs.goal_dy <= tol * tol
     v_max, w_max = p.exact("motion.max_speed"), p.exact("motion.max_turn_rate")
+    # the flank sonars (the +-60 degree ones) clear of avoid_distance cos(60 deg), from robot.toml
+    avoid_d = p.exact("behaviour.avoid_distance")
+    flank_clear = [ranges[i] >= avoid_d * enclose(math.cos(p.sonar_bearings[i]))[0] for i in d.flank]
     return [
         Query.valid("goal first active => the goal is first in the corridor, the corridor holds something within "
-                    "the avoid distance, move is active "
+                    "the avoid distance, no flank sonar reads within avoid_distance cos(bearing), move is active "
                     "(the goal not reached)", [*hyps, prop.active],
-                    z3.And(first, ahead < p.exact("behaviour.avoid_distance"), moved.active)),
+                    z3.And(first, ahead < p.exact("behaviour.avoid_distance"), *flank_clear, moved.active)),
         Query.valid("the goal within goal_tolerance and its theta not honoured => goal first is inactive",
                     [*hyps, reached, z3.Not(inputs.align_goal)], z3.Not(prop.active)),
         Query.valid("goal first active => its command is move's", [*hyps, prop.active],
@@ -323,6 +326,7 @@ def _door_hold_queries() -> list[Query]:
     _, arb = arbiter.arbitrate(listed, states, inputs, d, ops)
     hyps = [*s.all_hyps(), *ok]
     waiting, idle = new.mode == int(doors.DoorMode.WAITING), new.mode == int(doors.DoorMode.IDLE)
+    passing = new.mode == int(doors.DoorMode.PASSING)
     inactive = z3.And(z3.Not(prop.active), idle)
     tol = p.exact("behaviour.goal_tolerance")
     reached = inputs.goal_dx * inputs.goal_dx + inputs.goal_dy * inputs.goal_dy <= tol * tol
@@ -334,12 +338,16 @@ def _door_hold_queries() -> list[Query]:
     escape_i = names.index("escape")
     # the swept corridor ahead holds something within avoid_distance (the governor's own free distance)
     filled = common.free_distance(ranges, d.ahead_terms, d, ops) < p.exact("behaviour.avoid_distance")
-    w_max = p.exact("motion.max_turn_rate")
+    v_door, w_max = _door_speed(p), p.exact("motion.max_turn_rate")
     return [
-        Query.valid("door hold active => the corridor ahead is filled within avoid_distance, speed 0, mode WAITING",
-                    [*hyps, prop.active], z3.And(filled, prop.v == 0, waiting)),
-        Query.valid("door hold never drives and turns within max_turn_rate", hyps,
-                    z3.And(prop.v == 0, prop.omega <= w_max, prop.omega >= -w_max)),
+        Query.valid("door hold active and the corridor ahead filled within avoid_distance => speed 0, mode WAITING",
+                    [*hyps, prop.active, filled], z3.And(prop.v == 0, waiting)),
+        Query.valid("door hold active and the corridor clear => mode PASSING", [*hyps, prop.active, z3.Not(filled)],
+                    passing),
+        Query.valid(f"door hold never reverses, drives at most the door speed ({float(v_door):.3f} m/s, to 1e-12 "
+                    "m/s) and turns within max_turn_rate", hyps,
+                    z3.And(prop.v >= 0, prop.v <= v_door + Fraction(1, 10**12), prop.omega <= w_max,
+                           prop.omega >= -w_max)),
         Query.valid("door hold inactive => mode IDLE", [*hyps, z3.Not(prop.active)], idle),
         Query.valid("avoid sees no threat => door hold is inactive", [*hyps, z3.Not(avoid.threat(ranges, d, ops))],
                     inactive),
@@ -352,6 +360,8 @@ def _door_hold_queries() -> list[Query]:
         Query.valid("the goal nearer than every door's line (it lies short of them) => door hold is inactive",
                     [*hyps, _short_of_doors(inputs)], inactive),
         Query.witness("door hold may wait (active, corridor filled)", hyps, z3.And(prop.active, filled)),
+        Query.witness("door hold may pass (PASSING with forward speed beside the jambs)", hyps,
+                      z3.And(prop.active, passing, prop.v > 0)),
         Query.valid(f"door hold active => the executor's list ({' > '.join(names)}) gives escape's command or door "
                     "hold's (it wins over avoid)", [*s.hyps, *ok, prop.active],
                     z3.Or(arb.winner == escape_i, arb.winner == at)),
@@ -428,7 +438,7 @@ def obligations() -> list[Obligation]:
         from_queries("BEH/goal-first", ["BEH-11"],
                      "goal first (in the executor's list) proposes move's command, only while the goal lies in the "
                      "swept corridor ahead no farther than the free distance, the corridor holds something within the "
-                     "avoid distance and the goal is not reached; it never reverses or exceeds "
+                     "avoid distance, the flanks are clear and the goal is not reached; it never reverses or exceeds "
                      "max_speed and max_turn_rate", anything,
                      _goal_first_queries),
         from_queries("BEH/door", ["BEH-9"],
@@ -436,9 +446,9 @@ def obligations() -> list[Obligation]:
                      "most the door speed, turns within max_turn_rate, is idle without a goal or outside every "
                      "door's zone, and holds the robot still while WAITING", anything, _door_queries),
         from_queries("BEH/door-hold", ["BEH-10", "EXEC-22"],
-                     "door hold (as the executor builds it for a world with a door) is active only while the "
-                     "corridor ahead is filled, and then waits (speed 0, WAITING, turning within max_turn_rate); it "
-                     "is inactive (IDLE) when avoid sees no threat, without a goal or with it "
+                     "door hold (as the executor builds it for a world with a door) waits (speed 0, WAITING) while "
+                     "the corridor ahead is filled and passes (PASSING, at most the door speed, never reversing) "
+                     "while it is clear; it is inactive (IDLE) when avoid sees no threat, without a goal or with it "
                      "reached, with the goal not ahead, or off every door's crossing; active, it wins over avoid "
                      "unless escape acts", anything,
                      _door_hold_queries),

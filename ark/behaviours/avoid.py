@@ -4,8 +4,11 @@ Modes (an explicit state machine):
 
 * ``IDLE``: inactive. Avoid *sees a threat* (:func:`threat`) when the free distance ahead along the
   robot's swept corridor (:func:`ark.behaviours.common.free_distance`, the governor's own bound) is below
-  ``avoid_distance``. An echo beside the corridor (a door frame, a wall passing alongside, however near) is
-  no threat. On a threat go to ``TURNING``, committed to a side: the side of the previous avoidance
+  ``avoid_distance``, or when a *flank* sonar (a forward sonar whose beam leaves the corridor within the
+  blanking distance: the +-60 degree ones) reads below ``avoid_distance * cos(bearing)`` (something beside
+  the corridor's mouth, about to enter it, such as a door panel sliding across). An echo on the other
+  forward beams that lies outside the corridor (a door frame or a wall passing alongside) is no threat,
+  however near. On a threat go to ``TURNING``, committed to a side: the side of the previous avoidance
   (initially left), unless the nearest forward range on the other side exceeds that side's by more than
   the robot's radius (then the other side). The side is chosen again whenever, turning, a front sonar reads
   below the escape distance (:func:`chooses_side`).
@@ -29,7 +32,7 @@ from typing import Any, Generic, NamedTuple, TypeVar
 from ark.behaviours.common import Behaviour, Derived, Inputs, Proposal, free_distance
 from ark.verify.ops import Ops
 
-__all__ = ["AVOID", "AvoidMode", "AvoidState", "away", "chooses_side", "init", "step", "threat"]
+__all__ = ["AVOID", "AvoidMode", "AvoidState", "away", "chooses_side", "flank_threat", "init", "step", "threat"]
 
 R = TypeVar("R")
 B = TypeVar("B")
@@ -62,14 +65,14 @@ def init(d: Derived[R], ops: Ops[R, Any]) -> AvoidState[R]:
 
 
 def threat(ranges: tuple[R, ...], d: Derived[R], ops: Ops[R, B]) -> B:
-    """Whether something sensed lies in the swept corridor within the avoid distance (the governor's own bound).
+    """Whether something sensed lies in the swept corridor within the avoid distance, or on a flank sonar within
+    ``avoid_distance * cos(bearing)`` (beside the corridor's mouth, about to enter it)."""
+    return ops.or_(ops.lt(free_distance(ranges, d.ahead_terms, d, ops), d.avoid_distance), flank_threat(ranges, d, ops))
 
-    What a sonar sees beside the corridor, however near (a wall alongside a narrow passage, a door's jambs), is
-    no threat: turning from it made passages narrower than three robot widths impassable. A blanked reading on a
-    sonar facing travel is already no room in the corridor (SAFE-4/blanking), so something entering the corridor
-    from the side is seen there.
-    """
-    return ops.lt(free_distance(ranges, d.ahead_terms, d, ops), d.avoid_distance)
+
+def flank_threat(ranges: tuple[R, ...], d: Derived[R], ops: Ops[R, B]) -> B:
+    """The flank part of :func:`threat`: a flank sonar within ``avoid_distance * cos(bearing)``."""
+    return ops.or_(*[ops.lt(ranges[i], limit) for i, limit in zip(d.flank, d.flank_threshold, strict=True)])
 
 
 def _rooms(ranges: tuple[R, ...], d: Derived[R], ops: Ops[R, B]) -> tuple[R, R]:
@@ -97,7 +100,7 @@ def chooses_side(mode: R, seen: B, ranges: tuple[R, ...], d: Derived[R], ops: Op
     while ``TURNING`` whenever a front sonar reads below the escape distance. Escape then takes over and turns
     to the most open side; a turn kept to the old side would undo escape's as soon as it ends, and the two would
     hold the robot in a pocket for ever."""
-    blocked_ahead = ops.or_(*[ops.lt(ranges[i], d.escape_distance) for i in d.front])
+    blocked_ahead = ops.lt(ops.min_n([ranges[i] for i in d.front]), d.escape_distance)
     return ops.or_(ops.and_(ops.eq(mode, _IDLE), seen), ops.and_(ops.eq(mode, _TURNING), blocked_ahead))
 
 

@@ -200,6 +200,10 @@ class Derived(Generic[R]):
     avoid_pass_time: R  # avoid's pass straight ahead after a turn lasts this long: avoid_distance / max_speed
     corridor_sq: R  # the swept corridor's half width squared (the radius squared): a goal within it lies ahead
     ahead_terms: tuple[SonarTerm[R], ...]
+    # forward sonars whose beam leaves the swept corridor within the blanking distance (the +-60 degree ones):
+    # what they see is beside the corridor, and avoid watches them for what is about to enter it
+    flank: tuple[int, ...]
+    flank_threshold: tuple[R, ...]  # per flank sonar: avoid_distance * cos(bearing)
     behind_terms: tuple[SonarTerm[R], ...]
     zero: R
     one: R
@@ -255,6 +259,7 @@ def derive(p: RobotParams, ops: Ops[R, B]) -> Derived[R]:
     bearings = p.sonar_bearings
     front = tuple(i for i, b in enumerate(bearings) if abs(b) <= p.front_half_angle + 1e-12)
     forward = tuple(i for i, b in enumerate(bearings) if abs(b) <= p.forward_half_angle + 1e-12)
+    flank = tuple(i for i in forward if _corridor_cut(p, abs(bearings[i])) <= p.sonar_min_range)
     backup = ex("behaviour.backup_distance")
     tol = ex("behaviour.goal_tolerance")
     a, b, tau = p.exact("motion.max_accel"), p.exact("motion.max_brake"), p.exact("timing.reaction_latency")
@@ -274,6 +279,8 @@ def derive(p: RobotParams, ops: Ops[R, B]) -> Derived[R]:
         avoid_pass_time=ops.const(p.exact("behaviour.avoid_distance") / p.exact("motion.max_speed")),
         corridor_sq=ops.const((p.exact("base.diameter") / 2) ** 2),
         ahead_terms=_sonar_terms(p, False, ops),
+        flank=flank,
+        flank_threshold=tuple(ops.const(p.avoid_distance * math.cos(bearings[i])) for i in flank),
         behind_terms=_sonar_terms(p, True, ops),
         zero=ops.const(0),
         one=ops.const(1),

@@ -8,8 +8,10 @@ paper's controller never reaches a goal closer than ``radius + avoid_distance`` 
 * it is active when the goal lies *first* in the swept corridor (:func:`first_in_corridor`: ahead,
   ``goal_dx > 0``, within the radius of the heading line, ``goal_dy^2 <= radius^2``, and no farther than
   the free distance ahead, the governor's own corridor bound), that free distance is below
-  ``avoid_distance`` (avoid's threat), and move still has work to do (the goal not reached): what avoid
-  would react to then lies beyond the goal, where the robot never goes;
+  ``avoid_distance`` (avoid's corridor threat), no flank sonar sees avoid's flank threat, and move still has
+  work to do (the goal not reached): what avoid would react to then lies beyond the goal, where the robot
+  never goes. A flank echo is beside the robot already, and avoid keeps it off (driving on alongside it
+  could bring it within the sonars' blanking range, where the governor allows no motion at all);
 * its proposal is move's (it runs move's transition on a state of its own), so the robot drives to the goal
   and stops there; the governor bounds the command as it bounds every other.
 
@@ -21,6 +23,7 @@ from __future__ import annotations
 from typing import Any, TypeVar
 
 from ark.behaviours import move
+from ark.behaviours.avoid import flank_threat
 from ark.behaviours.common import Behaviour, Derived, Inputs, Proposal, free_distance
 from ark.verify.ops import Ops
 
@@ -46,8 +49,10 @@ def step(state: move.MoveState[R], inputs: Inputs[R, B], d: Derived[R],
          ops: Ops[R, B]) -> tuple[move.MoveState[R], Proposal[R, B]]:
     """One cycle: move's transition, proposed only while the goal is first and avoid sees a threat."""
     new, proposal = move.step(state, inputs, d, ops)
-    ahead = ops.lt(free_distance(inputs.ranges, d.ahead_terms, d, ops), d.avoid_distance)  # avoid's threat
-    active = ops.and_(proposal.active, first_in_corridor(inputs, d, ops), ahead)
+    # only the corridor's part of avoid's threat lies beyond the goal; a flank echo is beside the robot now
+    ahead = ops.lt(free_distance(inputs.ranges, d.ahead_terms, d, ops), d.avoid_distance)
+    active = ops.and_(proposal.active, first_in_corridor(inputs, d, ops), ahead,
+                      ops.not_(flank_threat(inputs.ranges, d, ops)))
     return new, Proposal(active, ops.ite(active, proposal.v, d.zero), ops.ite(active, proposal.omega, d.zero))
 
 

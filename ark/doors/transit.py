@@ -45,7 +45,7 @@ from dataclasses import dataclass
 from typing import Any, Generic, TypeVar
 
 from ark.behaviours.avoid import threat
-from ark.behaviours.common import DRIVE_CONE, Behaviour, Derived, Inputs, Proposal, clamp, min_of
+from ark.behaviours.common import DRIVE_CONE, Behaviour, Derived, Inputs, Proposal, clamp, free_distance, min_of
 from ark.doors.geometry import door_frame, door_geometry
 from ark.errors import InvalidArgument
 from ark.params import RobotParams
@@ -153,7 +153,7 @@ def door_transit(doors: Sequence[Door], params: RobotParams, *, name: str = "doo
 
 
 def door_hold(doors: Sequence[Door], params: RobotParams, *, name: str = "door_hold") -> Behaviour:
-    """Wait, rather than swerve, at a door: a behaviour placed between escape and avoid.
+    """Pass or wait, rather than swerve, at a door: a behaviour placed between escape and avoid.
 
     It is active while the robot, with a goal not yet reached lying ahead (within move's drive cone) and
     heading within twice the heading tolerance of that goal's theta (the door's normal, for the centre-line
@@ -161,17 +161,23 @@ def door_hold(doors: Sequence[Door], params: RobotParams, *, name: str = "door_h
     (``|(p - m).u| <= h - radius``, so the jambs lie beside its corridor), at most
     ``width + radius + governor_margin + avoid_distance`` from the door's line on either side (a hinged
     panel's reach plus the approach to the standoff beyond it, :func:`ark.doors.geometry.standoffs`), or in the
-    opening itself, and avoid sees a threat (something in the swept corridor within ``avoid_distance``: a
-    panel still swinging, a person stepping through). There avoid would turn and carry the robot off the
-    centre line into the jambs. Instead it is ``WAITING``: speed 0, turning in place towards the goal. The
-    passive governor keeps a stopped robot blameless; if the doorway stays filled the controller's BLOCKED rule
-    hands over to the supervisor, whose evidence then closes the door or marks the obstacle.
+    opening itself, and avoid sees a threat. There avoid would turn at the jambs (its flank sonars read them
+    within ``avoid_distance * cos(bearing)``) and carry the robot off the centre line into them. Instead:
+
+    * ``WAITING``, while something lies in the swept corridor within ``avoid_distance`` (a panel still
+      swinging, a person stepping through): speed 0, turning in place towards the goal. The passive governor
+      keeps a stopped robot blameless; if the doorway stays filled the controller's BLOCKED rule hands over to
+      the supervisor, whose evidence then closes the door or marks the obstacle;
+    * ``PASSING``, while the corridor is clear and only the jambs beside it are near: door transit's passing
+      motion (the module docstring), at the door's speed, centring between the jambs.
 
     Escape keeps priority over it, and the governor bounds whatever it proposes.
     """
     geometry = door_geometry(doors, params)
     if not geometry:
         raise InvalidArgument("door_hold needs at least one door the robot fits through")
+    left_i = _side_index(params.sonar_bearings, math.pi / 2)
+    right_i = _side_index(params.sonar_bearings, -math.pi / 2)
 
     def init(d: Derived[R], ops: Ops[R, Any]) -> DoorState[R]:
         return DoorState(ops.const(DoorMode.IDLE), ops.const(0))
@@ -180,22 +186,27 @@ def door_hold(doors: Sequence[Door], params: RobotParams, *, name: str = "door_h
              ops: Ops[R, B]) -> tuple[DoorState[R], Proposal[R, B]]:
         zero = ops.const(0)
         crossing = []
+        speed, width = zero, zero
         dist_sq = ops.add(ops.mul(inputs.goal_dx, inputs.goal_dx), ops.mul(inputs.goal_dy, inputs.goal_dy))
-        for g in geometry:
+        for g in reversed(geometry):  # the first door whose crossing the robot is on sets speed and width
             along, normal = door_frame(g, inputs.x, inputs.y, ops)
             reach = g.width + params.radius + params.governor_margin + params.avoid_distance
             on = ops.and_(ops.le(ops.abs(along), ops.const(max(0.0, g.half_width - params.radius))),
                           ops.le(normal, ops.const(reach)), _through(normal, dist_sq, ops))
             crossing.append(on)
+            speed, width = ops.ite(on, ops.const(g.speed), speed), ops.ite(on, ops.const(g.width), width)
         ahead = ops.and_(ops.le(ops.abs(inputs.goal_bearing), ops.const(DRIVE_CONE)),
                          ops.le(ops.abs(inputs.goal_dtheta), ops.const(2.0 * params.heading_tolerance)))
         active = ops.and_(ops.or_(*crossing), inputs.has_goal, ops.gt(dist_sq, d.goal_tol_sq), ahead,
                           threat(inputs.ranges, d, ops))
-        mode = ops.ite(active, DoorMode.WAITING, DoorMode.IDLE)
+        filled = ops.lt(free_distance(inputs.ranges, d.ahead_terms, d, ops), d.avoid_distance)
+        mode = ops.ite(active, ops.ite(filled, DoorMode.WAITING, DoorMode.PASSING), DoorMode.IDLE)
         since = ops.ite(ops.eq(mode, state.mode), state.since, inputs.stamp)
+        v, omega = _passing(speed, width, inputs, d, ops, params, left_i, right_i)
         turn = clamp(ops.mul(d.max_turn_rate, ops.div_const(inputs.goal_bearing, DRIVE_CONE)),
                      ops.neg(d.max_turn_rate), d.max_turn_rate, ops)
-        proposal = Proposal(active, zero, ops.ite(active, turn, zero))
+        proposal = Proposal(active, ops.ite(ops.and_(active, ops.not_(filled)), v, zero),
+                            ops.ite(active, ops.ite(filled, turn, omega), zero))
         return DoorState(mode, since), proposal
 
     return Behaviour(name, init, step)

@@ -7,7 +7,7 @@ capped at ``max_escapes``; the latched flag), the progress level ``ceil(ref / pr
 
 Abstract input (:class:`AInput`), one per cycle: the sector ahead discretised into clear / clearing (free
 distance ahead within avoid's hysteresis band) / near (within the avoid distance) / very near (a front
-sonar within the escape distance), the flank sonars into clear / near (within the escape distance),
+sonar within the escape distance), the flank sonars into clear / near (within their avoid threshold),
 whether there is room behind (escape's test), whether every sonar is very near (boxed in); the goal's
 bearing class (within the heading tolerance, within the drive cone, outside it); whether escape's back-up
 distance or turn time, and avoid's pass time, have elapsed; how many cycles of percept time passed (1..K);
@@ -96,10 +96,7 @@ class Abstraction:
         self.max_escapes = p.max_escapes
         self.dt = p.control_period
         self.eps = p.progress_epsilon
-        # the forward sonars whose beam leaves the swept corridor within the blanking distance (the +-60 degree
-        # ones): what they read never enters the corridor bound, so "near" on them is an input class of its own
-        self.flank = tuple(k for k in self.d.forward
-                           if common._corridor_cut(p, abs(p.sonar_bearings[k])) <= p.sonar_min_range)
+        self.flank = tuple(getattr(self.d, "flank", tuple(k for k in self.d.forward if k not in self.d.front)))
         # the sonars escape's room test reads (the corridor terms behind, or the rear sector when it has one)
         self.rear = tuple(sorted({t.index for t in self.d.behind_terms} | set(getattr(self.d, "rear", ()))))
         self._arb = lru_cache(maxsize=None)(self._arbitrate)
@@ -264,7 +261,8 @@ def abstract_input(ab: Abstraction, esc_state: Any, avd_state: Any, inputs: Any,
         front = VERY_NEAR
     else:
         front = NEAR if ahead < p.avoid_distance else CLEARING if ahead < clear_at else CLEAR
-    side = NEAR if any(r[k] < p.escape_distance for k in ab.flank) else CLEAR
+    limits = getattr(d, "flank_threshold", ())
+    side = NEAR if any(r[k] < lim for k, lim in zip(ab.flank, limits, strict=True)) else CLEAR
     if hasattr(d, "rear"):  # escape's room test: every rear sonar beyond the room it needs
         room = min(r[k] for k in d.rear) > d.rear_needed
     else:

@@ -245,9 +245,9 @@ def test_subgoals_are_moved_off_structure(params: RobotParams) -> None:
 def test_door_hold_waits_for_a_filled_doorway_and_passes_beside_the_jambs() -> None:
     """EXEC-22: door hold takes over from avoid on a door's crossing (square, centred, within a panel's reach plus
     avoid_distance on either side, or in the opening) when avoid sees a threat: it stops while the threat is in
-    the corridor ahead; jambs beside the corridor, however near, are no threat (avoid does not turn at them), so
-    it stays idle; it lets go with no threat, off the centre line, heading off the goal's theta, or beyond the
-    reach; it agrees on z3 terms."""
+    the corridor ahead and passes at the door speed while only the jambs beside the corridor are near (avoid
+    would turn at them); it lets go with no threat, off the centre line, heading off the goal's theta, or beyond
+    the reach; it agrees on z3 terms."""
     from ark.doors.transit import door_hold
 
     hold = door_hold([DOOR], P)
@@ -275,10 +275,10 @@ def test_door_hold_waits_for_a_filled_doorway_and_passes_beside_the_jambs() -> N
     assert not active(4.0 - 1.2, 1.5 + 0.5 - P.radius + 0.01, near)  # not centred: the jambs are in the way
     assert not active(4.0 - 1.2, 1.5, near, dtheta=3 * P.heading_tolerance)  # oblique: avoid turns it square
     assert not active(4.0 - reach - 0.05, 1.5, near)  # too far out: ordinary avoidance
-    jamb = P.sonar_min_range + 0.05  # jambs close beside the corridor's mouth (not blanked)
+    jamb = P.avoid_distance * math.cos(math.radians(60)) - 0.05  # within avoid's flank threshold at 60 degrees
     for x in (4.0 - 0.5, 4.0, 4.0 + 0.3):  # before, in and just past the opening
         new, proposal = step(x, 1.5, 10.0, jamb=jamb)
-        assert new.mode == DoorMode.IDLE and not proposal.active  # no threat: door transit and move drive
+        assert new.mode == DoorMode.PASSING and 0.0 < proposal.v <= G.speed + 1e-12
     assert not step(4.0 - 0.5, 1.5, 10.0)[1].active  # nothing near at all: move and door transit drive
     for x, front in ((2.8, near), (2.8, 10.0), (1.0, near)):
         got = _on_z3(hold, (DoorState(0.0, 0.0), _inputs(x, 1.5, front=front)))

@@ -46,18 +46,27 @@ def test_centring_reads_the_side_sonars() -> None:
     assert left.active and right.active and left.omega > 0 > right.omega
 
 
-def test_jambs_beside_the_corridor_leave_door_hold_idle() -> None:
-    """EXEC-22, BEH-6: jambs close beside the corridor's mouth (the +-60 degree sonars at 0.2 m, the corridor
-    ahead clear) are no threat: door hold stays idle and door transit passes, centring on the +-90 degree sonars."""
-    hold, transit = door_hold([DOOR], P), door_transit([DOOR], P)
+def _flanked(x: float, y: float, *, left: float, right: float) -> Inputs[float, bool]:
+    """Jambs at +-60 degrees within avoid's flank threshold (a threat, so door hold acts), the +-30 and front
+    sonars clear (the corridor ahead is not filled), and ``left`` / ``right`` at +-90 degrees."""
+    ranges = list(_inputs(x, y, left=left, right=right).ranges)
+    ranges[2] = ranges[10] = 0.2  # sonars at +60 and -60 degrees
+    return Inputs(tuple(ranges), x, y, 0.0, 1.0, 2.0, 0.0, 0.0, 0.0, True, False)
+
+
+def test_door_hold_passing_centres_on_the_sonars_at_plus_and_minus_90_degrees() -> None:
+    """EXEC-22: door hold's passing motion is door transit's: more room on the left (+90 degrees) turns left,
+    on the right (-90 degrees) right, whatever the +-60 degree sonars read (equal here, and nearer than both)."""
+    hold = door_hold([DOOR], P)
+    state = hold.init(D, FLOAT)
+    modes = []
     for left, right in ((0.45, 0.25), (0.25, 0.45)):
-        ranges = list(_inputs(4.0, 1.5, left=left, right=right).ranges)
-        ranges[2] = ranges[10] = 0.2  # sonars at +60 and -60 degrees
-        inputs = _inputs(4.0, 1.5, left=left, right=right)._replace(ranges=tuple(ranges))
-        new, proposal = hold.step(hold.init(D, FLOAT), inputs, D, FLOAT)
-        assert new.mode == DoorMode.IDLE and not proposal.active
-        _, passing = transit.step(transit.init(D, FLOAT), inputs, D, FLOAT)
-        assert passing.active and passing.v > 0 and math.copysign(1.0, passing.omega) == (1.0 if left > right else -1.0)
+        new, proposal = hold.step(state, _flanked(4.0, 1.5, left=left, right=right), D, FLOAT)
+        assert proposal.active and proposal.v > 0
+        modes.append((new.mode, math.copysign(1.0, proposal.omega)))
+        expected = P.max_turn_rate * (left - right) / P.avoid_distance
+        assert proposal.omega == pytest.approx(expected, abs=1e-12)
+    assert modes == [(DoorMode.PASSING, 1.0), (DoorMode.PASSING, -1.0)]
 
 
 def test_door_hold_inactive_on_a_crossing_proposes_a_stop() -> None:

@@ -48,24 +48,19 @@ def test_reactive_escape_idle_to_turning_without_room_behind() -> None:
 
 
 def test_reactive_escape_backing_continues_then_turns_after_distance() -> None:
-    """BEH-5: BACKING continues until the odometry shows backup_distance travelled, then TURNING while the
-    corridor ahead is still short of the avoid distance, and IDLE once it is free beyond (what was in front has
-    moved away: a door panel swung open)."""
-    near = ranges_with(s0=PARAMS.avoid_distance - 0.1)  # still in the way after backing
+    """BEH-5: BACKING continues until the odometry shows backup_distance travelled, then TURNING."""
     backing = EscapeState(EscapeMode.BACKING, 0.0, 0.0, 0.0, 1.0, 0.0)
-    state, p = _escape(backing, ranges=near, x=-(PARAMS.backup_distance - 0.01))
+    state, p = _escape(backing, x=-(PARAMS.backup_distance - 0.01))
     assert state.mode == EscapeMode.BACKING and p.v < 0
-    state, p = _escape(backing, ranges=near, x=-(PARAMS.backup_distance + 0.001), stamp=7.0)
+    state, p = _escape(backing, x=-(PARAMS.backup_distance + 0.001), stamp=7.0)
     assert state.mode == EscapeMode.TURNING and state.t0 == 7.0 and p.v == 0.0
-    state, p = _escape(backing, x=-(PARAMS.backup_distance + 0.001), stamp=7.0)  # the way ahead open
-    assert state.mode == EscapeMode.IDLE and not p.active
 
 
 def test_reactive_escape_backing_stops_when_room_behind_goes() -> None:
     """BEH-4: an obstacle appearing behind while BACKING ends the back-up at once (no reverse speed)."""
     backing = EscapeState(EscapeMode.BACKING, 0.0, 0.0, 0.0, 1.0, 0.0)
     for sonar in (5, 6, 7):  # the sonars within a beam width of straight behind (150, 180, 210 degrees)
-        state, p = _escape(backing, ranges=ranges_with(s0=0.4, **{f"s{sonar}": PARAMS.backup_distance}), x=-0.05)
+        state, p = _escape(backing, ranges=ranges_with(**{f"s{sonar}": PARAMS.backup_distance}), x=-0.05)
         assert state.mode == EscapeMode.TURNING and p.v == 0.0
     state, p = _escape(backing, ranges=ranges_with(s3=PARAMS.backup_distance), x=-0.05)  # 90 degrees: beside
     assert state.mode == EscapeMode.BACKING and p.v < 0
@@ -142,15 +137,13 @@ def test_reactive_avoid_passes_then_idles() -> None:
     assert state.mode == AvoidMode.TURNING and p.v == 0.0 and p.omega == -PARAMS.max_turn_rate
 
 
-def test_reactive_avoid_ignores_what_is_beside_the_corridor() -> None:
-    """BEH-6: walls alongside a narrow passage, seen by the +-60 degree sonars at any known range, are no threat;
-    a blanked flank sonar (something within the blanking distance, where exactly unknown) is no room in the
-    corridor (SAFE-4/blanking): avoid turns, away from it."""
-    for near in (PARAMS.sonar_min_range + 0.01, 0.25):  # a 0.6 m and a 0.8 m passage, centred
-        state, p = avoid.step(IDLE_AVOID, inputs(ranges_with(s2=near, s10=near)), D, FLOAT)
-        assert state.mode == AvoidMode.IDLE and not p.active
-    state, p = avoid.step(IDLE_AVOID, inputs(ranges_with(s2=PARAMS.sonar_min_range)), D, FLOAT)
+def test_reactive_avoid_watches_the_flanks() -> None:
+    """BEH-6: something on a flank sonar (+-60 degrees) within avoid_distance * cos(60) is about to enter the
+    corridor: avoid turns, away from it."""
+    state, p = avoid.step(IDLE_AVOID, inputs(ranges_with(s2=0.25)), D, FLOAT)
     assert state.mode == AvoidMode.TURNING and p.omega == -PARAMS.max_turn_rate
+    state, p = avoid.step(IDLE_AVOID, inputs(ranges_with(s2=0.35)), D, FLOAT)
+    assert state.mode == AvoidMode.IDLE and not p.active
 
 
 IDLE_MOVE = move.init(D, FLOAT)

@@ -45,10 +45,9 @@ def test_an_obstacle_before_the_goal_is_avoided() -> None:
     assert _winner(EXECUTOR, WALL_AHEAD, (-0.2, 0.0))[0] == "avoid"  # behind
 
 
-def test_a_blanked_flank_sonar_keeps_avoid_in_charge() -> None:
-    """BEH-11: a blanked flank sonar (within the blanking distance, where exactly unknown) leaves no room in the
-    corridor, so the goal is not first in it: avoid keeps the robot off."""
-    flank = ranges_with(s0=0.45, s2=PARAMS.sonar_min_range)
+def test_a_flank_echo_keeps_avoid_in_charge() -> None:
+    """BEH-11: a flank sonar within avoid_distance cos(60 deg) is beside the robot already: avoid keeps it off."""
+    flank = ranges_with(s0=0.45, s2=0.25)
     assert not goal_first.step(goal_first.init(D, FLOAT), inputs(flank, goal=(0.2, 0.0)), D, FLOAT)[1].active
     assert _winner(EXECUTOR, flank, (0.2, 0.0))[0] == "avoid"
 

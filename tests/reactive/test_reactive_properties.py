@@ -124,7 +124,8 @@ def test_reactive_avoid_never_moves_forward(state: AvoidState[float], inp: Input
     when it sees a threat or, already turning, the corridor is not yet free beyond the hysteresis distance."""
     new, p = avoid.step(state, inp, D, FLOAT)
     ahead = free_distance(inp.ranges, D.ahead_terms, D, FLOAT)
-    seen = ahead < PARAMS.avoid_distance  # the corridor's bound alone: nothing beside it is a threat
+    flank = any(inp.ranges[i] < PARAMS.avoid_distance * math.cos(PARAMS.sonar_bearings[i]) for i in (2, 10))
+    seen = ahead < PARAMS.avoid_distance or flank
     assert avoid.threat(inp.ranges, D, FLOAT) == seen
     turning = seen or (state.mode == avoid.AvoidMode.TURNING and ahead < PARAMS.avoid_distance + PARAMS.radius)
     assert (new.mode == avoid.AvoidMode.TURNING) == turning
