@@ -48,19 +48,24 @@ def test_reactive_escape_idle_to_turning_without_room_behind() -> None:
 
 
 def test_reactive_escape_backing_continues_then_turns_after_distance() -> None:
-    """BEH-5: BACKING continues until the odometry shows backup_distance travelled, then TURNING."""
+    """BEH-5: BACKING continues until the odometry shows backup_distance travelled, then TURNING while the
+    corridor ahead is still short of the avoid distance, and IDLE once it is free beyond (what was in front has
+    moved away: a door panel swung open)."""
+    near = ranges_with(s0=PARAMS.avoid_distance - 0.1)  # still in the way after backing
     backing = EscapeState(EscapeMode.BACKING, 0.0, 0.0, 0.0, 1.0, 0.0)
-    state, p = _escape(backing, x=-(PARAMS.backup_distance - 0.01))
+    state, p = _escape(backing, ranges=near, x=-(PARAMS.backup_distance - 0.01))
     assert state.mode == EscapeMode.BACKING and p.v < 0
-    state, p = _escape(backing, x=-(PARAMS.backup_distance + 0.001), stamp=7.0)
+    state, p = _escape(backing, ranges=near, x=-(PARAMS.backup_distance + 0.001), stamp=7.0)
     assert state.mode == EscapeMode.TURNING and state.t0 == 7.0 and p.v == 0.0
+    state, p = _escape(backing, x=-(PARAMS.backup_distance + 0.001), stamp=7.0)  # the way ahead open
+    assert state.mode == EscapeMode.IDLE and not p.active
 
 
 def test_reactive_escape_backing_stops_when_room_behind_goes() -> None:
     """BEH-4: an obstacle appearing behind while BACKING ends the back-up at once (no reverse speed)."""
     backing = EscapeState(EscapeMode.BACKING, 0.0, 0.0, 0.0, 1.0, 0.0)
     for sonar in (5, 6, 7):  # the sonars within a beam width of straight behind (150, 180, 210 degrees)
-        state, p = _escape(backing, ranges=ranges_with(**{f"s{sonar}": PARAMS.backup_distance}), x=-0.05)
+        state, p = _escape(backing, ranges=ranges_with(s0=0.4, **{f"s{sonar}": PARAMS.backup_distance}), x=-0.05)
         assert state.mode == EscapeMode.TURNING and p.v == 0.0
     state, p = _escape(backing, ranges=ranges_with(s3=PARAMS.backup_distance), x=-0.05)  # 90 degrees: beside
     assert state.mode == EscapeMode.BACKING and p.v < 0
