@@ -100,7 +100,7 @@ def chooses_side(mode: R, seen: B, ranges: tuple[R, ...], d: Derived[R], ops: Op
     while ``TURNING`` whenever a front sonar reads below the escape distance. Escape then takes over and turns
     to the most open side; a turn kept to the old side would undo escape's as soon as it ends, and the two would
     hold the robot in a pocket for ever."""
-    blocked_ahead = ops.lt(ops.min_n([ranges[i] for i in d.front]), d.escape_distance)
+    blocked_ahead = ops.or_(*[ops.lt(ranges[i], d.escape_distance) for i in d.front])  # false with no front sonar
     return ops.or_(ops.and_(ops.eq(mode, _IDLE), seen), ops.and_(ops.eq(mode, _TURNING), blocked_ahead))
 
 
