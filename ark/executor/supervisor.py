@@ -349,11 +349,10 @@ class Supervisor:
                 if sensed is not None:
                     planner, route = sensed
                     self._log_route("plan", route)
-                    planner, pose, route = self._outwait(link, planner, pose, route)
-                    if not route.ok:
+                    planner, pose, route, resumed = self._resume(link, planner, pose, route)
+                    if resumed is None:
                         return self._no_path(link, pose, route)
-                    progress = self._send(link, route, pose)
-                    still_since = self._t
+                    progress, still_since = resumed, self._t
                     continue
             if status is not Status.BLOCKED and not timed_out:
                 if pool is not None and sonar is not None:
@@ -383,9 +382,7 @@ class Supervisor:
             blockage: Blockage | None = None
             hit = False
             if found:
-                expires = None
-                if self.config.transient and self._transients.get(place, 0) < self.config.transient_per_place:
-                    expires = self._t + self.config.blockage_lifetime
+                expires = self._expiry(place)
                 key = (planner.evidence_key(pose, found, progress.route), expires is None)
                 if spec is not None and spec.key == key:
                     new_planner, blockage, route = spec.future.result()  # planned in the background for this
@@ -406,29 +403,23 @@ class Supervisor:
                 if count < self.config.stalls_per_place:
                     kind = "wait" if waited_out else "replan" if count == 1 else "backoff"
                     route = self._recover(link, planner, pose, cause, place, kind)
-                    planner, pose, route = self._outwait(link, planner, pose, route)
-                    if not route.ok:
+                    planner, pose, route, resumed = self._resume(link, planner, pose, route)
+                    if resumed is None:
                         return self._no_path(link, pose, route)
-                    progress = self._send(link, route, pose)
-                    still_since = self._t
+                    progress, still_since = resumed, self._t
                     continue
                 new_planner, blockage = planner.stalled(pose, progress.route, count)
                 route = new_planner.plan(pose) if blockage.cells_removed > 0 else route
             planner = new_planner
-            latency = time.monotonic() - detected
-            self._replans.append(Replan(self._t, cause, pose, blockage, latency, hit, route))
-            self.log.emit("replan", self._t, cause=cause, pose=pose, blockage=blockage.describe(),
-                          cells_removed=blockage.cells_removed, latency_ms=round(latency * 1000, 3),
-                          speculative=hit, number=len(self._replans))
+            self._record_replan(cause, pose, blockage, detected, hit, route)
             if blockage.cells_removed == 0:
                 link.setgoal([pose])
                 return Outcome.FAILED, "closing the cells ahead after the stalls here removed no free cell"
             self._log_route("plan", route)
-            planner, pose, route = self._outwait(link, planner, pose, route)
-            if not route.ok:
+            planner, pose, route, resumed = self._resume(link, planner, pose, route)
+            if resumed is None:
                 return self._no_path(link, pose, route)
-            progress = self._send(link, route, pose)
-            still_since = self._t  # the robot sets off on the new route: not a stop to plan for
+            progress, still_since = resumed, self._t  # the robot sets off on the new route: not a stop to plan for
 
     def _sense_ahead(self, planner: RoutePlanner, pose: Pose, progress: _Progress,
                      sonar: Sonar) -> tuple[RoutePlanner, Route] | None:
@@ -442,9 +433,7 @@ class Supervisor:
         if not any(math.hypot(e.x - q.x, e.y - q.y) <= near for e in found for q in ahead):
             return None
         place = self._place(pose)
-        expires = None
-        if self.config.transient and self._transients.get(place, 0) < self.config.transient_per_place:
-            expires = self._t + self.config.blockage_lifetime
+        expires = self._expiry(place)
         detected = time.monotonic()
         new_planner, blockage = planner.sensed(pose, found, expires)
         if blockage.cells_removed == 0:
@@ -452,11 +441,7 @@ class Supervisor:
         if blockage.expires_at is not None:
             self._transients[place] = self._transients.get(place, 0) + 1
         route = new_planner.plan(pose)
-        latency = time.monotonic() - detected
-        self._replans.append(Replan(self._t, "sensed ahead", pose, blockage, latency, False, route))
-        self.log.emit("replan", self._t, cause="sensed ahead", pose=pose, blockage=blockage.describe(),
-                      cells_removed=blockage.cells_removed, latency_ms=round(latency * 1000, 3),
-                      speculative=False, number=len(self._replans))
+        self._record_replan("sensed ahead", pose, blockage, detected, False, route)
         return new_planner, route
 
     def _poll(self, link: ReactiveLink) -> tuple[Status, Pose]:
@@ -508,6 +493,29 @@ class Supervisor:
             if math.hypot(q.x - pose.x, q.y - pose.y) >= self.config.backoff_distance:
                 return Pose(q.x, q.y, math.atan2(q.y - pose.y, q.x - pose.x))
         return None
+
+    def _expiry(self, place: tuple[int, int]) -> float | None:
+        """When a blockage made now at ``place`` lapses: ``None`` (for good) in permanent mode or once the place has
+        had its ``transient_per_place`` expiring ones (EXEC-21)."""
+        if self.config.transient and self._transients.get(place, 0) < self.config.transient_per_place:
+            return self._t + self.config.blockage_lifetime
+        return None
+
+    def _record_replan(self, cause: str, pose: Pose, blockage: Blockage, detected: float, speculative: bool,
+                       route: Route) -> None:
+        """List the replan in the result and log it (latency from ``detected``, a ``time.monotonic`` reading)."""
+        latency = time.monotonic() - detected
+        self._replans.append(Replan(self._t, cause, pose, blockage, latency, speculative, route))
+        self.log.emit("replan", self._t, cause=cause, pose=pose, blockage=blockage.describe(),
+                      cells_removed=blockage.cells_removed, latency_ms=round(latency * 1000, 3),
+                      speculative=speculative, number=len(self._replans))
+
+    def _resume(self, link: ReactiveLink, planner: RoutePlanner, pose: Pose,
+                route: Route) -> tuple[RoutePlanner, Pose, Route, _Progress | None]:
+        """After a replan or recovery: wait out expiring blockages if no path is left (:meth:`_outwait`), then send
+        the route; the progress is ``None`` when there is still no path."""
+        planner, pose, route = self._outwait(link, planner, pose, route)
+        return planner, pose, route, self._send(link, route, pose) if route.ok else None
 
     def _outwait(self, link: ReactiveLink, planner: RoutePlanner, pose: Pose,
                  route: Route) -> tuple[RoutePlanner, Pose, Route]:
@@ -601,9 +609,7 @@ class Supervisor:
         if not found:
             return spec
         place = self._place(pose)
-        expires = None
-        if self.config.transient and self._transients.get(place, 0) < self.config.transient_per_place:
-            expires = self._t + self.config.blockage_lifetime
+        expires = self._expiry(place)
         key = (planner.evidence_key(pose, found, route), expires is None)
         if spec is not None and spec.key == key:
             return spec  # up to date
