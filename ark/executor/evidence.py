@@ -8,6 +8,13 @@ is shorter than the prediction by more than the tolerance ``evidence_slack + acc
 (the sonar's accuracy and the grid's quantisation; a longer reading, a specular miss, is never evidence) and lies
 within ``reach`` of the rim (only what is in the robot's way matters). The echo is placed where it was sensed:
 on the beam's axis at the measured range from the rim (a blanked reading at the sonar's minimum range).
+
+A shut door seen obliquely is the exception the tolerance hides: the jamb beside the opening, or the wall it is
+set in, lies in the same cone only a few centimetres farther, so the reading falls short of the map by less than
+the tolerance. :func:`door_line_echoes` tests that case against the door's own line instead: a reading that the
+opening explains (no farther than the nearest point of the opening in the cone, within the sonar's accuracy and
+the governor margin, the test door transit waits on) and the map does not (its structure in the cone lies more
+than a cell beyond that point) is evidence that the doorway is filled.
 """
 
 from __future__ import annotations
@@ -22,8 +29,10 @@ import numpy as np
 from ark.params import RobotParams
 from ark.planner.grid import Grid
 from ark.types import Pose
+from ark.world.model import Door
 
-__all__ = ["ARC_POINTS", "EVIDENCE_SLACK", "Echo", "arc", "echoes", "predicted_ranges", "unexplained"]
+__all__ = ["ARC_POINTS", "EVIDENCE_SLACK", "Echo", "arc", "door_line_echoes", "echoes", "predicted_ranges",
+           "unexplained"]
 
 EVIDENCE_SLACK = 0.1  # m: beyond the sonar's accuracy and the grid's cells, what a reading must fall short by
 _RAYS = 7  # rays fanned across one beam
@@ -93,6 +102,43 @@ def arc(pose: Pose, echo: Echo, params: RobotParams, points: int = ARC_POINTS) -
     reach = params.radius + echo.range
     angles = pose.theta + echo.bearing + np.linspace(-half, half, points)
     return tuple((pose.x + reach * float(np.cos(a)), pose.y + reach * float(np.sin(a))) for a in angles)
+
+
+def door_line_echoes(found: Sequence[Echo], pose: Pose, doors: Sequence[Door], params: RobotParams, *,
+                     reach: float, resolution: float) -> tuple[Echo, ...]:
+    """The echoes of ``found`` (one ring read at ``pose``) within ``reach`` of the rim that a passable door's opening
+    explains and the map does not (the module docstring): the doorway in that beam is filled."""
+    half = params.sonar_beam_width / 2
+    out = []
+    for e in found:
+        if e.range > reach or e.range >= params.sonar_max_range:
+            continue
+        axis = pose.theta + e.bearing
+        for door in doors:
+            near = _opening_in_cone(pose, axis, half, door, params.radius)
+            if near is None:
+                continue
+            rim = near - params.radius
+            slack = params.sonar_accuracy * e.range + params.governor_margin
+            if e.range <= rim + slack and e.expected > rim + resolution:
+                out.append(e)
+                break
+    return tuple(out)
+
+
+def _opening_in_cone(pose: Pose, axis: float, half: float, door: Door, radius: float) -> float | None:
+    """The distance from ``pose`` to the nearest point of ``door``'s opening within ``half`` of bearing ``axis``,
+    ``None`` when the cone misses the opening or the robot stands in it."""
+    (ax, ay), (bx, by) = door.start, door.end
+    t = np.linspace(0.0, 1.0, 41)
+    xs, ys = ax + t * (bx - ax) - pose.x, ay + t * (by - ay) - pose.y
+    dist = np.hypot(xs, ys)
+    off = np.abs(np.remainder(np.arctan2(ys, xs) - axis + math.pi, 2 * math.pi) - math.pi)
+    inside = off <= half
+    if not inside.any():
+        return None
+    near = float(dist[inside].min())
+    return near if near > radius else None
 
 
 def unexplained(found: Sequence[Echo], grid: Grid, params: RobotParams, *, reach: float,

@@ -31,7 +31,7 @@ import numpy.typing as npt
 
 from ark.doors.approach import structure_clearance, through_doors
 from ark.doors.geometry import point_segment
-from ark.executor.evidence import EVIDENCE_SLACK, Echo, arc, echoes, unexplained
+from ark.executor.evidence import EVIDENCE_SLACK, Echo, arc, door_line_echoes, echoes, unexplained
 from ark.params import RobotParams
 from ark.planner.api import Endpoint, PlanResult, plan
 from ark.planner.grid import Grid
@@ -242,9 +242,16 @@ class GridRoutePlanner:
 
     def echoes(self, pose: Pose, ranges: Sequence[float], bearings: Sequence[float]) -> tuple[Echo, ...]:
         """The echoes of one ring within ``evidence_reach`` of the rim that the grid (blockages included) does not
-        explain."""
+        explain, and those a passable door's line explains where the map does not (a filled doorway seen obliquely,
+        :func:`~ark.executor.evidence.door_line_echoes`)."""
         found = echoes(self.grid, pose, ranges, bearings, self.params)
-        return unexplained(found, self.grid, self.params, reach=evidence_reach(self.params))
+        reach = evidence_reach(self.params)
+        loose = unexplained(found, self.grid, self.params, reach=reach)
+        closed = self._closed_doors()
+        doors = [d for d in self.doors if d.name not in closed]
+        rest = [e for e in found if e not in loose]
+        on_doors = door_line_echoes(rest, pose, doors, self.params, reach=reach, resolution=self.grid.resolution)
+        return loose + tuple(e for e in found if e in on_doors)
 
     def _door_of(self, pose: Pose, found: Sequence[Echo]) -> Door | None:
         """A passable door on whose segment an unexplained echo's arc (:func:`~ark.executor.evidence.arc`) lies (the

@@ -16,6 +16,10 @@ and polls GETSTAT, GETPOS and the robot clock every ``poll_period`` seconds of r
   blockage placed where it was sensed (:meth:`RoutePlanner.sensed`: the door the echo lies on, else discs at the
   echoes), which expires ``blockage_lifetime`` seconds later in ``transient`` mode and stays for good in
   ``permanent`` mode (the paper's semantics), and the planner runs again from the robot's pose.
+* While a segment runs, every fifteen control periods, a ring with unexplained echoes on the route ahead is kept as
+  a *sighting*. A failure whose own ring shows no evidence (avoid turned the robot away from what stopped it, and
+  the no-progress window ran out elsewhere) takes the latest sighting confirmed by an earlier one at the same place
+  (not someone walking past) as its evidence, read again against the current map (EXEC-26).
 * With ``sense_ahead``: while a segment runs, every three control periods, unexplained echoes within
   ``radius + 0.1`` m of the route ahead are a *sensed ahead* blockage (expiring or permanent by the same rules)
   and the robot replans at once, before the reactive layer must turn from an obstacle the map lacks (EXEC-25).
@@ -133,7 +137,8 @@ class SupervisorConfig:
 @dataclass(frozen=True, slots=True)
 class Replan:
     """One replan: why, where, the blockage added (with its evidence), how long switching took, whether it was
-    precomputed; ``blocked_xy`` and ``expires_at`` repeat the blockage's."""
+    precomputed, whether its evidence is a sighting made before the failure (``recalled``, EXEC-26);
+    ``blocked_xy`` and ``expires_at`` repeat the blockage's."""
 
     t: float
     cause: str
@@ -142,6 +147,7 @@ class Replan:
     latency_s: float
     speculative: bool
     route: Route
+    recalled: bool = False
 
     @property
     def blocked_xy(self) -> tuple[tuple[float, float], ...]:
@@ -207,6 +213,9 @@ def segment_time(a: Pose, b: Pose, params: RobotParams) -> float:
 
 
 _LOOKAHEAD = 6  # subgoals examined per poll when tracking progress along a route
+_SIGHTING_PERIODS = 15  # control periods between two rings read for sightings while driving (EXEC-26)
+_CONFIRM_S = 0.3  # a sighting is confirmed by one at least this much older (s) ...
+_CONFIRM_M = 0.1  # ... with an echo within this distance (m) of one of its own
 
 
 def _wrap(angle: float) -> float:
@@ -227,14 +236,26 @@ class _Speculation:
     future: concurrent.futures.Future[tuple[RoutePlanner, Blockage, Route]]
 
 
+@dataclass(frozen=True, slots=True)
+class _Sighting:
+    """A ring read while driving that held unexplained echoes on the route ahead: when, where, the reading, and
+    where those echoes were sensed."""
+
+    t: float
+    pose: Pose
+    reading: tuple[tuple[float, ...], tuple[float, ...]]
+    at: tuple[tuple[float, float], ...]
+
+
 @dataclass
 class _Progress:
-    """Where the robot is along the current route."""
+    """Where the robot is along the current route, and what it sensed on it (the sightings of EXEC-26)."""
 
     route: Route
     index: int = 0  # the subgoal being driven to
     deadline: float = 0.0
     started: float = 0.0
+    seen: list[_Sighting] = field(default_factory=list)
 
 
 Sonar = Callable[[], "tuple[tuple[float, ...], tuple[float, ...]] | None"]
@@ -354,6 +375,10 @@ class Supervisor:
                         return self._no_path(link, pose, route)
                     progress, still_since = resumed, self._t
                     continue
+            if status is not Status.BLOCKED and not timed_out and sonar is not None and not self.config.sense_ahead \
+                    and self._t >= next_look:
+                next_look = self._t + self.params.control_period * _SIGHTING_PERIODS
+                self._sight(planner, pose, progress, sonar)
             if status is not Status.BLOCKED and not timed_out:
                 if pool is not None and sonar is not None:
                     if len(self._path) < 2 or not _same_place(self._path[-2][1], pose):
@@ -368,10 +393,15 @@ class Supervisor:
                 return Outcome.FAILED, f"replan limit {limit} reached"
             planner = planner.expire(self._t)
             found = self._evidence(planner, pose, sonar)
+            seen_at, recalled = pose, False
+            if not found:
+                # the reactive layer may have turned the robot away from what stopped it before the failure came
+                seen_at, found = self._recall(planner, progress)
+                recalled = bool(found)
             place = self._place(pose)
             patience = self.config.patience_s(self.params)
             waited_out = False
-            if found and patience > 0:
+            if found and patience > 0 and not recalled:
                 link.setgoal([pose])  # hold still: a person in the way may step aside
                 waited_from = self._t
                 while self._t - waited_from < patience:
@@ -383,12 +413,12 @@ class Supervisor:
             hit = False
             if found:
                 expires = self._expiry(place)
-                key = (planner.evidence_key(pose, found, progress.route), expires is None)
-                if spec is not None and spec.key == key:
+                key = (planner.evidence_key(seen_at, found, progress.route), expires is None)
+                if spec is not None and spec.key == key and not recalled:
                     new_planner, blockage, route = spec.future.result()  # planned in the background for this
                     hit = True
                 else:
-                    new_planner, blockage = planner.sensed(pose, found, expires)
+                    new_planner, blockage = planner.sensed(seen_at, found, expires)
                     route = new_planner.plan(pose) if blockage.cells_removed > 0 else route
                 if blockage.cells_removed == 0:
                     blockage = None  # the echoes fall on cells already closed: nothing to add, a stall after all
@@ -411,7 +441,7 @@ class Supervisor:
                 new_planner, blockage = planner.stalled(pose, progress.route, count)
                 route = new_planner.plan(pose) if blockage.cells_removed > 0 else route
             planner = new_planner
-            self._record_replan(cause, pose, blockage, detected, hit, route)
+            self._record_replan(cause, pose, blockage, detected, hit, route, recalled=recalled)
             if blockage.cells_removed == 0:
                 link.setgoal([pose])
                 return Outcome.FAILED, "closing the cells ahead after the stalls here removed no free cell"
@@ -428,9 +458,7 @@ class Supervisor:
         found = self._evidence(planner, pose, sonar)
         if not found:
             return None
-        ahead = _route_ahead(progress.route, pose)
-        near = self.params.radius + 0.1
-        if not any(math.hypot(e.x - q.x, e.y - q.y) <= near for e in found for q in ahead):
+        if not self._on_route(found, progress.route, pose):
             return None
         place = self._place(pose)
         expires = self._expiry(place)
@@ -443,6 +471,41 @@ class Supervisor:
         route = new_planner.plan(pose)
         self._record_replan("sensed ahead", pose, blockage, detected, False, route)
         return new_planner, route
+
+    def _on_route(self, found: tuple[Echo, ...], route: Route, pose: Pose) -> tuple[Echo, ...]:
+        """The echoes of ``found`` sensed within ``radius + 0.1`` m of a pose of ``route`` ahead of ``pose``."""
+        ahead = _route_ahead(route, pose)
+        near = self.params.radius + 0.1
+        return tuple(e for e in found if any(math.hypot(e.x - q.x, e.y - q.y) <= near for q in ahead))
+
+    def _sight(self, planner: RoutePlanner, pose: Pose, progress: _Progress, sonar: Sonar) -> None:
+        """Note the ring if it holds unexplained echoes on the route ahead (EXEC-26); forget sightings older than
+        twice the no-progress window."""
+        reading = sonar()
+        if reading is None:
+            return
+        on = self._on_route(planner.expire(self._t).echoes(pose, *reading), progress.route, pose)
+        horizon = self._t - 2 * self.params.blocked_window
+        progress.seen[:] = [s for s in progress.seen if s.t >= horizon]
+        if on:
+            progress.seen.append(_Sighting(self._t, pose, reading, tuple((e.x, e.y) for e in on)))
+
+    def _recall(self, planner: RoutePlanner, progress: _Progress) -> tuple[Pose, tuple[Echo, ...]]:
+        """The latest confirmed sighting on this route, read again against the current map: its pose and the echoes
+        that are still unexplained and on the route ahead of it (none: ``()``). A sighting is confirmed by an earlier
+        one, at least ``_CONFIRM_S`` older, with an echo within ``_CONFIRM_M`` of one of its own: an obstacle that
+        stays put, not a person walking past."""
+        seen = progress.seen
+        for i in range(len(seen) - 1, 0, -1):
+            s = seen[i]
+            confirmed = any(e.t <= s.t - _CONFIRM_S and any(math.dist(a, b) <= _CONFIRM_M for a in e.at for b in s.at)
+                            for e in seen[:i])
+            if not confirmed:
+                continue
+            found = self._on_route(planner.echoes(s.pose, *s.reading), progress.route, s.pose)
+            if found:
+                return s.pose, found
+        return Pose(0.0, 0.0, 0.0), ()
 
     def _poll(self, link: ReactiveLink) -> tuple[Status, Pose]:
         """Let a poll period pass; read status, pose and clock; record the pose (FAILED on a frozen clock)."""
@@ -502,13 +565,14 @@ class Supervisor:
         return None
 
     def _record_replan(self, cause: str, pose: Pose, blockage: Blockage, detected: float, speculative: bool,
-                       route: Route) -> None:
-        """List the replan in the result and log it (latency from ``detected``, a ``time.monotonic`` reading)."""
+                       route: Route, *, recalled: bool = False) -> None:
+        """List the replan in the result and log it (latency from ``detected``, a ``time.monotonic`` reading;
+        ``recalled``: its evidence is a sighting made before the failure, EXEC-26)."""
         latency = time.monotonic() - detected
-        self._replans.append(Replan(self._t, cause, pose, blockage, latency, speculative, route))
+        self._replans.append(Replan(self._t, cause, pose, blockage, latency, speculative, route, recalled))
         self.log.emit("replan", self._t, cause=cause, pose=pose, blockage=blockage.describe(),
                       cells_removed=blockage.cells_removed, latency_ms=round(latency * 1000, 3),
-                      speculative=speculative, number=len(self._replans))
+                      speculative=speculative, recalled=recalled, number=len(self._replans))
 
     def _resume(self, link: ReactiveLink, planner: RoutePlanner, pose: Pose,
                 route: Route) -> tuple[RoutePlanner, Pose, Route, _Progress | None]:
