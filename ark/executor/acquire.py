@@ -98,9 +98,10 @@ class AcquireRoutePlanner:
         inner, blockage = self.inner.sensed(pose, echoes, expires_at)
         return replace(self, inner=inner), blockage
 
-    def stalled(self, pose: Pose, route: Route, stalls: int) -> tuple[AcquireRoutePlanner, Blockage]:
-        """The same planner with the untraversed cells ahead closed after ``stalls`` stalls, as for a place goal."""
-        inner, blockage = self.inner.stalled(pose, route, stalls)
+    def stalled(self, pose: Pose, route: Route, stalls: int,
+                reading: tuple[Sequence[float], Sequence[float]] | None = None) -> tuple[AcquireRoutePlanner, Blockage]:
+        """The same planner with the passage ahead closed after ``stalls`` stalls, as for a place goal."""
+        inner, blockage = self.inner.stalled(pose, route, stalls, reading)
         return replace(self, inner=inner), blockage
 
     def expire(self, t: float) -> AcquireRoutePlanner:

@@ -10,9 +10,11 @@ Blockages come only with evidence (:mod:`ark.executor.evidence`), first match wi
    passable: the whole door becomes a wall (the supervisor replans without it);
 2. ``sensed``: discs of one cell's radius across each unexplained echo's arc (:func:`ark.executor.evidence.arc`:
    the surface is somewhere on it, at the measured range within the beam's width), save any on the goal's disc;
-3. ``stalls``: after ``k`` stalls at one place (the supervisor's count, no echo to show), a disc of one cell's
-   radius on the first pose of the current route more than ``radius + escape_distance`` ahead of the robot (that
-   pose's cell is free, so the disc removes at least it): the untraversed cells, with "k stalls here" as evidence.
+3. ``stalls``: after ``k`` stalls at one place (the supervisor's count, no unexplained echo to show), the passage
+   the robot could not get through: the echoes of its ring beside the route ahead, each widened to a disc reaching
+   :func:`passing_half_width` from the surface (the berth avoid's flank rule needs); without such echoes, a disc of
+   one cell's radius on the first pose of the current route more than ``radius + escape_distance`` ahead of the
+   robot (that pose's cell is free, so the disc removes at least it); "k stalls here" is the evidence.
 
 A blockage may *expire* (``expires_at``, robot time): :meth:`GridRoutePlanner.expire` drops it again, rebuilding the
 grid from the permanent one. :meth:`free_cells` counts the cells free for some heading in the permanent grid.
@@ -29,6 +31,7 @@ from typing import Any, Protocol
 import numpy as np
 import numpy.typing as npt
 
+from ark.behaviours.common import derive
 from ark.doors.approach import structure_clearance, through_doors
 from ark.doors.geometry import point_segment
 from ark.executor.evidence import EVIDENCE_SLACK, Echo, arc, door_line_echoes, echoes, unexplained
@@ -36,9 +39,11 @@ from ark.params import RobotParams
 from ark.planner.api import Endpoint, PlanResult, plan
 from ark.planner.grid import Grid
 from ark.types import Pose
+from ark.verify.ops import FLOAT
 from ark.world.model import Cylinder, Door, Wall
 
-__all__ = ["Blockage", "GridRoutePlanner", "Route", "RoutePlanner", "evidence_reach", "route_from_result"]
+__all__ = ["Blockage", "GridRoutePlanner", "Route", "RoutePlanner", "evidence_reach", "passing_half_width",
+           "route_ahead", "route_from_result"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -149,8 +154,10 @@ class RoutePlanner(Protocol):
         """A planner holding the blockage that ``echoes`` show (a door, or discs where they were sensed)."""
         ...
 
-    def stalled(self, pose: Pose, route: Route, stalls: int) -> tuple[RoutePlanner, Blockage]:
-        """A planner with the untraversed cells ahead on ``route`` closed after ``stalls`` stalls at ``pose``."""
+    def stalled(self, pose: Pose, route: Route, stalls: int,
+                reading: tuple[Sequence[float], Sequence[float]] | None = None) -> tuple[RoutePlanner, Blockage]:
+        """A planner with the passage ahead on ``route`` closed after ``stalls`` stalls at ``pose`` (``reading``: the
+        ring there, whose echoes beside the route show the passage)."""
         ...
 
     def expire(self, t: float) -> RoutePlanner:
@@ -331,8 +338,20 @@ class GridRoutePlanner:
         kind = "door" if door is not None else "sensed"
         return new, Blockage(kind, items, removed, door.name if door else None, tuple(found), 0, xy, expires_at)
 
-    def stalled(self, pose: Pose, route: Route, stalls: int) -> tuple[GridRoutePlanner, Blockage]:
-        """A planner with the first route pose beyond ``radius + escape_distance`` of ``pose`` closed for good."""
+    def stalled(self, pose: Pose, route: Route, stalls: int,
+                reading: tuple[Sequence[float], Sequence[float]] | None = None) -> tuple[GridRoutePlanner, Blockage]:
+        """A planner with the passage ahead closed for good after ``stalls`` stalls at ``pose``.
+
+        With a ring (``reading``: ranges and bearings) whose echoes lie beside the route ahead, the passage between
+        them is what the controller could not get through: each such echo becomes a disc reaching
+        :func:`passing_half_width` from the surface, less the robot's radius (the grid's footprint adds that), so
+        the replanned route keeps the berth avoid needs from it. Otherwise, or when those discs remove no free
+        cell, the first route pose beyond ``radius + escape_distance`` of ``pose`` is closed.
+        """
+        if reading is not None:
+            narrowed = self._narrowed(pose, route, stalls, reading)
+            if narrowed is not None:
+                return narrowed
         ahead = self.params.radius + self.params.escape_distance
         beyond = [q for q in route.poses if math.hypot(q.x - pose.x, q.y - pose.y) > ahead]
         if not beyond and not route.poses:
@@ -341,6 +360,24 @@ class GridRoutePlanner:
         items = (Cylinder("stalls", (q.x, q.y), self.grid.resolution),)
         new, removed, xy = self._with(items, None, None)
         return new, Blockage("stalls", items, removed, None, (), stalls, xy, None)
+
+    def _narrowed(self, pose: Pose, route: Route, stalls: int,
+                  reading: tuple[Sequence[float], Sequence[float]]) -> tuple[GridRoutePlanner, Blockage] | None:
+        """:meth:`stalled` with the ring's echoes beside the route ahead widened to the passing berth, if that removes
+        a free cell."""
+        half = passing_half_width(self.params)
+        reach = evidence_reach(self.params)
+        ahead = [q for q in route_ahead(route, pose) if math.hypot(q.x - pose.x, q.y - pose.y) <= reach]
+        beside = tuple(e for e in echoes(self.grid, pose, *reading, self.params)
+                       if e.range <= reach and any(math.hypot(e.x - q.x, e.y - q.y) <= half for q in ahead))
+        if not beside:
+            return None
+        disc = max(self.grid.resolution, half - self.params.radius)
+        items = tuple(Cylinder("stalls", (e.x, e.y), disc) for e in beside)
+        new, removed, xy = self._with(items, None, None)
+        if removed == 0:
+            return None
+        return new, Blockage("stalls", items, removed, None, beside, stalls, xy, None)
 
     def next_expiry(self) -> float | None:
         """When the earliest expiring blockage lapses (robot time), ``None`` when none is held."""
@@ -363,6 +400,24 @@ def evidence_reach(params: RobotParams) -> float:
     """How far from the rim an unexplained echo counts as evidence: what is in the robot's way, within the
     distance at which door transit waits or avoid turns plus two diameters (m)."""
     return params.avoid_distance + 4 * params.radius + params.governor_margin + EVIDENCE_SLACK
+
+
+def passing_half_width(params: RobotParams) -> float:
+    """How far from a surface beside it the robot's centre must pass for avoid's flank rule to stay quiet (m): the
+    largest lateral offset, over the flank sonars, of the point on the beam's axis at the flank threshold
+    (``(radius + avoid_distance cos b) sin b``); ``radius + governor_margin`` on a ring without flank sonars."""
+    bearings = [abs(params.sonar_bearings[i]) for i in derive(params, FLOAT).flank]
+    return max(((params.radius + params.avoid_distance * math.cos(b)) * math.sin(b) for b in bearings),
+               default=params.radius + params.governor_margin)
+
+
+def route_ahead(route: Route, pose: Pose) -> tuple[Pose, ...]:
+    """The route's poses from the one nearest ``pose`` on."""
+    poses = route.poses
+    if not poses:
+        return ()
+    i = min(range(len(poses)), key=lambda k: (poses[k].x - pose.x) ** 2 + (poses[k].y - pose.y) ** 2)
+    return poses[i:]
 
 
 def _heading_bin(pose: Pose, grid: Grid) -> int:

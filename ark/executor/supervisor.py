@@ -26,8 +26,9 @@ and polls GETSTAT, GETPOS and the robot clock every ``poll_period`` seconds of r
 * Without evidence the failure is a *stall* (the controller's, not the map's): it is recovered without touching
   the map, by replanning from the pose (the first stall at a place) or by backing off to a pose of the driven
   path ``backoff_distance`` behind and replanning from there (later ones). Stalls are counted per *place* (a square
-  of side ``place_size``); the ``stalls_per_place``-th stall at a place closes the untraversed cells ahead on the
-  route instead (:meth:`RoutePlanner.stalled`, evidence "k stalls here").
+  of side ``place_size``); the ``stalls_per_place``-th stall at a place closes the passage ahead on the route
+  instead (:meth:`RoutePlanner.stalled`: the surfaces the ring shows beside it widened to avoid's passing berth, else
+  the untraversed cells ahead; evidence "k stalls here").
 * Termination (EXEC-4): every failure is one of (a) a recovery without a map change, at most
   ``stalls_per_place - 1`` per place before that place's failures close cells; (b) a permanent blockage (a failure's
   or a sensed-ahead one), which removes at least one free cell of the permanent grid; (c) an expiring blockage, at most
@@ -51,7 +52,7 @@ from ark.errors import InvalidArgument, ProtocolError
 from ark.executor.events import EventLog
 from ark.executor.evidence import Echo
 from ark.executor.interface import ReactiveLink
-from ark.executor.planning import Blockage, Route, RoutePlanner
+from ark.executor.planning import Blockage, Route, RoutePlanner, route_ahead
 from ark.params import RobotParams
 from ark.types import Pose, Status
 
@@ -438,7 +439,8 @@ class Supervisor:
                         return self._no_path(link, pose, route)
                     progress, still_since = resumed, self._t
                     continue
-                new_planner, blockage = planner.stalled(pose, progress.route, count)
+                new_planner, blockage = planner.stalled(pose, progress.route, count,
+                                                        sonar() if sonar is not None else None)
                 route = new_planner.plan(pose) if blockage.cells_removed > 0 else route
             planner = new_planner
             self._record_replan(cause, pose, blockage, detected, hit, route, recalled=recalled)
@@ -474,7 +476,7 @@ class Supervisor:
 
     def _on_route(self, found: tuple[Echo, ...], route: Route, pose: Pose) -> tuple[Echo, ...]:
         """The echoes of ``found`` sensed within ``radius + 0.1`` m of a pose of ``route`` ahead of ``pose``."""
-        ahead = _route_ahead(route, pose)
+        ahead = route_ahead(route, pose)
         near = self.params.radius + 0.1
         return tuple(e for e in found if any(math.hypot(e.x - q.x, e.y - q.y) <= near for q in ahead))
 
@@ -706,15 +708,6 @@ def _plan_sensed(planner: RoutePlanner, pose: Pose, found: tuple[Echo, ...],
     """Add the sensed blockage and plan from ``pose``: the replan, whether foreground or background."""
     new_planner, blockage = planner.sensed(pose, found, expires)
     return new_planner, blockage, new_planner.plan(pose)
-
-
-def _route_ahead(route: Route, pose: Pose) -> tuple[Pose, ...]:
-    """The route's poses from the one nearest ``pose`` on."""
-    poses = route.poses
-    if not poses:
-        return ()
-    i = min(range(len(poses)), key=lambda k: (poses[k].x - pose.x) ** 2 + (poses[k].y - pose.y) ** 2)
-    return poses[i:]
 
 
 def _same_place(a: Pose, b: Pose) -> bool:

@@ -1,4 +1,5 @@
-"""EXEC-20 (a filled doorway seen obliquely) and EXEC-26 (sightings recalled at a failure)."""
+"""EXEC-20 (a filled doorway seen beside its jamb), EXEC-26 (sightings recalled at a failure), EXEC-19 (stalls close
+a narrow passage at its sides)."""
 
 from __future__ import annotations
 
@@ -9,14 +10,14 @@ import pytest
 from executor_worlds import two_door_world
 
 from ark.executor.evidence import echoes, unexplained
-from ark.executor.planning import GridRoutePlanner, evidence_reach
+from ark.executor.planning import GridRoutePlanner, evidence_reach, passing_half_width
 from ark.executor.simsession import SimSession
 from ark.executor.supervisor import Supervisor, SupervisorConfig
 from ark.params import RobotParams
 from ark.planner.grid import Grid
 from ark.sim.scenario import DoorSchedule, Scenario
 from ark.types import Pose, Status
-from ark.world.model import World
+from ark.world.model import Cylinder, Wall, World
 
 # 0.9 m from door_a's line (x = 4), 0.3 m below the top of its opening: the front cones span the opening and the
 # corner of the wall above it, as a robot held by door transit off the door's centre line sees it
@@ -119,3 +120,35 @@ def test_a_passer_by_is_not_recalled(params: RobotParams) -> None:
     result = Supervisor(params, SupervisorConfig(concurrent=False, max_replans=1)).run(_planner(world, params), link)
     assert result.replans == ()
     assert [r.kind for r in result.recoveries] == ["replan"]
+
+
+def _partition() -> World:
+    """A 6 m x 3 m hall split at x = 3 by a partition with a 0.6 m gap (y 1.2 to 1.8) and a 1 m one (y 2 to 3)."""
+    walls = (Wall("s", (0.0, 0.0), (6.0, 0.0)), Wall("e", (6.0, 0.0), (6.0, 3.0)),
+             Wall("n", (6.0, 3.0), (0.0, 3.0)), Wall("w", (0.0, 3.0), (0.0, 0.0)),
+             Wall("low", (3.0, 0.0), (3.0, 1.2)), Wall("mid", (3.0, 1.8), (3.0, 2.0)))
+    return World("partition", (0.0, 6.0), (0.0, 3.0), None, (), walls, (), (), ())
+
+
+def test_stalls_close_the_narrow_passage_at_its_sides(params: RobotParams) -> None:
+    """EXEC-19: the stalls_per_place-th stall in a gap narrower than avoid's flank rule lets the robot pass widens
+    the surfaces beside the route to the passing berth: discs on the sensed walls (not on the free floor between
+    them), and the replanned route takes the wider gap."""
+    world = _partition()
+    grid = Grid.from_world(world, resolution=0.05, headings=16)
+    planner = GridRoutePlanner.for_grid(grid, (5.0, 1.5), params)
+    pose = Pose(2.75, 1.5, 0.0)
+    route = planner.plan(pose)
+    assert route.ok and all(1.2 < q.y < 1.8 for q in route.poses if abs(q.x - 3.0) < 0.05)  # through the gap
+    scenario = Scenario(start=(pose.x, pose.y, 0.0), world=world, noise=0.0)
+    ring = tuple(SimSession.create(world, params, pose, scenario).robot.read_sonar().ranges)
+    closed, blockage = planner.stalled(pose, route, 3, (ring, params.sonar_bearings))
+    assert blockage.kind == "stalls" and blockage.stalls == 3 and blockage.evidence and blockage.cells_removed > 0
+    half = passing_half_width(params)
+    for item in blockage.items:
+        assert isinstance(item, Cylinder) and item.radius == pytest.approx(half - params.radius)
+        x, y = item.center
+        assert min(abs(y - 1.2), abs(y - 1.8), math.hypot(x - 3.0, 0.0)) < 0.1  # on a wall of the gap
+    after = closed.plan(pose)
+    assert after.ok and any(q.y > 2.0 for q in after.poses if abs(q.x - 3.0) < 0.05)  # through the wide gap
+    assert planner.stalled(pose, route, 3)[1].items[0].radius == grid.resolution  # no ring: the route disc
