@@ -32,7 +32,7 @@ from ark.types import Pose
 from ark.world.model import Door
 
 __all__ = ["ARC_POINTS", "EVIDENCE_SLACK", "Echo", "arc", "door_line_echoes", "echoes", "predicted_ranges",
-           "unexplained"]
+           "sensed_at", "unexplained"]
 
 EVIDENCE_SLACK = 0.1  # m: beyond the sonar's accuracy and the grid's cells, what a reading must fall short by
 _RAYS = 7  # rays fanned across one beam
@@ -85,10 +85,16 @@ def echoes(grid: Grid, pose: Pose, ranges: Sequence[float], bearings: Sequence[f
     found = []
     for r, b, e in zip(ranges, bearings, expected, strict=True):
         r = max(float(r), params.sonar_min_range)  # a blanked reading: something within the minimum range
-        a = pose.theta + b
-        found.append(Echo(b, r, e, pose.x + (params.radius + r) * math.cos(a),
-                          pose.y + (params.radius + r) * math.sin(a)))
+        found.append(Echo(b, r, e, *sensed_at(pose, r, b, params)))
     return tuple(found)
+
+
+def sensed_at(pose: Pose, r: float, bearing: float, params: RobotParams) -> tuple[float, float]:
+    """Where a reading ``r`` (from the rim) on the beam at ``bearing`` puts its echo: on the beam's axis, in the
+    world frame (a blanked reading at the sonar's minimum range)."""
+    r = max(float(r), params.sonar_min_range)
+    a = pose.theta + bearing
+    return pose.x + (params.radius + r) * math.cos(a), pose.y + (params.radius + r) * math.sin(a)
 
 
 def arc(pose: Pose, echo: Echo, params: RobotParams, points: int = ARC_POINTS) -> tuple[tuple[float, float], ...]:

@@ -50,9 +50,9 @@ from typing import Any
 
 from ark.errors import InvalidArgument, ProtocolError
 from ark.executor.events import EventLog
-from ark.executor.evidence import Echo
+from ark.executor.evidence import Echo, sensed_at
 from ark.executor.interface import ReactiveLink
-from ark.executor.planning import Blockage, Route, RoutePlanner, route_ahead
+from ark.executor.planning import Blockage, Route, RoutePlanner, evidence_reach, route_ahead
 from ark.params import RobotParams
 from ark.types import Pose, Status
 
@@ -477,8 +477,11 @@ class Supervisor:
     def _on_route(self, found: tuple[Echo, ...], route: Route, pose: Pose) -> tuple[Echo, ...]:
         """The echoes of ``found`` sensed within ``radius + 0.1`` m of a pose of ``route`` ahead of ``pose``."""
         ahead = route_ahead(route, pose)
+        return tuple(e for e in found if self._near(e.x, e.y, ahead))
+
+    def _near(self, x: float, y: float, poses: tuple[Pose, ...]) -> bool:
         near = self.params.radius + 0.1
-        return tuple(e for e in found if any(math.hypot(e.x - q.x, e.y - q.y) <= near for q in ahead))
+        return any(math.hypot(x - q.x, y - q.y) <= near for q in poses)
 
     def _sight(self, planner: RoutePlanner, pose: Pose, progress: _Progress, sonar: Sonar) -> None:
         """Note the ring if it holds unexplained echoes on the route ahead (EXEC-26); forget sightings older than
@@ -486,9 +489,17 @@ class Supervisor:
         reading = sonar()
         if reading is None:
             return
-        on = self._on_route(planner.expire(self._t).echoes(pose, *reading), progress.route, pose)
         horizon = self._t - 2 * self.params.blocked_window
         progress.seen[:] = [s for s in progress.seen if s.t >= horizon]
+        # only a reading within the evidence reach whose echo lies on the route ahead can be such an echo: most
+        # rings have none, and then the map's ranges (rays cast over the grid) are not needed
+        ahead = route_ahead(progress.route, pose)
+        reach = evidence_reach(self.params)
+        ranges, bearings = reading
+        if not any(r <= reach and self._near(*sensed_at(pose, r, b, self.params), ahead)
+                   for r, b in zip(ranges, bearings, strict=True)):
+            return
+        on = self._on_route(planner.expire(self._t).echoes(pose, *reading), progress.route, pose)
         if on:
             progress.seen.append(_Sighting(self._t, pose, reading, tuple((e.x, e.y) for e in on)))
 
