@@ -44,7 +44,7 @@ demo: $(RUNTIME)
 	$(BIN)/ark demo
 
 test: $(TESTENV)
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n auto  # one worker per core (pytest-xdist)
 	$(BIN)/python -m pytest -p no:cacheprovider examples --ark-fuzz 12   # a user's controller, checked by the plugin
 
 lint: $(TESTENV)
