@@ -257,8 +257,7 @@ class GridRoutePlanner:
         closed = self._closed_doors()
         doors = [d for d in self.doors if d.name not in closed]
         rest = [e for e in found if e not in loose]
-        on_doors = door_line_echoes(rest, pose, doors, self.params, reach=reach, resolution=self.grid.resolution)
-        return loose + tuple(e for e in found if e in on_doors)
+        return loose + door_line_echoes(rest, pose, doors, self.params, reach=reach, resolution=self.grid.resolution)
 
     def _door_of(self, pose: Pose, found: Sequence[Echo]) -> Door | None:
         """A passable door on whose segment an unexplained echo's arc (:func:`~ark.executor.evidence.arc`) lies (the

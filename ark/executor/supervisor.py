@@ -397,8 +397,9 @@ class Supervisor:
             seen_at, recalled = pose, False
             if not found:
                 # the reactive layer may have turned the robot away from what stopped it before the failure came
-                seen_at, found = self._recall(planner, progress)
-                recalled = bool(found)
+                sighting = self._recall(planner, progress)
+                if sighting is not None:
+                    (seen_at, found), recalled = sighting, True
             place = self._place(pose)
             patience = self.config.patience_s(self.params)
             waited_out = False
@@ -460,7 +461,7 @@ class Supervisor:
         found = self._evidence(planner, pose, sonar)
         if not found:
             return None
-        if not self._on_route(found, progress.route, pose):
+        if not self._on_route(found, route_ahead(progress.route, pose)):
             return None
         place = self._place(pose)
         expires = self._expiry(place)
@@ -474,9 +475,8 @@ class Supervisor:
         self._record_replan("sensed ahead", pose, blockage, detected, False, route)
         return new_planner, route
 
-    def _on_route(self, found: tuple[Echo, ...], route: Route, pose: Pose) -> tuple[Echo, ...]:
-        """The echoes of ``found`` sensed within ``radius + 0.1`` m of a pose of ``route`` ahead of ``pose``."""
-        ahead = route_ahead(route, pose)
+    def _on_route(self, found: tuple[Echo, ...], ahead: tuple[Pose, ...]) -> tuple[Echo, ...]:
+        """The echoes of ``found`` sensed within ``radius + 0.1`` m of a pose of ``ahead`` (the route ahead)."""
         return tuple(e for e in found if self._near(e.x, e.y, ahead))
 
     def _near(self, x: float, y: float, poses: tuple[Pose, ...]) -> bool:
@@ -499,15 +499,15 @@ class Supervisor:
         if not any(r <= reach and self._near(*sensed_at(pose, r, b, self.params), ahead)
                    for r, b in zip(ranges, bearings, strict=True)):
             return
-        on = self._on_route(planner.expire(self._t).echoes(pose, *reading), progress.route, pose)
+        on = self._on_route(planner.expire(self._t).echoes(pose, *reading), ahead)
         if on:
             progress.seen.append(_Sighting(self._t, pose, reading, tuple((e.x, e.y) for e in on)))
 
-    def _recall(self, planner: RoutePlanner, progress: _Progress) -> tuple[Pose, tuple[Echo, ...]]:
+    def _recall(self, planner: RoutePlanner, progress: _Progress) -> tuple[Pose, tuple[Echo, ...]] | None:
         """The latest confirmed sighting on this route, read again against the current map: its pose and the echoes
-        that are still unexplained and on the route ahead of it (none: ``()``). A sighting is confirmed by an earlier
-        one, at least ``_CONFIRM_S`` older, with an echo within ``_CONFIRM_M`` of one of its own: an obstacle that
-        stays put, not a person walking past."""
+        that are still unexplained and on the route ahead of it (``None`` when there is none). A sighting is
+        confirmed by an earlier one, at least ``_CONFIRM_S`` older, with an echo within ``_CONFIRM_M`` of one of its
+        own: an obstacle that stays put, not a person walking past."""
         seen = progress.seen
         for i in range(len(seen) - 1, 0, -1):
             s = seen[i]
@@ -515,10 +515,10 @@ class Supervisor:
                             for e in seen[:i])
             if not confirmed:
                 continue
-            found = self._on_route(planner.echoes(s.pose, *s.reading), progress.route, s.pose)
+            found = self._on_route(planner.echoes(s.pose, *s.reading), route_ahead(progress.route, s.pose))
             if found:
                 return s.pose, found
-        return Pose(0.0, 0.0, 0.0), ()
+        return None
 
     def _poll(self, link: ReactiveLink) -> tuple[Status, Pose]:
         """Let a poll period pass; read status, pose and clock; record the pose (FAILED on a frozen clock)."""
