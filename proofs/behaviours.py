@@ -206,11 +206,21 @@ def _goal_first_queries() -> list[Query]:
     # the flank sonars (the +-60 degree ones) clear of avoid_distance cos(60 deg), from robot.toml
     avoid_d = p.exact("behaviour.avoid_distance")
     flank_clear = [ranges[i] >= avoid_d * enclose(math.cos(p.sonar_bearings[i]))[0] for i in d.flank]
+    # within reach: the goal nearer than every reading lies beyond the minimum range (a straight drive to it
+    # brings nothing into the blanking range)
+    gap = p.exact("sonar.min_range")
+    dist_sq = inputs.goal_dx * inputs.goal_dx + inputs.goal_dy * inputs.goal_dy
+    flank_seen = z3.Or(*[z3.Not(c) for c in flank_clear])
     return [
         Query.valid("goal first active => the goal is first in the corridor, the corridor holds something within "
-                    "the avoid distance, no flank sonar reads within avoid_distance cos(bearing), move is active "
-                    "(the goal not reached)", [*hyps, prop.active],
-                    z3.And(first, ahead < p.exact("behaviour.avoid_distance"), *flank_clear, moved.active)),
+                    "the avoid distance, move is active (the goal not reached)", [*hyps, prop.active],
+                    z3.And(first, ahead < p.exact("behaviour.avoid_distance"), moved.active)),
+        *[Query.valid(f"goal first active with a flank sonar within avoid_distance cos(bearing) => the goal is "
+                      f"nearer than reading {i} exceeds the minimum range", [*hyps, prop.active, flank_seen],
+                      z3.And(ranges[i] > gap, dist_sq <= (ranges[i] - gap) * (ranges[i] - gap)))
+          for i in range(len(ranges))],
+        Query.witness("goal first may act on a flank echo within avoid_distance cos(bearing) when the goal is within "
+                      "reach", [*hyps, prop.active, flank_seen], prop.v > 0),
         Query.valid("the goal within goal_tolerance and its theta not honoured => goal first is inactive",
                     [*hyps, reached, z3.Not(inputs.align_goal)], z3.Not(prop.active)),
         Query.valid("goal first active => its command is move's", [*hyps, prop.active],
@@ -438,7 +448,8 @@ def obligations() -> list[Obligation]:
         from_queries("BEH/goal-first", ["BEH-11"],
                      "goal first (in the executor's list) proposes move's command, only while the goal lies in the "
                      "swept corridor ahead no farther than the free distance, the corridor holds something within the "
-                     "avoid distance, the flanks are clear and the goal is not reached; it never reverses or exceeds "
+                     "avoid distance, the flanks are clear (or the goal is nearer than every reading exceeds the minimum "
+                     "range) and the goal is not reached; it never reverses or exceeds "
                      "max_speed and max_turn_rate", anything,
                      _goal_first_queries),
         from_queries("BEH/door", ["BEH-9"],

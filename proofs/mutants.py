@@ -210,6 +210,13 @@ def _goal_first_past_obstacles() -> AbstractContextManager[None]:
     return swap(goal_first, "first_in_corridor", first_in_corridor)
 
 
+def _goal_first_beside_anything() -> AbstractContextManager[None]:
+    """goal first takes every goal for within reach: it drives on beside a flank echo however far the goal."""
+    from ark.behaviours import goal_first
+
+    return swap(goal_first, "within_reach", lambda inputs, d, ops: ops.true)
+
+
 def _period_equals_tau() -> AbstractContextManager[None]:
     """control_period = reaction_latency (what passed unnoticed before TIME-1); built without load's check."""
     p = symbolic.robot()
@@ -313,6 +320,8 @@ def mutants() -> list[Mutant]:
                _doors_ignore_the_goal, ("BEH/door", "BEH/door-hold")),
         Mutant("goal-first-past-obstacles", "goal first drives to a goal ahead even with an obstacle before it",
                _goal_first_past_obstacles, ("BEH/goal-first", "BEH/avoid")),
+        Mutant("goal-first-beside-anything", "goal first drives on beside a flank echo to a goal however far",
+               _goal_first_beside_anything, ("BEH/goal-first",)),
         Mutant("period-equals-tau", "control_period = reaction_latency: no time left for the reading's age",
                _period_equals_tau, ("TIME-1/chain",)),
         Mutant("governor-ignores-speed", "the governor does not brake a current speed its bound no longer allows",

@@ -205,6 +205,11 @@ class GridRoutePlanner:
             return route
         doors = [d for d in self.doors if d.name not in self.blocked]
         subgoals = through_doors(route.subgoals, route.poses, doors, self.params, self.clearance)
+        goal = self._goal_xy()
+        if goal is not None and subgoals:
+            # the last subgoal is the goal asked for, not the centre of its cell: a cell's half-diagonal (3.5 cm
+            # at 5 cm cells) is a third of the goal tolerance, and a goal near walls is hard enough to reach
+            subgoals = (*subgoals[:-1], Pose(goal[0], goal[1], subgoals[-1].theta))
         return replace(route, subgoals=subgoals)
 
     def clearance(self, x: float, y: float) -> float:

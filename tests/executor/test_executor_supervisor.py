@@ -57,6 +57,17 @@ def test_success_without_replans(world: World, params: RobotParams) -> None:
     assert log.events[-1]["outcome"] == "SUCCESS"
 
 
+def test_the_last_subgoal_is_the_goal_asked_for(world: World, params: RobotParams) -> None:
+    """EXEC-1: the route ends on the goal's own point, not the centre of the cell the planner snapped it to."""
+    grid = Grid.from_world(world, resolution=0.05, headings=16)
+    goal = (6.512, 1.488)  # 1.2 cm and 1.2 cm off the nearest cell centre
+    route = GridRoutePlanner.for_grid(grid, goal, params).plan(START)
+    assert route.ok, route.reason
+    end, last = route.poses[-1], route.subgoals[-1]
+    assert (end.x, end.y) != goal and (last.x, last.y) == goal
+    assert last.theta == end.theta
+
+
 @pytest.mark.parametrize("sense_ahead", [False, True])
 def test_closed_door_wait_then_replan_without_it(world: World, params: RobotParams, sense_ahead: bool) -> None:
     """EXEC-2, EXEC-9, EXEC-25: door_a is shut: the robot waits before it, BLOCKED follows, the supervisor walls the

@@ -58,3 +58,16 @@ def test_open_space_and_a_reached_goal_leave_it_idle() -> None:
     assert not goal_first.step(state, inputs(goal=(0.2, 0.0)), D, FLOAT)[1].active
     assert not goal_first.step(state, inputs(WALL_AHEAD, goal=(0.05, 0.0)), D, FLOAT)[1].active
     assert not goal_first.step(state, inputs(WALL_AHEAD, goal=(0.2, 0.0), has_goal=False), D, FLOAT)[1].active
+
+
+def test_a_flank_echo_gives_way_to_a_goal_within_reach() -> None:
+    """BEH-11: a goal nearer than every reading exceeds the minimum range is driven to beside a flank echo (a goal
+    0.4 m from two walls); one farther is not, and a blanked reading leaves nothing within reach."""
+    flank = ranges_with(s0=0.45, s2=0.28)  # the nearest echo 0.13 m beyond the minimum range (0.15 m)
+    assert goal_first.within_reach(inputs(flank, goal=(0.12, 0.0)), D, FLOAT)
+    name, v = _winner(EXECUTOR, flank, (0.12, 0.0))
+    assert name == "goal_first" and v > 0.0
+    assert not goal_first.within_reach(inputs(flank, goal=(0.14, 0.0)), D, FLOAT)
+    assert _winner(EXECUTOR, flank, (0.14, 0.0))[0] == "avoid"
+    blanked = ranges_with(s0=0.45, s2=0.28, s6=PARAMS.sonar_min_range)
+    assert not goal_first.within_reach(inputs(blanked, goal=(0.01, 0.0)), D, FLOAT)
