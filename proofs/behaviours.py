@@ -448,9 +448,9 @@ def obligations() -> list[Obligation]:
         from_queries("BEH/goal-first", ["BEH-11"],
                      "goal first (in the executor's list) proposes move's command, only while the goal lies in the "
                      "swept corridor ahead no farther than the free distance, the corridor holds something within the "
-                     "avoid distance, the flanks are clear (or the goal is nearer than every reading exceeds the minimum "
-                     "range) and the goal is not reached; it never reverses or exceeds "
-                     "max_speed and max_turn_rate", anything,
+                     "avoid distance, the flanks are clear (or the goal is nearer than every reading exceeds the "
+                     "minimum range) and the goal is not reached; it never reverses or exceeds max_speed and "
+                     "max_turn_rate", anything,
                      _goal_first_queries),
         from_queries("BEH/door", ["BEH-9"],
                      "door transit (as the executor builds it for a world with a door) never reverses, drives at "

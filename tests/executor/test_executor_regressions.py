@@ -3,7 +3,8 @@
 Each file is a shrunk failure of ``ark fuzz --tasks`` (its ``comment`` says how it failed then): a robot held
 still before a 0.8 m doorway by its jambs, a goal 0.4 m from a wall that avoid turned the robot away from, a
 wall ahead taken for a shut door, a goal 0.4 m from two walls that avoid and goal first turned the robot to and
-fro before (a flank echo kept goal first off until the goal was within reach). They must now succeed, with no phantom blockage and no sensed contact.
+fro before (a flank echo kept goal first off until the goal was within reach). They must now succeed, with no
+phantom blockage and no sensed contact.
 """
 
 from __future__ import annotations
