@@ -28,7 +28,7 @@ from typing import Any
 
 from ark.doors.approach import through_doors
 from ark.executor.events import EventLog
-from ark.executor.evidence import Echo
+from ark.executor.evidence import Echo, View
 from ark.executor.planning import Blockage, GridRoutePlanner, Route, route_from_result
 from ark.executor.supervisor import Outcome, Supervisor, SupervisorConfig, TaskResult
 from ark.executor.task import watched
@@ -88,14 +88,14 @@ class AcquireRoutePlanner:
         """The readings the map does not explain, as for a place goal."""
         return self.inner.echoes(pose, ranges, bearings)
 
-    def evidence_key(self, pose: Pose, echoes: Sequence[Echo], route: Route) -> Any:
+    def evidence_key(self, pose: Pose, echoes: Sequence[Echo], route: Route, views: Sequence[View] = ()) -> Any:
         """As for a place goal (see :class:`~ark.executor.planning.GridRoutePlanner`)."""
-        return self.inner.evidence_key(pose, echoes, route)
+        return self.inner.evidence_key(pose, echoes, route, views)
 
-    def sensed(self, pose: Pose, echoes: Sequence[Echo],
-               expires_at: float | None) -> tuple[AcquireRoutePlanner, Blockage]:
+    def sensed(self, pose: Pose, echoes: Sequence[Echo], expires_at: float | None,
+               views: Sequence[View] = ()) -> tuple[AcquireRoutePlanner, Blockage]:
         """The same planner with the sensed obstacle added to its grid, as for a place goal."""
-        inner, blockage = self.inner.sensed(pose, echoes, expires_at)
+        inner, blockage = self.inner.sensed(pose, echoes, expires_at, views)
         return replace(self, inner=inner), blockage
 
     def stalled(self, pose: Pose, route: Route, stalls: int,

@@ -9,6 +9,10 @@ is shorter than the prediction by more than the tolerance ``evidence_slack + acc
 within ``reach`` of the rim (only what is in the robot's way matters). The echo is placed where it was sensed:
 on the beam's axis at the measured range from the rim (a blanked reading at the sonar's minimum range).
 
+An echo's surface lies somewhere on its arc (:func:`arc`) across the beam's width. Other rings narrow it: a ring
+read from another pose or heading whose cone covers a point of the arc, and whose reading there is longer than
+that point's distance from its sensor, saw through that point, which is then free floor (:func:`seen_through`).
+
 A shut door seen obliquely is the exception the tolerance hides: the jamb beside the opening, or the wall it is
 set in, lies in the same cone only a few centimetres farther, so the reading falls short of the map by less than
 the tolerance. :func:`door_line_echoes` tests that case against the door's own line instead: a reading that the
@@ -31,12 +35,13 @@ from ark.planner.grid import Grid
 from ark.types import Pose
 from ark.world.model import Door
 
-__all__ = ["ARC_POINTS", "EVIDENCE_SLACK", "Echo", "arc", "door_line_echoes", "echoes", "predicted_ranges",
-           "sensed_at", "unexplained"]
+__all__ = ["ARC_POINTS", "EVIDENCE_SLACK", "Echo", "View", "arc", "door_line_echoes", "echoes", "predicted_ranges",
+           "seen_through", "sensed_at", "unexplained"]
 
 EVIDENCE_SLACK = 0.1  # m: beyond the sonar's accuracy and the grid's cells, what a reading must fall short by
 _RAYS = 7  # rays fanned across one beam
 ARC_POINTS = 5  # points across a beam's width on which an echo's surface may lie
+_INNER_CONE = 0.8  # the part of a beam's half-width that a reading is trusted to have swept clear
 
 
 @dataclass(frozen=True, slots=True)
@@ -108,6 +113,41 @@ def arc(pose: Pose, echo: Echo, params: RobotParams, points: int = ARC_POINTS) -
     reach = params.radius + echo.range
     angles = pose.theta + echo.bearing + np.linspace(-half, half, points)
     return tuple((pose.x + reach * float(np.cos(a)), pose.y + reach * float(np.sin(a))) for a in angles)
+
+
+@dataclass(frozen=True, slots=True)
+class View:
+    """One ring as the supervisor kept it: the pose it was read at, its ranges (from the rim) and bearings."""
+
+    pose: Pose
+    ranges: tuple[float, ...]
+    bearings: tuple[float, ...]
+
+
+def seen_through(points: Sequence[tuple[float, float]], views: Sequence[View], params: RobotParams, *,
+                 resolution: float) -> list[bool]:
+    """For each point, whether some ring of ``views`` saw through it: a sensor (on the rim, at its bearing) whose
+    beam covers the point within ``_INNER_CONE`` of its half-width read a range longer than the point's distance
+    from the sensor by more than the sonar's accuracy, a cell and ``EVIDENCE_SLACK``. A blanked reading sees
+    through nothing; a reading at the maximum range (no echo) sees through all of its beam."""
+    if not points or not views:
+        return [False] * len(points)
+    px = np.array([q[0] for q in points])[:, None]
+    py = np.array([q[1] for q in points])[:, None]
+    half = _INNER_CONE * params.sonar_beam_width / 2
+    through = np.zeros(len(points), dtype=bool)
+    for view in views:
+        axes = view.pose.theta + np.asarray(view.bearings, dtype=float)
+        ranges = np.asarray(view.ranges, dtype=float)
+        sx = view.pose.x + params.radius * np.cos(axes)
+        sy = view.pose.y + params.radius * np.sin(axes)
+        dx, dy = px - sx[None, :], py - sy[None, :]  # (points, sensors)
+        dist = np.hypot(dx, dy)
+        off = np.abs(np.remainder(np.arctan2(dy, dx) - axes[None, :] + math.pi, 2 * math.pi) - math.pi)
+        margin = params.sonar_accuracy * ranges + resolution + EVIDENCE_SLACK
+        clear = (ranges > params.sonar_min_range)[None, :] & (off <= half) & (dist + margin[None, :] < ranges[None, :])
+        through |= clear.any(axis=1)
+    return [bool(t) for t in through]
 
 
 def door_line_echoes(found: Sequence[Echo], pose: Pose, doors: Sequence[Door], params: RobotParams, *,

@@ -9,7 +9,9 @@ Blockages come only with evidence (:mod:`ark.executor.evidence`), first match wi
 1. ``door``: an unexplained echo lies on the segment (within the evidence tolerance) of a door the grid plans as
    passable: the whole door becomes a wall (the supervisor replans without it);
 2. ``sensed``: discs of one cell's radius across each unexplained echo's arc (:func:`ark.executor.evidence.arc`:
-   the surface is somewhere on it, at the measured range within the beam's width), save any on the goal's disc;
+   the surface is somewhere on it, at the measured range within the beam's width), save any on the goal's disc and
+   any that another ring the supervisor kept (a *view*) saw through (:func:`ark.executor.evidence.seen_through`);
+   an echo whose whole arc was seen through adds nothing (it was not there a moment before);
 3. ``stalls``: after ``k`` stalls at one place (the supervisor's count, no unexplained echo to show), the passage
    the robot could not get through: the echoes of its ring beside the route ahead, each widened to a disc reaching
    :func:`passing_half_width` from the surface (the berth avoid's flank rule needs); without such echoes, a disc of
@@ -34,7 +36,7 @@ import numpy.typing as npt
 from ark.behaviours.common import derive
 from ark.doors.approach import structure_clearance, through_doors
 from ark.doors.geometry import point_segment
-from ark.executor.evidence import EVIDENCE_SLACK, Echo, arc, door_line_echoes, echoes, unexplained
+from ark.executor.evidence import EVIDENCE_SLACK, Echo, View, arc, door_line_echoes, echoes, seen_through, unexplained
 from ark.params import RobotParams
 from ark.planner.api import Endpoint, PlanResult, plan
 from ark.planner.grid import Grid
@@ -92,7 +94,8 @@ class Blockage:
     ``kind`` is ``door``, ``sensed`` or ``stalls``; ``items`` the walls/discs added; ``cells_removed`` the cells that
     stopped being free for every heading; ``blocked_xy`` the centres (m) of the grid cells it newly made occupied;
     ``evidence`` the unexplained echoes (readings and the map's ranges along their beams); ``stalls`` the stalls
-    counted at the place (``stalls`` kind); ``expires_at`` the robot time at which it is dropped (``None``: never).
+    counted at the place (``stalls`` kind); ``expires_at`` the robot time at which it is dropped (``None``: never);
+    ``narrowed`` the points of the echoes' arcs left out because another ring saw through them (``sensed`` kind).
     """
 
     kind: str
@@ -103,6 +106,7 @@ class Blockage:
     stalls: int = 0
     blocked_xy: tuple[tuple[float, float], ...] = ()
     expires_at: float | None = None
+    narrowed: int = 0
 
     def describe(self) -> dict[str, Any]:
         """A JSON-ready description for the event log."""
@@ -114,7 +118,7 @@ class Blockage:
                 shapes.append({"disc": [*item.center, item.radius]})
         return {"kind": self.kind, "door": self.door, "cells_removed": self.cells_removed, "shapes": shapes,
                 "evidence": [e.describe() for e in self.evidence], "stalls": self.stalls,
-                "blocked_cells": len(self.blocked_xy),
+                "blocked_cells": len(self.blocked_xy), "narrowed": self.narrowed,
                 "expires_at": None if self.expires_at is None else round(self.expires_at, 3)}
 
 
@@ -146,12 +150,14 @@ class RoutePlanner(Protocol):
         """The unexplained echoes of one sonar ring read at ``pose`` (:mod:`ark.executor.evidence`)."""
         ...
 
-    def evidence_key(self, pose: Pose, echoes: Sequence[Echo], route: Route) -> Any:
+    def evidence_key(self, pose: Pose, echoes: Sequence[Echo], route: Route, views: Sequence[View] = ()) -> Any:
         """A hashable description of the replan :meth:`sensed` would make (cheap)."""
         ...
 
-    def sensed(self, pose: Pose, echoes: Sequence[Echo], expires_at: float | None) -> tuple[RoutePlanner, Blockage]:
-        """A planner holding the blockage that ``echoes`` show (a door, or discs where they were sensed)."""
+    def sensed(self, pose: Pose, echoes: Sequence[Echo], expires_at: float | None,
+               views: Sequence[View] = ()) -> tuple[RoutePlanner, Blockage]:
+        """A planner holding the blockage that ``echoes`` show (a door, or discs where they were sensed, less the
+        points of their arcs that ``views``, other rings, saw through)."""
         ...
 
     def stalled(self, pose: Pose, route: Route, stalls: int,
@@ -279,16 +285,31 @@ class GridRoutePlanner:
                     best = (dist, door)
         return None if best is None else best[1]
 
-    def _sensed_items(self, pose: Pose, found: Sequence[Echo]) -> tuple[tuple[Wall | Cylinder, ...], Door | None]:
-        """The shut door the echoes show, else discs of one cell's radius across each echo's arc: the surface is
-        somewhere on it, so a blockage never lies wholly on free floor."""
+    def _sensed_items(self, pose: Pose, found: Sequence[Echo],
+                      views: Sequence[View]) -> tuple[tuple[Wall | Cylinder, ...], Door | None, int]:
+        """The shut door the echoes show, else discs of one cell's radius across each echo's arc (the surface is
+        somewhere on it, so a blockage never lies wholly on free floor) less the points ``views`` saw through; and
+        how many points those were."""
         door = self._door_of(pose, found)
         if door is not None:
-            return (Wall(f"closed:{door.name}", door.start, door.end),), door
+            return (Wall(f"closed:{door.name}", door.start, door.end),), door, 0
         keep = self.params.radius + self.grid.resolution
         goal = self._goal_xy()
-        return tuple(Cylinder("sensed", xy, self.grid.resolution) for e in found for xy in arc(pose, e, self.params)
-                     if goal is None or math.hypot(xy[0] - goal[0], xy[1] - goal[1]) > keep), None
+        res = self.grid.resolution
+        items: list[Wall | Cylinder] = []
+        narrowed = 0
+        for e in found:
+            points = [xy for xy in arc(pose, e, self.params)
+                      if goal is None or math.hypot(xy[0] - goal[0], xy[1] - goal[1]) > keep]
+            if not points:
+                continue
+            through = seen_through(points, views, self.params, resolution=res)
+            left = [xy for xy, t in zip(points, through, strict=True) if not t]
+            narrowed += len(points) - len(left)
+            # an arc seen through everywhere shows what was not there a moment before (someone walking in): it adds
+            # nothing, and a failure with nothing else to show is a stall
+            items.extend(Cylinder("sensed", xy, res) for xy in left)
+        return tuple(items), None, narrowed
 
     def _goal_xy(self) -> tuple[float, float] | None:
         """The goal's point, whose disc a sensed arc never closes: the map leaves it free, and an obstacle truly
@@ -304,13 +325,14 @@ class GridRoutePlanner:
             return goal.x, goal.y
         return float(goal[0]), float(goal[1])
 
-    def evidence_key(self, pose: Pose, found: Sequence[Echo], route: Route) -> Any:
+    def evidence_key(self, pose: Pose, found: Sequence[Echo], route: Route, views: Sequence[View] = ()) -> Any:
         """What fixes the replan at ``pose``: the cells the echoes fall in (or the door), the start cell, the heading,
-        the route; two keys equal means one replan serves both."""
+        the route, the views that narrow the arcs; two keys equal means one replan serves both."""
         door = self._door_of(pose, found)
         cells = frozenset(self.grid.cell_of(e.x, e.y) for e in found) if door is None else None
+        seen = tuple(views) if door is None else ()
         return (door.name if door else None, cells, self.grid.cell_of(pose.x, pose.y), _heading_bin(pose, self.grid),
-                id(route))
+                id(route), seen)
 
     def _with(self, items: Sequence[Wall | Cylinder], door: str | None,
               expires_at: float | None) -> tuple[GridRoutePlanner, int, tuple[tuple[float, float], ...]]:
@@ -335,12 +357,15 @@ class GridRoutePlanner:
         held = (*self.held, _Held(tuple(items), door, expires_at))
         return replace(self, grid=grid, base=base, held=held), removed, xy
 
-    def sensed(self, pose: Pose, found: Sequence[Echo], expires_at: float | None) -> tuple[GridRoutePlanner, Blockage]:
-        """A planner holding the obstacle the unexplained echoes ``found`` show, and that blockage."""
-        items, door = self._sensed_items(pose, found)
+    def sensed(self, pose: Pose, found: Sequence[Echo], expires_at: float | None,
+               views: Sequence[View] = ()) -> tuple[GridRoutePlanner, Blockage]:
+        """A planner holding the obstacle the unexplained echoes ``found`` show (less what ``views`` saw through),
+        and that blockage."""
+        items, door, narrowed = self._sensed_items(pose, found, views)
         new, removed, xy = self._with(items, door.name if door else None, expires_at)
         kind = "door" if door is not None else "sensed"
-        return new, Blockage(kind, items, removed, door.name if door else None, tuple(found), 0, xy, expires_at)
+        return new, Blockage(kind, items, removed, door.name if door else None, tuple(found), 0, xy, expires_at,
+                             narrowed)
 
     def stalled(self, pose: Pose, route: Route, stalls: int,
                 reading: tuple[Sequence[float], Sequence[float]] | None = None) -> tuple[GridRoutePlanner, Blockage]:

@@ -50,7 +50,7 @@ from typing import Any
 
 from ark.errors import InvalidArgument, ProtocolError
 from ark.executor.events import EventLog
-from ark.executor.evidence import Echo, sensed_at
+from ark.executor.evidence import Echo, View, sensed_at
 from ark.executor.interface import ReactiveLink
 from ark.executor.planning import Blockage, Route, RoutePlanner, evidence_reach, route_ahead
 from ark.params import RobotParams
@@ -217,6 +217,8 @@ _LOOKAHEAD = 6  # subgoals examined per poll when tracking progress along a rout
 _SIGHTING_PERIODS = 15  # control periods between two rings read for sightings while driving (EXEC-26)
 _CONFIRM_S = 0.3  # a sighting is confirmed by one at least this much older (s) ...
 _CONFIRM_M = 0.1  # ... with an echo within this distance (m) of one of its own
+_VIEWS = 40  # rings kept to narrow a sensed echo's arc: the latest ones read from distinct poses (EXEC-27)
+_VIEW_STEP_M, _VIEW_STEP_RAD = 0.02, math.radians(5.0)  # what makes a pose distinct from the last view's
 
 
 def _wrap(angle: float) -> float:
@@ -284,6 +286,7 @@ class Supervisor:
         self._recoveries: list[Recovery] = []
         self._stalls: dict[tuple[int, int], int] = {}
         self._transients: dict[tuple[int, int], int] = {}
+        self._views: list[View] = []
         self._path: list[tuple[float, Pose]] = []
         self._t = 0.0
         bound = termination_bound(planner.free_cells(), planner.places(self.config.place_size), self.config)
@@ -354,6 +357,8 @@ class Supervisor:
         next_look = self._t
         while True:
             status, pose = self._poll(link)
+            if sonar is not None:
+                self._look(pose, sonar)
             if status is not last_status:
                 self.log.emit("status", self._t, status=status.value, pose=pose, segment=progress.index)
                 last_status = status
@@ -415,12 +420,13 @@ class Supervisor:
             hit = False
             if found:
                 expires = self._expiry(place)
-                key = (planner.evidence_key(seen_at, found, progress.route), expires is None)
+                views = tuple(self._views)
+                key = (planner.evidence_key(seen_at, found, progress.route, views), expires is None)
                 if spec is not None and spec.key == key and not recalled:
                     new_planner, blockage, route = spec.future.result()  # planned in the background for this
                     hit = True
                 else:
-                    new_planner, blockage = planner.sensed(seen_at, found, expires)
+                    new_planner, blockage = planner.sensed(seen_at, found, expires, views)
                     route = new_planner.plan(pose) if blockage.cells_removed > 0 else route
                 if blockage.cells_removed == 0:
                     blockage = None  # the echoes fall on cells already closed: nothing to add, a stall after all
@@ -466,7 +472,7 @@ class Supervisor:
         place = self._place(pose)
         expires = self._expiry(place)
         detected = time.monotonic()
-        new_planner, blockage = planner.sensed(pose, found, expires)
+        new_planner, blockage = planner.sensed(pose, found, expires, tuple(self._views))
         if blockage.cells_removed == 0:
             return None
         if blockage.expires_at is not None:
@@ -534,6 +540,20 @@ class Supervisor:
         if self.on_poll is not None:
             self.on_poll(self._t, pose, status)
         return status, pose
+
+    def _look(self, pose: Pose, sonar: Sonar) -> None:
+        """Keep the ring as a view (EXEC-27) when the robot has moved or turned since the last one: rings read from
+        other poses and headings are what narrow a sensed echo's arc. A robot standing still adds none, so a replan
+        planned in the background while it stands is still the one its failure needs."""
+        last = self._views[-1].pose if self._views else None
+        if last is not None and math.hypot(pose.x - last.x, pose.y - last.y) < _VIEW_STEP_M \
+                and abs(_wrap(pose.theta - last.theta)) < _VIEW_STEP_RAD:
+            return
+        reading = sonar()
+        if reading is None:
+            return
+        self._views.append(View(pose, tuple(reading[0]), tuple(reading[1])))
+        del self._views[:-_VIEWS]
 
     def _evidence(self, planner: RoutePlanner, pose: Pose, sonar: Sonar | None) -> tuple[Echo, ...]:
         """The unexplained echoes of the latest ring (none from a link that has no sonar to show)."""
@@ -687,12 +707,13 @@ class Supervisor:
             return spec
         place = self._place(pose)
         expires = self._expiry(place)
-        key = (planner.evidence_key(pose, found, route), expires is None)
+        views = tuple(self._views)
+        key = (planner.evidence_key(pose, found, route, views), expires is None)
         if spec is not None and spec.key == key:
             return spec  # up to date
         if spec is not None:
             spec.future.cancel()  # drops it if it has not started
-        future = pool.submit(_plan_sensed, planner, pose, found, expires)
+        future = pool.submit(_plan_sensed, planner, pose, found, expires, views)
         return _Speculation(key, future)
 
     def _log_route(self, kind: str, route: Route) -> None:
@@ -714,10 +735,10 @@ class _FrozenClock(Exception):
     """The robot clock stood still too long while the layer kept answering."""
 
 
-def _plan_sensed(planner: RoutePlanner, pose: Pose, found: tuple[Echo, ...],
-                 expires: float | None) -> tuple[RoutePlanner, Blockage, Route]:
+def _plan_sensed(planner: RoutePlanner, pose: Pose, found: tuple[Echo, ...], expires: float | None,
+                 views: tuple[View, ...]) -> tuple[RoutePlanner, Blockage, Route]:
     """Add the sensed blockage and plan from ``pose``: the replan, whether foreground or background."""
-    new_planner, blockage = planner.sensed(pose, found, expires)
+    new_planner, blockage = planner.sensed(pose, found, expires, views)
     return new_planner, blockage, new_planner.plan(pose)
 
 

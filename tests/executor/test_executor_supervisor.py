@@ -426,9 +426,9 @@ class CountingPlanner:
     def expire(self, t: float) -> CountingPlanner:
         return self
 
-    def sensed(self, pose: Pose, found: object, expires: object) -> tuple[object, object]:
+    def sensed(self, pose: Pose, found: object, expires: object, views: object = ()) -> tuple[object, object]:
         self.counts.append(1)
-        new, blockage = self.inner.sensed(pose, found, expires)  # type: ignore[arg-type]
+        new, blockage = self.inner.sensed(pose, found, expires, views)  # type: ignore[arg-type]
         return CountingPlanner(new, self.counts), blockage
 
 
