@@ -37,6 +37,7 @@ from ark.planner.acquire import AcquirePlan, plan_acquire
 from ark.planner.api import PlanResult
 from ark.planner.grid import Grid
 from ark.types import Pose
+from ark.world.endpoints import check_endpoints
 from ark.world.model import World
 from ark.world.visibility import Camera, find_landmark, landmark_elevation, sight
 
@@ -119,7 +120,7 @@ class AcquireRoutePlanner:
         for r in result.replans:
             if r.blockage.expires_at is not None:
                 continue
-            inner = inner._with(r.blockage.items, r.blockage.door, None)[0]
+            inner = inner.with_items(r.blockage.items, r.blockage.door, None)[0]
         return replace(self, inner=inner)
 
     def without(self, pose: Pose) -> AcquireRoutePlanner:
@@ -197,13 +198,15 @@ def run_acquire(
 ) -> tuple[AcquireReport, Any]:
     """Carry out "point the camera at ``landmark``" from ``start`` over the simulator (module docstring).
 
-    Returns the report and the simulator session (for pictures). An unknown landmark raises
-    :class:`~ark.errors.InvalidArgument` listing the known ones, before anything runs.
+    Returns the report and the simulator session (for pictures). An unknown landmark, or a start outside the map
+    or in collision (``check_endpoints``), raises :class:`~ark.errors.InvalidArgument` before anything runs (the
+    landmark's error lists the known ones).
     """
     from ark.executor.simsession import SimSession
     from ark.sim.camera import camera_sees
 
     lm = find_landmark(world, landmark)
+    check_endpoints(world, params.radius, start=(start.x, start.y))  # before the grid is built, not after
     camera = Camera.from_params(params)
     grid = Grid.from_world(world, resolution=resolution, headings=16)
     planner = AcquireRoutePlanner(GridRoutePlanner.for_grid(grid, (start.x, start.y), params, metric=metric),

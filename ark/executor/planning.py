@@ -334,8 +334,8 @@ class GridRoutePlanner:
         return (door.name if door else None, cells, self.grid.cell_of(pose.x, pose.y), _heading_bin(pose, self.grid),
                 id(route), seen)
 
-    def _with(self, items: Sequence[Wall | Cylinder], door: str | None,
-              expires_at: float | None) -> tuple[GridRoutePlanner, int, tuple[tuple[float, float], ...]]:
+    def with_items(self, items: Sequence[Wall | Cylinder], door: str | None,
+                   expires_at: float | None) -> tuple[GridRoutePlanner, int, tuple[tuple[float, float], ...]]:
         """This planner with ``items`` added (for good, or until ``expires_at``), the cells removed and the centres
         of the cells newly occupied."""
         grid = self.grid
@@ -362,7 +362,7 @@ class GridRoutePlanner:
         """A planner holding the obstacle the unexplained echoes ``found`` show (less what ``views`` saw through),
         and that blockage."""
         items, door, narrowed = self._sensed_items(pose, found, views)
-        new, removed, xy = self._with(items, door.name if door else None, expires_at)
+        new, removed, xy = self.with_items(items, door.name if door else None, expires_at)
         kind = "door" if door is not None else "sensed"
         return new, Blockage(kind, items, removed, door.name if door else None, tuple(found), 0, xy, expires_at,
                              narrowed)
@@ -387,7 +387,7 @@ class GridRoutePlanner:
             return self, Blockage("stalls", (), 0, stalls=stalls)
         q = beyond[0] if beyond else route.poses[-1]  # near the goal: the goal itself
         items = (Cylinder("stalls", (q.x, q.y), self.grid.resolution),)
-        new, removed, xy = self._with(items, None, None)
+        new, removed, xy = self.with_items(items, None, None)
         return new, Blockage("stalls", items, removed, None, (), stalls, xy, None)
 
     def _narrowed(self, pose: Pose, route: Route, stalls: int,
@@ -403,7 +403,7 @@ class GridRoutePlanner:
             return None
         disc = max(self.grid.resolution, half - self.params.radius)
         items = tuple(Cylinder("stalls", (e.x, e.y), disc) for e in beside)
-        new, removed, xy = self._with(items, None, None)
+        new, removed, xy = self.with_items(items, None, None)
         if removed == 0:
             return None
         return new, Blockage("stalls", items, removed, None, beside, stalls, xy, None)

@@ -135,3 +135,12 @@ def test_acq_7_the_demo_points_the_camera_at_dial_3(tmp_path: Path) -> None:
     doc = json.loads((tmp_path / "acquire.json").read_text(encoding="utf-8"))
     assert doc["outcome"] == "SUCCESS" and doc["landmark"] == "dial_3" and doc["certificate"]["checked"]
     assert (tmp_path / "acquire.png").stat().st_size > 10_000
+
+
+def test_exec_24_a_start_in_a_wall_is_refused_before_anything_runs() -> None:
+    """EXEC-24: run_acquire checks its start as every other entry point does, with the same error."""
+    from ark.errors import InvalidArgument
+
+    world = room_behind_walls(1.2)
+    with pytest.raises(InvalidArgument, match="start"):
+        run_acquire(world, Pose(-1.0, 3.0, 0.0), "dial", PARAMS, resolution=0.1)
