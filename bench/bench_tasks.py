@@ -49,6 +49,8 @@ def targets(docs: dict[str, dict[str, Any]]) -> list[tuple[str, str, bool]]:
         s = docs["static"]
         n = s["verdicts"]["unjustified"]
         rows.append(("static: unjustified failures = 0", f"{n} of {s['tasks']}", n == 0))
+        w = s["unjustified_within_berth"]
+        rows.append(("static: of them with a path the sensing berth fits", f"{w} of {n}", w == 0))
         rows.append(("static: phantom blockages = 0", f"{s['phantom_blockages']} of {s['blockages']}",
                      s["phantom_blockages"] == 0))
     if "mixed" in docs:

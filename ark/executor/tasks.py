@@ -11,6 +11,12 @@ against what the simulator knows to be true (:func:`judge`):
   door's panel where it is), the map's door states left out;
 * **success**: the executor ended SUCCESS; **justified**: it ended otherwise and the oracle's checked
   certificate says no path exists; **unjustified**: it ended otherwise though the oracle found a path;
+* each unjustified failure is also planned again with the *sensing berth* (:func:`sensing_berth`): the robot
+  widened by the sonar's minimum range. A rim nearer than that to a surface blanks a sonar, and a blanked sonar
+  holds the governor at speed 0 (it counts a reading in the blanking range as range 0), so a path only
+  the bare footprint fits (a 0.5 m gap between a box and a jamb, for the bundled robot) is one the reactive
+  layer can never drive. The verdict stays unjustified (the oracle's footprint is the robot's); the split says
+  which failures a better executor could still turn into successes (``within_berth``);
 * orthogonally, a blockage (a replan's ``blocked_xy`` cells) is **phantom** when none of its cells has a true
   surface within the robot's radius (plus half a cell's diagonal, for rasterisation) at the time the blockage
   was added: it was put where there is nothing. One with some such cells *overreaches*: it closes free floor
@@ -62,7 +68,7 @@ from ark.world.model import Cylinder, Obstacle, Wall, World
 
 __all__ = ["COUNTEREXAMPLES", "CRASHED", "MAX_REPLANS", "SHRINK_RUNS", "TASK_CHUNK", "GroundTruth", "Judgement",
            "TaskCampaign", "TaskChunk", "TaskTally", "free_cells", "judge", "replay_task", "run_task_campaign",
-           "run_task_chunk", "summary_table", "true_world"]
+           "run_task_chunk", "sensing_berth", "summary_table", "true_world"]
 
 COUNTEREXAMPLES = ("crash", "sensed-contact", "unjustified", "phantom")  # most serious first: a chunk shrinks that
 CRASHED = "CRASHED"  # the outcome of a task whose executor raised
@@ -97,6 +103,8 @@ class Judgement:
     robot_time: float
     wall_time: float
     notes: tuple[str, ...] = ()  # one "kind: detail" line per counterexample found
+    # for an unjustified failure with a path: whether the true world has one with the sensing berth too
+    within_berth: bool | None = None
 
     @property
     def counterexamples(self) -> tuple[str, ...]:
@@ -119,7 +127,7 @@ class Judgement:
                 "blockages": self.blockages, "phantoms": self.phantoms, "overreaching": self.overreaching,
                 "blocked_cells": self.blocked_cells,
                 "phantom_cells": self.phantom_cells, "recoveries": self.recoveries, "contacts": self.contacts,
-                "robot_time_s": self.robot_time, "wall_time_s": self.wall_time,
+                "robot_time_s": self.robot_time, "wall_time_s": self.wall_time, "within_berth": self.within_berth,
                 "counterexamples": list(self.counterexamples), "notes": list(self.notes)}
 
 
@@ -195,10 +203,20 @@ class GroundTruth:
         return _surfaces(self.sim)
 
 
-def _oracle(world: World, surfaces: tuple[FloatArray, FloatArray], start: Pose, goal: Pose) -> PlanResult:
-    """The oracle: the shortest certified plan from ``start`` to ``goal`` on the true world of ``surfaces``."""
+def sensing_berth(params: RobotParams) -> float:
+    """The margin beyond the footprint that the reactive layer needs to move at all (m): the sonar's minimum range.
+
+    A surface nearer the rim than that is in a sonar's blanking range, where the governor allows no motion.
+    """
+    return params.sonar_min_range
+
+
+def _oracle(world: World, surfaces: tuple[FloatArray, FloatArray], start: Pose, goal: Pose,
+            margin: float = 0.0) -> PlanResult:
+    """The oracle: the shortest certified plan from ``start`` to ``goal`` on the true world of ``surfaces`` for the
+    footprint widened by ``margin``."""
     return plan(true_world(world, surfaces), (start.x, start.y), (goal.x, goal.y), metric="shortest",
-                resolution=RESOLUTION)
+                resolution=RESOLUTION, margin=margin)
 
 
 def _crashed(scenario: Scenario, world: World, start: Pose, goal: Pose, p: RobotParams, wall: float,
@@ -254,12 +272,15 @@ def judge(scenario: Scenario, params: RobotParams | None = None, *, max_replans:
         contacts[c.cls] += 1
         if c.cls == "sensed":
             notes.append(f"sensed-contact: touched {c.kind} {c.obstacle!r} at t={c.time:.2f} s, v={c.v:.3f} m/s")
+    within_berth: bool | None = None
     if result.outcome is Outcome.SUCCESS:
         verdict = "success"
     elif oracle.ok:
         verdict = "unjustified"
+        within_berth = _oracle(world, end, start, goal, sensing_berth(p)).ok
+        berth = "one" if within_berth else "none"
         notes.append(f"unjustified: {result.outcome.value} ({result.reason}) though the true world has a "
-                     f"{oracle.length_m:.2f} m path")
+                     f"{oracle.length_m:.2f} m path ({berth} with the {sensing_berth(p):.2f} m sensing berth)")
     else:
         # no path, and the certificate is the evidence; a certificate the checker rejects proves nothing
         verdict = "justified" if oracle.checked else "unjustified"
@@ -286,7 +307,8 @@ def judge(scenario: Scenario, params: RobotParams | None = None, *, max_replans:
         lower_bound=oracle.length_m / p.max_speed if oracle.ok else None, blockages=len(result.replans),
         phantoms=phantoms, overreaching=overreaching, blocked_cells=blocked, phantom_cells=phantom_cells,
         recoveries=len(result.recoveries),
-        contacts=contacts, robot_time=result.robot_time, wall_time=wall, notes=tuple(notes))
+        contacts=contacts, robot_time=result.robot_time, wall_time=wall, notes=tuple(notes),
+        within_berth=within_berth)
     return judgement, run
 
 
@@ -299,6 +321,7 @@ class TaskTally:
     outcomes: dict[str, int] = field(default_factory=lambda: {o.value: 0 for o in Outcome} | {CRASHED: 0})
     with_path: int = 0  # tasks whose true world has a path
     success_with_path: int = 0
+    unjustified_within_berth: int = 0  # unjustified failures whose true world has a path with the sensing berth
     blockages: int = 0
     phantoms: int = 0
     phantom_tasks: int = 0
@@ -319,6 +342,7 @@ class TaskTally:
         self.outcomes[j.outcome] += 1
         self.with_path += j.path_exists
         self.success_with_path += j.path_exists and j.verdict == "success"
+        self.unjustified_within_berth += j.within_berth is True
         self.blockages += j.blockages
         self.phantoms += j.phantoms
         self.phantom_tasks += j.phantoms > 0
@@ -337,8 +361,9 @@ class TaskTally:
 
     def merge(self, other: TaskTally) -> None:
         """Add another tally's counts to this one."""
-        for name in ("tasks", "with_path", "success_with_path", "blockages", "phantoms", "phantom_tasks",
-                     "overreaching", "blocked_cells", "phantom_cells", "recoveries", "robot_seconds", "task_seconds"):
+        for name in ("tasks", "with_path", "success_with_path", "unjustified_within_berth", "blockages", "phantoms",
+                     "phantom_tasks", "overreaching", "blocked_cells", "phantom_cells", "recoveries", "robot_seconds",
+                     "task_seconds"):
             setattr(self, name, getattr(self, name) + getattr(other, name))
         for mine, theirs in ((self.verdicts, other.verdicts), (self.outcomes, other.outcomes),
                              (self.contacts, other.contacts), (self.counterexamples, other.counterexamples)):
@@ -363,6 +388,7 @@ class TaskTally:
         """JSON-ready counts."""
         return {"tasks": self.tasks, "verdicts": dict(self.verdicts), "outcomes": dict(self.outcomes),
                 "with_path": self.with_path, "success_rate_with_path": self.success_rate_with_path,
+                "unjustified_within_berth": self.unjustified_within_berth,
                 "blockages": self.blockages, "phantom_blockages": self.phantoms, "phantom_tasks": self.phantom_tasks,
                 "overreaching_blockages": self.overreaching,
                 "blocked_cells": self.blocked_cells, "phantom_cells": self.phantom_cells,
@@ -444,7 +470,9 @@ def _shrink(seed: int, examples: int, strategy: Any, target: Scenario, found: Ju
         else:
             state["runs"] += 1
             j, _ = judge(s)
-            shows = kind in j.counterexamples
+            # a failure the sensing berth leaves a path for stays one: shrinking would otherwise squeeze the gap
+            # below the berth, the limit of the sensors rather than the executor's fault
+            shows = kind in j.counterexamples and (found.within_berth is not True or j.within_berth is True)
             if shows:
                 best.append((s, j))
         if shows:  # raised from this one line: Hypothesis must see a single failure, not several to shrink apart
@@ -545,7 +573,8 @@ def summary_table(doc: dict[str, Any]) -> str:
         ("outcomes", ", ".join(f"{k} {n}" for k, n in o.items())),
         ("success", f"{v['success']}"),
         ("justified failure", f"{v['justified']} (the true world has no path, certified)"),
-        ("unjustified failure", f"{v['unjustified']} (a path existed)"),
+        ("unjustified failure", f"{v['unjustified']} (a path existed; {doc['unjustified_within_berth']} of them "
+                                f"with the sensing berth too)"),
         ("success where a path exists", "-" if rate is None else f"{rate:.1%} of {doc['with_path']}"),
         ("phantom blockages", f"{doc['phantom_blockages']} of {doc['blockages']} in {doc['phantom_tasks']} tasks; "
                               f"{doc['overreaching_blockages']} more overreach ({doc['phantom_cells']} of "

@@ -21,11 +21,13 @@ from ark.executor.task import TaskRun
 from ark.executor.tasks import (
     COUNTEREXAMPLES,
     GroundTruth,
+    TaskTally,
     free_cells,
     judge,
     replay_task,
     run_task_campaign,
     run_task_chunk,
+    sensing_berth,
     true_world,
 )
 from ark.params import load as load_params
@@ -206,6 +208,25 @@ def test_a_failure_with_a_path_is_unjustified(monkeypatch: pytest.MonkeyPatch) -
     j, _ = judge(_task(_room(), (1.0, 1.5, 0.0), (4.0, 1.5)))
     assert j.verdict == "unjustified" and j.path_exists and j.counterexamples == ("unjustified",)
     assert "gave up" in j.notes[0] and j.time_ratio is None
+
+
+def test_unjustified_failures_are_split_by_the_sensing_berth(monkeypatch: pytest.MonkeyPatch) -> None:
+    """SIM-TASK-2: an unjustified failure is planned again with the footprint widened by the sonar's minimum range:
+    a doorway a box narrows to 0.45 m (wider than the robot, too narrow for its sonars to stay out of blanking)
+    has no path at that berth; the open doorway has one."""
+    _doctored(monkeypatch, lambda r: dataclasses.replace(r, outcome=Outcome.CANNOT_COMPLETE, reason="gave up"))
+    assert sensing_berth(P) == P.sonar_min_range
+    gap = 2 * P.radius + 0.18  # between the footprint (0.27 m) and the berth's 0.57 m
+    narrowed = Box("narrowing", (2.5, 1.0 + (1.0 - gap) / 2), (0.3, 1.0 - gap))
+    world = _room(partition="open")
+    j, _ = judge(_task(world, (1.0, 1.5, 0.0), (4.0, 1.5), boxes=(narrowed,)))
+    assert j.verdict == "unjustified" and j.path_exists and j.within_berth is False
+    assert "none with the 0.15 m sensing berth" in j.notes[0]
+    j, _ = judge(_task(world, (1.0, 1.5, 0.0), (4.0, 1.5)))
+    assert j.verdict == "unjustified" and j.within_berth is True and "one with the" in j.notes[0]
+    tally = TaskTally()
+    tally.add(j)
+    assert tally.to_json()["unjustified_within_berth"] == 1
 
 
 def test_a_blockage_in_open_floor_is_a_phantom(monkeypatch: pytest.MonkeyPatch) -> None:
