@@ -13,6 +13,13 @@ transit waits); from beyond it, it turns square first and the panel lies beside 
 closer than ``radius + governor_margin`` to structure is not inserted (the door keeps the planner's own
 subgoals).
 
+The crossing line is the door's centre line unless known structure (a box the supervisor marked in or beside the
+doorway) comes within the *sensing berth* of it, ``radius + sonar min_range + governor_margin``: nearer than that a
+sonar is blanked and the governor stops the robot on the line. Then it is the line parallel to the normal, a cell at
+a time off the centre, nearest the centre whose whole length between the two waypoints keeps that berth; with none,
+the centre line as before. A list that already crosses a door on such a pair of waypoints (the planner's, rewritten
+with the blockages it knows) keeps them.
+
 Both the planner (:class:`ark.executor.planning.GridRoutePlanner`) and the reactive layer (every goal list it
 is given, :func:`doorway_goals`, used by :func:`ark.doors.controller.controller_for`) apply this rewrite with the
 same clearance (:func:`structure_clearance` of their world), so a list the planner rewrote comes back from the
@@ -22,10 +29,11 @@ controller first moves subgoals that hug a wall away from it (:func:`off_structu
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Callable, Sequence
 
-from ark.doors.geometry import crossings, in_box, point_segment, standoffs
+from ark.doors.geometry import crossings, frame, in_box, point_segment, standoffs
 from ark.params import RobotParams
 from ark.types import Pose
 from ark.world.model import Door, Wall, World
@@ -44,30 +52,18 @@ def through_doors(
 
     ``clearance(x, y)`` is the distance from ``(x, y)`` to the nearest known structure (:func:`structure_clearance`).
     """
-    turn_room = params.radius + params.avoid_distance  # a robot turning in place here never sees a threat
-    fits = params.radius + params.governor_margin
     result = list(subgoals)
     for crossing in crossings(poses, doors):
         door = crossing.door
-        (ax, ay), (bx, by) = door.start, door.end
-        length = math.hypot(bx - ax, by - ay)
-        ux, uy = (bx - ax) / length, (by - ay) / length
-        nx, ny = -uy * crossing.sign, ux * crossing.sign  # the normal, pointing the way the path goes
-        mx, my = (ax + bx) / 2, (ay + by) / 2
-        heading = math.atan2(ny, nx)
-        far, near = standoffs(door, params)
-        for depth in (far, near):
-            before = Pose(mx - depth * nx, my - depth * ny, heading)
-            after = Pose(mx + near * nx, my + near * ny, heading)  # beyond the door: the standoff is behind it
-            # a far standoff needs room to turn square: avoid_distance clear of the rim all round, so avoid never
-            # takes over there (and drives the robot off the centre line) while move turns it to face the door
-            room = turn_room if depth > near else fits
-            if clearance(before.x, before.y) >= room and clearance(after.x, after.y) >= fits:
-                break
-        else:
-            continue
+        far = standoffs(door, params)[0]
         # the box is the farthest standoff's, so a second rewrite of the list finds the waypoints inside it
         inside = [i for i, g in enumerate(result) if in_box(door, g.x, g.y, far)]
+        if _crosses_on_a_line(door, [result[i] for i in inside], params):
+            continue  # already rewritten (by the planner, which knows the blockages): kept as it is
+        pair = _waypoints(door, crossing.sign, params, clearance)
+        if pair is None:
+            continue
+        before, after = pair
         if not inside:
             # no subgoal near the door: insert both before the first subgoal beyond the crossing
             j = _first_beyond(result, poses, crossing.index)
@@ -77,6 +73,65 @@ def through_doors(
         else:
             result[inside[0] : inside[-1] + 1] = [before, after]
     return tuple(result)
+
+
+def _waypoints(door: Door, sign: float, params: RobotParams,
+               clearance: Callable[[float, float], float]) -> tuple[Pose, Pose] | None:
+    """The two waypoints of ``door``'s crossing towards side ``sign`` (the module docstring), or None."""
+    turn_room = params.radius + params.avoid_distance  # a robot turning in place here never sees a threat
+    fits = params.radius + params.governor_margin
+    berth = fits + params.sonar_min_range
+    (ax, ay), (bx, by) = door.start, door.end
+    length = math.hypot(bx - ax, by - ay)
+    ux, uy = (bx - ax) / length, (by - ay) / length
+    nx, ny = -uy * sign, ux * sign  # the normal, pointing the way the path goes
+    mx, my = (ax + bx) / 2, (ay + by) / 2
+    heading = math.atan2(ny, nx)
+    far, near = standoffs(door, params)
+    step = _LINE_STEP
+    offsets = [0.0] + [k * step * side for k in range(1, math.floor(length / 2 / step) + 1) for side in (1, -1)]
+    centre: tuple[Pose, Pose] | None = None
+    for offset in offsets:
+        ox, oy = mx + offset * ux, my + offset * uy
+        for depth in (far, near):
+            before = Pose(ox - depth * nx, oy - depth * ny, heading)
+            after = Pose(ox + near * nx, oy + near * ny, heading)  # beyond the door: the standoff is behind it
+            # a far standoff needs room to turn square: avoid_distance clear of the rim all round, so avoid never
+            # takes over there (and drives the robot off the centre line) while move turns it to face the door
+            room = turn_room if depth > near else fits
+            if clearance(before.x, before.y) >= room and clearance(after.x, after.y) >= fits:
+                break
+        else:
+            continue
+        if offset == 0.0:
+            centre = (before, after)
+        if _line_clearance(before, after, clearance) >= berth:
+            return before, after
+    return centre
+
+
+_LINE_STEP = 0.05  # m: how far apart the crossing lines tried off a door's centre lie
+
+
+def _line_clearance(a: Pose, b: Pose, clearance: Callable[[float, float], float]) -> float:
+    """The least clearance to structure along the segment from ``a`` to ``b`` (sampled every ``_LINE_STEP``)."""
+    n = max(1, math.ceil(math.hypot(b.x - a.x, b.y - a.y) / _LINE_STEP))
+    return min(clearance(a.x + (b.x - a.x) * k / n, a.y + (b.y - a.y) * k / n) for k in range(n + 1))
+
+
+def _crosses_on_a_line(door: Door, inside: Sequence[Pose], params: RobotParams) -> bool:
+    """Whether two consecutive subgoals of ``inside`` (those in the door's box) cross its line on one normal, at
+    least the near standoff either side, heading along it: a crossing :func:`through_doors` wrote."""
+    near = params.radius + params.avoid_distance - 1e-6
+    (sx, sy), (ex, ey) = door.start, door.end
+    for a, b in itertools.pairwise(inside):
+        fa, fb = frame(door, a.x, a.y), frame(door, b.x, b.y)
+        # the normal towards b's side: the door's direction turned a quarter left or right
+        heading = math.atan2(ey - sy, ex - sx) + math.copysign(math.pi / 2, fb[1] - fa[1])
+        square = all(abs(math.remainder(g.theta - heading, math.tau)) < 1e-6 for g in (a, b))
+        if abs(fa[0] - fb[0]) < 1e-6 and fa[1] * fb[1] < 0 and min(abs(fa[1]), abs(fb[1])) >= near and square:
+            return True
+    return False
 
 
 def structure_clearance(world: World) -> Callable[[float, float], float]:

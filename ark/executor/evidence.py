@@ -35,13 +35,14 @@ from ark.planner.grid import Grid
 from ark.types import Pose
 from ark.world.model import Door
 
-__all__ = ["ARC_POINTS", "EVIDENCE_SLACK", "Echo", "View", "arc", "door_line_echoes", "echoes", "predicted_ranges",
-           "seen_through", "sensed_at", "unexplained"]
+__all__ = ["ARC_POINTS", "EVIDENCE_SLACK", "VIEW_STEP_M", "VIEW_STEP_RAD", "Echo", "View", "arc", "door_line_echoes",
+           "echoes", "opening_seen_through", "predicted_ranges", "seen_through", "sensed_at", "unexplained", "views_at"]
 
 EVIDENCE_SLACK = 0.1  # m: beyond the sonar's accuracy and the grid's cells, what a reading must fall short by
 _RAYS = 7  # rays fanned across one beam
 ARC_POINTS = 5  # points across a beam's width on which an echo's surface may lie
 _INNER_CONE = 0.8  # the part of a beam's half-width that a reading is trusted to have swept clear
+VIEW_STEP_M, VIEW_STEP_RAD = 0.02, math.radians(5.0)  # what makes a view's pose distinct from another's
 
 
 @dataclass(frozen=True, slots=True)
@@ -148,6 +149,22 @@ def seen_through(points: Sequence[tuple[float, float]], views: Sequence[View], p
         clear = (ranges > params.sonar_min_range)[None, :] & (off <= half) & (dist + margin[None, :] < ranges[None, :])
         through |= clear.any(axis=1)
     return [bool(t) for t in through]
+
+
+def views_at(views: Sequence[View], pose: Pose) -> tuple[View, ...]:
+    """The views read where ``pose`` is: within ``VIEW_STEP_M`` and ``VIEW_STEP_RAD`` of it (the supervisor keeps no
+    second view closer than that, so these are the rings of a robot that has stood there since)."""
+    return tuple(v for v in views if math.hypot(v.pose.x - pose.x, v.pose.y - pose.y) < VIEW_STEP_M
+                 and abs(math.remainder(v.pose.theta - pose.theta, 2 * math.pi)) < VIEW_STEP_RAD)
+
+
+def opening_seen_through(door: Door, views: Sequence[View], params: RobotParams, *, resolution: float) -> bool:
+    """Whether a ring of ``views`` saw through some point of ``door``'s opening (:func:`seen_through`, one point a
+    cell along the segment, its ends left out): then the door is not shut, whatever fills the rest of it."""
+    (ax, ay), (bx, by) = door.start, door.end
+    n = max(1, math.floor(math.dist(door.start, door.end) / resolution))
+    points = [(ax + (bx - ax) * k / n, ay + (by - ay) * k / n) for k in range(1, n)]
+    return any(seen_through(points, views, params, resolution=resolution))
 
 
 def door_line_echoes(found: Sequence[Echo], pose: Pose, doors: Sequence[Door], params: RobotParams, *,

@@ -36,7 +36,18 @@ import numpy.typing as npt
 from ark.behaviours.common import derive
 from ark.doors.approach import structure_clearance, through_doors
 from ark.doors.geometry import point_segment
-from ark.executor.evidence import EVIDENCE_SLACK, Echo, View, arc, door_line_echoes, echoes, seen_through, unexplained
+from ark.executor.evidence import (
+    EVIDENCE_SLACK,
+    Echo,
+    View,
+    arc,
+    door_line_echoes,
+    echoes,
+    opening_seen_through,
+    seen_through,
+    unexplained,
+    views_at,
+)
 from ark.params import RobotParams
 from ark.planner.api import Endpoint, PlanResult, plan
 from ark.planner.grid import Grid
@@ -210,7 +221,9 @@ class GridRoutePlanner:
         if not route.ok:
             return route
         doors = [d for d in self.doors if d.name not in self.blocked]
-        subgoals = through_doors(route.subgoals, route.poses, doors, self.params, self.clearance)
+        world = self.grid.world
+        clearance = structure_clearance(world) if world is not None else self.clearance  # built once a plan
+        subgoals = through_doors(route.subgoals, route.poses, doors, self.params, clearance)
         goal = self._goal_xy()
         if goal is not None and subgoals:
             # the last subgoal is the goal asked for, not the centre of its cell: a cell's half-diagonal (3.5 cm
@@ -270,15 +283,19 @@ class GridRoutePlanner:
         rest = [e for e in found if e not in loose]
         return loose + door_line_echoes(rest, pose, doors, self.params, reach=reach, resolution=self.grid.resolution)
 
-    def _door_of(self, pose: Pose, found: Sequence[Echo]) -> Door | None:
+    def _door_of(self, pose: Pose, found: Sequence[Echo], views: Sequence[View] = ()) -> Door | None:
         """A passable door on whose segment an unexplained echo's arc (:func:`~ark.executor.evidence.arc`) lies (the
-        nearest such echo's), if any."""
+        nearest such echo's), if any, unless a view read where the robot stands saw through part of its opening
+        (:func:`~ark.executor.evidence.opening_seen_through`): then the door is open, and what the echo shows
+        (a box in or just beyond the doorway) is marked where it was sensed instead."""
         closed = self._closed_doors()
         tol = EVIDENCE_SLACK + 2 * self.grid.resolution
+        here = views_at(views, pose)
         best: tuple[float, Door] | None = None
         for e in found:
             for door in self.doors:
-                if door.name in closed:
+                if door.name in closed or opening_seen_through(door, here, self.params,
+                                                               resolution=self.grid.resolution):
                     continue
                 dist = min(point_segment(x, y, door.start, door.end)[0] for x, y in arc(pose, e, self.params))
                 if dist <= tol and (best is None or dist < best[0]):
@@ -290,7 +307,7 @@ class GridRoutePlanner:
         """The shut door the echoes show, else discs of one cell's radius across each echo's arc (the surface is
         somewhere on it, so a blockage never lies wholly on free floor) less the points ``views`` saw through; and
         how many points those were."""
-        door = self._door_of(pose, found)
+        door = self._door_of(pose, found, views)
         if door is not None:
             return (Wall(f"closed:{door.name}", door.start, door.end),), door, 0
         keep = self.params.radius + self.grid.resolution
@@ -328,7 +345,7 @@ class GridRoutePlanner:
     def evidence_key(self, pose: Pose, found: Sequence[Echo], route: Route, views: Sequence[View] = ()) -> Any:
         """What fixes the replan at ``pose``: the cells the echoes fall in (or the door), the start cell, the heading,
         the route, the views that narrow the arcs; two keys equal means one replan serves both."""
-        door = self._door_of(pose, found)
+        door = self._door_of(pose, found, views)
         cells = frozenset(self.grid.cell_of(e.x, e.y) for e in found) if door is None else None
         seen = tuple(views) if door is None else ()
         return (door.name if door else None, cells, self.grid.cell_of(pose.x, pose.y), _heading_bin(pose, self.grid),

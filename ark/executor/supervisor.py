@@ -50,7 +50,7 @@ from typing import Any
 
 from ark.errors import InvalidArgument, ProtocolError
 from ark.executor.events import EventLog
-from ark.executor.evidence import Echo, View, sensed_at
+from ark.executor.evidence import Echo, View, sensed_at, views_at
 from ark.executor.interface import ReactiveLink
 from ark.executor.planning import Blockage, Route, RoutePlanner, evidence_reach, route_ahead
 from ark.params import RobotParams
@@ -218,7 +218,6 @@ _SIGHTING_PERIODS = 15  # control periods between two rings read for sightings w
 _CONFIRM_S = 0.3  # a sighting is confirmed by one at least this much older (s) ...
 _CONFIRM_M = 0.1  # ... with an echo within this distance (m) of one of its own
 _VIEWS = 40  # rings kept to narrow a sensed echo's arc: the latest ones read from distinct poses (EXEC-27)
-_VIEW_STEP_M, _VIEW_STEP_RAD = 0.02, math.radians(5.0)  # what makes a pose distinct from the last view's
 
 
 def _wrap(angle: float) -> float:
@@ -546,8 +545,7 @@ class Supervisor:
         other poses and headings are what narrow a sensed echo's arc. A robot standing still adds none, so a replan
         planned in the background while it stands is still the one its failure needs."""
         last = self._views[-1].pose if self._views else None
-        if last is not None and math.hypot(pose.x - last.x, pose.y - last.y) < _VIEW_STEP_M \
-                and abs(_wrap(pose.theta - last.theta)) < _VIEW_STEP_RAD:
+        if last is not None and views_at((self._views[-1],), pose):
             return
         reading = sonar()
         if reading is None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import random
 from typing import Any
@@ -142,6 +143,38 @@ def test_waypoints_cross_doors_on_the_centre_line() -> None:
     assert subgoals[-1] == poses[-1]
     unchanged = through_doors([poses[-1]], poses, [DOOR], P, lambda x, y: 0.0)  # waypoints in structure: keep
     assert unchanged == (poses[-1],)
+
+
+def test_a_blockage_beside_the_centre_line_moves_the_crossing_off_it(params: RobotParams) -> None:
+    """EXEC-11: a marked box just beyond door_a, 0.25 m from its centre line (nearer than the sensing berth), moves
+    the crossing line along the door to the nearest one that keeps the berth over its whole length; the controller,
+    which knows only the map, keeps that line; a box nothing can pass leaves the centre line."""
+    from ark.doors.approach import structure_clearance
+    from ark.doors.controller import controller_for
+    from ark.world.model import Cylinder
+
+    world = two_door_world()
+    door = world.doors[0]  # x = 4, y from 1 to 2
+    berth = params.radius + params.governor_margin + params.sonar_min_range
+    poses = [Pose(3.0 + 0.1 * i, 1.5, 0.0) for i in range(21)]
+    box = Cylinder("sensed", (4.25, 1.2), 0.05)  # its edge 0.25 m below the centre line, beyond the door
+    marked = structure_clearance(dataclasses.replace(world, obstacles=(*world.obstacles, box)))
+    before, after, last = through_doors([poses[-1]], poses, [door], params, marked)
+    assert before.y == after.y > 1.5 and before.theta == after.theta == 0.0  # off the centre, away from the box
+    assert math.isclose(round((before.y - 1.5) / 0.05), (before.y - 1.5) / 0.05, abs_tol=1e-9)
+    for k in range(41):  # the whole line keeps the berth; the centre line does not
+        x = before.x + (after.x - before.x) * k / 40
+        assert marked(x, before.y) >= berth - 1e-9
+    assert min(marked(4.0 + 0.05 * k, 1.5) for k in range(10)) < berth
+    assert last == poses[-1]
+    ctl = controller_for(world, params)
+    ctl.setpos(Pose(2.5, 1.5, 0.0))
+    ctl.setgoal([before, after, last])
+    assert ctl.goals == (before, after, last)  # the map alone would centre it; the planner's line stays
+    sealed = structure_clearance(dataclasses.replace(world, obstacles=(*world.obstacles,
+                                                                       Cylinder("sensed", (4.2, 1.5), 0.2))))
+    centred = through_doors([poses[-1]], poses, [door], params, sealed)
+    assert centred[0].y == centred[1].y == 1.5  # no line keeps the berth: the centre line, as before
 
 
 def _run(params: RobotParams, schedule: tuple[tuple[float, str], ...], seconds: float,

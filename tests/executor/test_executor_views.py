@@ -86,3 +86,34 @@ def test_an_echo_seen_through_everywhere_adds_nothing(params: RobotParams) -> No
     _, blockage = planner.sensed(FACING, found, None, before)
     assert blockage.items == () and blockage.cells_removed == 0 and blockage.narrowed == len(arc(FACING, found[0],
                                                                                                      params))
+
+
+def test_a_box_beyond_an_open_door_is_not_the_door_shut(params: RobotParams) -> None:
+    """EXEC-27: a box just beyond door_a's line echoes within the door test's tolerance of the door; the ring read
+    where the robot stands saw through the rest of the opening, so the blockage is the box, where it was sensed,
+    not the door closed. Without that ring the door is taken for shut, and so it is when it is shut."""
+    world = two_door_world(door_a="open")
+    planner = GridRoutePlanner.for_grid(Grid.from_world(world, resolution=0.05, headings=16), "Goal", params)
+    pose = Pose(3.4, 1.5, 0.0)
+    box = Box("beyond", (4.25, 1.3), (0.2, 0.2))
+
+    def ring(door_a: str) -> View:
+        doors = (DoorSchedule("door_a", ((0.0, door_a),)), DoorSchedule("door_b", ((0.0, "open"),)))
+        scenario = Scenario(start=(pose.x, pose.y, 0.0), world=world, doors=doors, boxes=(box,), noise=0.0)
+        robot = SimSession.create(world, params, pose, scenario).robot
+        for _ in range(round(3.0 / params.control_period)):  # a door slides to its scheduled state in a second or two
+            robot.wait(params.control_period)
+        return View(pose, tuple(robot.read_sonar().ranges), params.sonar_bearings)
+
+    open_ring = ring("open")
+    found = planner.echoes(pose, open_ring.ranges, open_ring.bearings)
+    assert found
+    _, blind = planner.sensed(pose, found, None, ())
+    assert blind.kind == "door" and blind.door == "door_a"
+    _, seen = planner.sensed(pose, found, None, (open_ring,))
+    assert seen.kind == "sensed" and seen.door is None and seen.cells_removed > 0
+    elsewhere = View(Pose(2.0, 1.5, 0.0), open_ring.ranges, open_ring.bearings)  # not read where the robot stands
+    assert planner.sensed(pose, found, None, (elsewhere,))[1].kind == "door"
+    shut = ring("closed")
+    _, closed = planner.sensed(pose, planner.echoes(pose, shut.ranges, shut.bearings), None, (shut,))
+    assert closed.kind == "door" and closed.door == "door_a"
