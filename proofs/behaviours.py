@@ -154,7 +154,29 @@ def _avoid_queries() -> list[Query]:
                                 inputs.goal_dx == Fraction(1, 5), inputs.goal_dy == 0, inputs.v == Fraction(1, 10)],
                       z3.And(arb.winner == m_at, arb.governed.v > 0)),
         _side_rechosen_query(s, ranges, inputs, hyps),
+        _goal_side_query(s, ranges, inputs, hyps),
     ]
+
+
+def _goal_side_query(s: Symbolic, ranges: Any, inputs: Any, hyps: list[Any]) -> Query:
+    """A fresh avoidance (from ``IDLE``) with the goal on the right turns right, unless the left has more room (BEH-6).
+
+    The sectors come from ``robot.toml`` (forward within ``forward_half_angle``), not from the code's index sets;
+    "more room" is the nearest forward-left range exceeding the nearest forward-right one by more than the radius.
+    """
+    p, d, ops = s.p, s.d, s.ops
+    bearings = p.sonar_bearings
+    left = [i for i, b in enumerate(bearings) if 1e-12 < b <= p.forward_half_angle + 1e-12]
+    right = [i for i, b in enumerate(bearings) if -p.forward_half_angle - 1e-12 <= b < -1e-12]
+    r = p.exact("base.diameter") / 2
+    idle = avoid.AvoidState(z3.RealVal(int(avoid.AvoidMode.IDLE)), z3.Real("avd4_dir"), z3.Real("avd4_since"))
+    new, prop = avoid.AVOID.step(idle, inputs, d, ops)
+    roomier_left = z3.Or(*[z3.And(*[ranges[i] > ranges[j] + r for i in left]) for j in right])
+    return Query.valid("a fresh avoidance with the goal on the right and no more room on the left turns right "
+                       "(towards the goal's side, whichever side it turned the last time)",
+                       [*hyps, z3.Or(idle.direction == 1, idle.direction == -1), avoid.threat(ranges, d, ops),
+                        inputs.has_goal, inputs.goal_bearing < 0, z3.Not(roomier_left)],
+                       z3.And(new.direction == -1, prop.active, prop.omega == -p.exact("motion.max_turn_rate")))
 
 
 def _side_rechosen_query(s: Symbolic, ranges: Any, inputs: Any, hyps: list[Any]) -> Query:

@@ -134,6 +134,11 @@ def _escape_turns_from_open_way() -> AbstractContextManager[None]:
     return swap(escape, "reopened", lambda ranges, d, ops: ops.false)
 
 
+def _side_fixed() -> AbstractContextManager[None]:
+    """a fresh avoidance turns left whatever side the goal is on (the paper's fixed first side)."""
+    return swap(avoid, "goal_side", lambda inputs, d, ops: d.one)
+
+
 def _side_kept() -> AbstractContextManager[None]:
     """avoid chooses its side only when a threat appears (it turns on into what escape just turned from)."""
     def chooses_side(mode: Any, seen: Any, ranges: Any, d: Any, ops: Any) -> Any:
@@ -308,6 +313,8 @@ def mutants() -> list[Mutant]:
                _escape_turns_from_open_way, ("BEH/escape",)),
         Mutant("avoid-side-kept", "avoid keeps its side while turning into something directly in front",
                _side_kept, ("BEH/avoid",)),
+        Mutant("avoid-side-fixed", "a fresh avoidance turns left whatever side the goal is on",
+               _side_fixed, ("BEH/avoid",)),
         Mutant("blanking-ignored-in-corridor", "the corridor bound reads a blanked sonar as its minimum range",
                _blanking_ignored, ("SAFE-4/blanking",)),
         Mutant("door-drives-while-waiting", "door transit proposes speed while waiting at a filled doorway",

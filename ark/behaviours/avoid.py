@@ -8,10 +8,13 @@ Modes (an explicit state machine):
   blanking distance: the +-60 degree ones) reads below ``avoid_distance * cos(bearing)`` (something beside
   the corridor's mouth, about to enter it, such as a door panel sliding across). An echo on the other
   forward beams that lies outside the corridor (a door frame or a wall passing alongside) is no threat,
-  however near. On a threat go to ``TURNING``, committed to a side: the side of the previous avoidance
-  (initially left), unless the nearest forward range on the other side exceeds that side's by more than
-  the robot's radius (then the other side). The side is chosen again whenever, turning, a front sonar reads
-  below the escape distance (:func:`chooses_side`).
+  however near. On a threat go to ``TURNING``, committed to a side: the goal's side (left when its bearing
+  is not negative; with no goal, the side of the previous avoidance, initially left), unless the nearest
+  forward range on the other side exceeds that side's by more than the robot's radius (then the other side).
+  Turning away on the goal's side keeps the goal within move's reach once avoid is done: a fixed side turns a
+  robot in a corridor round, away from the goal, as often as not, and move turns it back into what it avoided.
+  The side is chosen again whenever, turning, a front sonar reads below the escape distance
+  (:func:`chooses_side`), starting from the turn under way.
 * ``TURNING``: speed 0, turn at ``max_turn_rate`` in the chosen direction (kept while turning); it stays
   active until no threat is seen and the corridor is free beyond ``avoid_distance + radius``
   (hysteresis), then goes to ``PASSING``.
@@ -32,7 +35,8 @@ from typing import Any, Generic, NamedTuple, TypeVar
 from ark.behaviours.common import Behaviour, Derived, Inputs, Proposal, free_distance
 from ark.verify.ops import Ops
 
-__all__ = ["AVOID", "AvoidMode", "AvoidState", "away", "chooses_side", "flank_threat", "init", "step", "threat"]
+__all__ = ["AVOID", "AvoidMode", "AvoidState", "away", "chooses_side", "flank_threat", "goal_side", "init", "step",
+           "threat"]
 
 R = TypeVar("R")
 B = TypeVar("B")
@@ -87,8 +91,14 @@ def away(ranges: tuple[R, ...], d: Derived[R], ops: Ops[R, B]) -> R:
     return ops.ite(ops.ge(left, right), d.one, d.minus_one)
 
 
+def goal_side(inputs: Inputs[R, B], d: Derived[R], ops: Ops[R, B]) -> R:
+    """+1 (left) when the goal's bearing is not negative, else -1."""
+    return ops.ite(ops.ge(inputs.goal_bearing, d.zero), d.one, d.minus_one)
+
+
 def committed(previous: R, ranges: tuple[R, ...], d: Derived[R], ops: Ops[R, B]) -> R:
-    """The side to turn to: ``previous`` unless the other side has more room by over ``avoid_hysteresis``."""
+    """The side to turn to: ``previous`` (the preferred side) unless the other side has more room by over
+    ``avoid_hysteresis``."""
     left, right = _rooms(ranges, d, ops)
     was_left = ops.eq(previous, d.one)
     kept, other = ops.ite(was_left, left, right), ops.ite(was_left, right, left)
@@ -113,7 +123,10 @@ def step(state: AvoidState[R], inputs: Inputs[R, B], d: Derived[R],
     still = ops.and_(turning, ops.lt(free_distance(ranges, d.ahead_terms, d, ops), d.avoid_clear))
     active = ops.or_(seen, still)
     start = chooses_side(state.mode, seen, ranges, d, ops)
-    direction = ops.select(start, lambda: committed(state.direction, ranges, d, ops), lambda: state.direction)
+    # a fresh avoidance starts from the goal's side; one chosen again while turning, from the turn under way
+    fresh = ops.and_(ops.eq(state.mode, _IDLE), inputs.has_goal)
+    preferred = ops.ite(fresh, goal_side(inputs, d, ops), state.direction)
+    direction = ops.select(start, lambda: committed(preferred, ranges, d, ops), lambda: state.direction)
     # a turn that has cleared the corridor is followed by a short pass straight ahead, so move does not turn
     # straight back into what was just avoided
     cleared = ops.and_(turning, ops.not_(active))

@@ -100,20 +100,27 @@ def test_reactive_avoid_idle_without_threat() -> None:
 @pytest.mark.parametrize(("near", "direction"), [({"s0": 0.3}, 1.0), ({"s1": 0.2}, -1.0), ({"s11": 0.2}, 1.0),
                                                  ({"s0": 0.5, "s1": 0.2}, -1.0)])
 def test_reactive_avoid_idle_to_turning_away(near: dict[str, float], direction: float) -> None:
-    """BEH-6: something in the corridor within the avoid distance: TURNING with speed 0; the side is the
-    previous one (left at first) unless the other side has more room by over the robot's radius."""
+    """BEH-6: something in the corridor within the avoid distance: TURNING with speed 0; the side is the goal's
+    (straight ahead: left) unless the other side has more room by over the robot's radius."""
     state, p = avoid.step(IDLE_AVOID, inputs(ranges_with(**near)), D, FLOAT)
     assert state.mode == AvoidMode.TURNING and state.direction == direction
     assert p.active and p.v == 0.0 and p.omega == direction * PARAMS.max_turn_rate
 
 
 def test_reactive_avoid_commits_to_its_side() -> None:
-    """BEH-6: a new avoidance keeps the previous side unless the other side is clearly more open."""
-    after_right = AvoidState(AvoidMode.IDLE, -1.0)
-    state, _ = avoid.step(after_right, inputs(ranges_with(s0=0.3, s1=0.5, s11=0.45)), D, FLOAT)
-    assert state.direction == -1.0  # the left is a little more open: not enough to change side
-    state, _ = avoid.step(after_right, inputs(ranges_with(s0=0.3, s1=0.5, s11=0.3)), D, FLOAT)
+    """BEH-6: a new avoidance turns to the goal's side, whatever side it turned the last time, unless the other side
+    is clearly more open; with no goal it keeps the previous side, on the same rule."""
+    after_left = AvoidState(AvoidMode.IDLE, 1.0)
+    right_goal = (2.0, -1.0)
+    state, _ = avoid.step(after_left, inputs(ranges_with(s0=0.3, s1=0.5, s11=0.45), goal=right_goal), D, FLOAT)
+    assert state.direction == -1.0  # the goal is on the right; the left is a little more open: not enough
+    state, _ = avoid.step(after_left, inputs(ranges_with(s0=0.3, s1=0.5, s11=0.3), goal=right_goal), D, FLOAT)
     assert state.direction == 1.0  # more room on the left by over the radius
+    after_right = AvoidState(AvoidMode.IDLE, -1.0)
+    state, _ = avoid.step(after_right, inputs(ranges_with(s0=0.3, s1=0.5, s11=0.45), has_goal=False), D, FLOAT)
+    assert state.direction == -1.0  # no goal: the previous side, the left not open enough to change
+    state, _ = avoid.step(after_right, inputs(ranges_with(s0=0.3, s1=0.5, s11=0.45)), D, FLOAT)
+    assert state.direction == 1.0  # the goal straight ahead counts as the left
 
 
 def test_reactive_avoid_keeps_direction_then_idles() -> None:
