@@ -7,7 +7,8 @@ and :meth:`~GridRoutePlanner.stalled` return a new planner whose grid carries th
 Blockages come only with evidence (:mod:`ark.executor.evidence`), first match wins:
 
 1. ``door``: an unexplained echo lies on the segment (within the evidence tolerance) of a door the grid plans as
-   passable: the whole door becomes a wall (the supervisor replans without it);
+   passable, and no view read where the robot stands saw through part of the door's opening: the whole door
+   becomes a wall (the supervisor replans without it);
 2. ``sensed``: discs of one cell's radius across each unexplained echo's arc (:func:`ark.executor.evidence.arc`:
    the surface is somewhere on it, at the measured range within the beam's width), save any on the goal's disc and
    any that another ring the supervisor kept (a *view*) saw through (:func:`ark.executor.evidence.seen_through`);

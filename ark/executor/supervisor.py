@@ -356,8 +356,9 @@ class Supervisor:
         next_look = self._t
         while True:
             status, pose = self._poll(link)
-            if sonar is not None:
-                self._look(pose, sonar)
+            ring = _read_once(sonar)  # the view, sightings, sensing ahead and a failure's evidence share one ring
+            if ring is not None:
+                self._look(pose, ring)
             if status is not last_status:
                 self.log.emit("status", self._t, status=status.value, pose=pose, segment=progress.index)
                 last_status = status
@@ -368,10 +369,10 @@ class Supervisor:
                 # progress towards the new current subgoal from this moment
                 link.setgoal(list(progress.route.subgoals[progress.index :]))
             timed_out = self._t > progress.deadline
-            if status is not Status.BLOCKED and not timed_out and sonar is not None and self.config.sense_ahead \
+            if status is not Status.BLOCKED and not timed_out and ring is not None and self.config.sense_ahead \
                     and self._t >= next_look and len(self._replans) + len(self._recoveries) < limit:
                 next_look = self._t + self.params.control_period * 3
-                sensed = self._sense_ahead(planner, pose, progress, sonar)
+                sensed = self._sense_ahead(planner, pose, progress, ring)
                 if sensed is not None:
                     planner, route = sensed
                     self._log_route("plan", route)
@@ -380,24 +381,24 @@ class Supervisor:
                         return self._no_path(link, pose, route)
                     progress, still_since = resumed, self._t
                     continue
-            if status is not Status.BLOCKED and not timed_out and sonar is not None and not self.config.sense_ahead \
+            if status is not Status.BLOCKED and not timed_out and ring is not None and not self.config.sense_ahead \
                     and self._t >= next_look:
                 next_look = self._t + self.params.control_period * _SIGHTING_PERIODS
-                self._sight(planner, pose, progress, sonar)
+                self._sight(planner, pose, progress, ring)
             if status is not Status.BLOCKED and not timed_out:
-                if pool is not None and sonar is not None:
+                if pool is not None and ring is not None:
                     if len(self._path) < 2 or not _same_place(self._path[-2][1], pose):
                         still_since = self._t
                     # standing for a thirtieth of the no-progress window: a stop, not a pause between two motions
                     if self._t - still_since >= self.params.blocked_window / 30:
-                        spec = self._speculate(pool, planner, pose, progress.route, spec, sonar)
+                        spec = self._speculate(pool, planner, pose, progress.route, spec, ring)
                 continue
             cause = "BLOCKED" if status is Status.BLOCKED else "segment timeout"
             self.log.emit("failure", self._t, cause=cause, status=status.value, pose=pose, segment=progress.index)
             if len(self._replans) + len(self._recoveries) >= limit:
                 return Outcome.FAILED, f"replan limit {limit} reached"
             planner = planner.expire(self._t)
-            found = self._evidence(planner, pose, sonar)
+            found = self._evidence(planner, pose, ring)
             seen_at, recalled = pose, False
             if not found:
                 # the reactive layer may have turned the robot away from what stopped it before the failure came
@@ -727,6 +728,20 @@ class Supervisor:
             certificate=route.certificate,
             plan_ms=route.plan_ms,
         )
+
+
+def _read_once(sonar: Sonar | None) -> Sonar | None:
+    """``sonar``, read at most once: one poll's ring, whoever asks for it (over TCP, one GETSONAR a poll)."""
+    if sonar is None:
+        return None
+    held: list[tuple[tuple[float, ...], tuple[float, ...]] | None] = []
+
+    def ring() -> tuple[tuple[float, ...], tuple[float, ...]] | None:
+        if not held:
+            held.append(sonar())
+        return held[0]
+
+    return ring
 
 
 class _FrozenClock(Exception):

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Sequence
+from typing import Any
 
 import pytest
 from executor_worlds import two_door_world
@@ -55,6 +56,35 @@ def test_success_without_replans(world: World, params: RobotParams) -> None:
     kinds = [e["kind"] for e in log.events]
     assert kinds[0] == "plan" and kinds[1] == "subgoals" and kinds[-1] == "done"
     assert log.events[-1]["outcome"] == "SUCCESS"
+
+
+def test_one_ring_read_a_poll(world: World, params: RobotParams) -> None:
+    """EXEC-27: the views, the sightings and a failure's evidence share one poll's ring: the supervisor reads the
+    sonar at most once between two polls (over TCP, one GETSONAR a poll), save where a failure needs a fresh ring
+    after it, and it does read it (the views)."""
+    session = _session(world, params, closed=("door_a",))  # a replan: the failure's evidence is read too
+
+    class Counted:
+        def __init__(self, loop: Any) -> None:
+            self.loop, self.reads, self.per_poll = loop, 0, [0]
+
+        def __getattr__(self, name: str) -> Any:
+            return getattr(self.loop, name)
+
+        def getstat(self) -> Any:
+            self.per_poll.append(0)
+            return self.loop.getstat()
+
+        def sonar(self) -> Any:
+            self.reads += 1
+            self.per_poll[-1] += 1
+            return self.loop.sonar()
+
+    link = Counted(session.loop)
+    result = Supervisor(params, SupervisorConfig(concurrent=False)).run(_planner(world, params), link)
+    assert result.outcome is Outcome.SUCCESS and result.replans, result.reason
+    assert link.reads > 0
+    assert sum(n > 1 for n in link.per_poll) <= len(result.replans) + len(result.recoveries), link.per_poll
 
 
 def test_the_last_subgoal_is_the_goal_asked_for(world: World, params: RobotParams) -> None:
