@@ -193,7 +193,6 @@ class Derived(Generic[R]):
     forward: tuple[int, ...]  # forward-facing sonars: |bearing| <= forward_half_angle
     forward_left: tuple[int, ...]
     forward_right: tuple[int, ...]
-    avoid_threshold: tuple[R, ...]  # per forward sonar: avoid_distance * cos(bearing)
     avoid_distance: R  # avoid reacts to a free distance ahead below this
     avoid_clear: R  # ... and keeps turning until it is at least this (avoid_distance + radius: hysteresis)
     avoid_hysteresis: R  # avoid changes side only for this much more room on the other side (the radius)
@@ -216,13 +215,9 @@ class Derived(Generic[R]):
     max_speed: R
     max_reverse_speed: R
     max_turn_rate: R
-    max_accel: R
     max_brake: R
     max_range: R
-    margin: R
-    person_speed: R
     escape_distance: R
-    backup_distance: R
     backup_sq: R
     rear_needed: R  # backup_distance + rear_clearance
     goal_tol_sq: R
@@ -272,7 +267,6 @@ def derive(p: RobotParams, ops: Ops[R, B]) -> Derived[R]:
         forward=forward,
         forward_left=tuple(i for i in forward if bearings[i] > 1e-12),
         forward_right=tuple(i for i in forward if bearings[i] < -1e-12),
-        avoid_threshold=tuple(ops.const(p.avoid_distance * math.cos(bearings[i])) for i in forward),
         avoid_distance=ex("behaviour.avoid_distance"),
         avoid_clear=ops.const(p.exact("behaviour.avoid_distance") + p.exact("base.diameter") / 2),
         avoid_hysteresis=ops.const(p.exact("base.diameter") / 2),
@@ -293,13 +287,9 @@ def derive(p: RobotParams, ops: Ops[R, B]) -> Derived[R]:
         max_speed=ex("motion.max_speed"),
         max_reverse_speed=ex("motion.max_reverse_speed"),
         max_turn_rate=ex("motion.max_turn_rate"),
-        max_accel=ex("motion.max_accel"),
         max_brake=ex("motion.max_brake"),
         max_range=ex("sonar.max_range"),
-        margin=ex("safety.governor_margin"),
-        person_speed=ex("safety.person_speed"),
         escape_distance=ex("behaviour.escape_distance"),
-        backup_distance=backup,
         backup_sq=ops.mul(backup, backup),
         rear_needed=ops.add(backup, ex("behaviour.rear_clearance")),
         goal_tol_sq=ops.mul(tol, tol),
