@@ -414,6 +414,7 @@ class Supervisor:
                 while self._t - waited_from < patience:
                     status, pose = self._poll(link)
                 found = self._evidence(planner, pose, sonar)
+                seen_at = pose  # held still, it may yet have turned (escape acts at rest): the arcs are this ring's
                 waited_out = not found  # it went away: counted at the place like a stall, the map untouched
             detected = time.monotonic()
             blockage: Blockage | None = None

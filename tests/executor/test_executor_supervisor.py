@@ -249,6 +249,29 @@ def test_sensed_blockage_is_where_the_echo_was(world: World, params: RobotParams
             assert replan.expires_at is None and replan.t < 1.0  # no wait: the paper's semantics
 
 
+def test_a_robot_that_turns_while_held_marks_the_echo_where_its_last_ring_saw_it(world: World,
+                                                                                 params: RobotParams) -> None:
+    """EXEC-2, EXEC-21: held still for the patience wait, the robot may still turn (escape acts at rest); the
+    blockage is the echo of the ring read after the wait, placed from the pose it was read at, not the pose at
+    the failure. Before, its arc was laid out at the old heading, on free floor, where the views saw through it."""
+
+    class Turning(StuckLink):
+        def wait(self, seconds: float) -> None:
+            super().wait(seconds)
+            if self.goals and self.goals[0] == START:  # held still: it turns half a right angle, once
+                self.pose = Pose(START.x, START.y, math.radians(45.0))
+
+    link = Turning(START, Status.BLOCKED, ranges=_wall_ahead(0.4))
+    config = SupervisorConfig(concurrent=False, max_replans=1)
+    result = Supervisor(params, config).run(_planner(world, params, resolution=0.1), link)
+    b = result.replans[0].blockage
+    assert b.kind == "sensed" and b.items
+    for item in b.items:  # on the arc read at 45 degrees (the ring before the turn saw through part of it)
+        x, y = item.center  # type: ignore[union-attr]
+        assert math.hypot(x - START.x, y - START.y) == pytest.approx(params.radius + 0.4)
+        assert 30.0 - 1e-6 <= math.degrees(math.atan2(y - START.y, x - START.x)) <= 60.0 + 1e-6
+
+
 def test_transient_blockage_expires(world: World, params: RobotParams) -> None:
     """EXEC-21: an expiring blockage is dropped from the planner's grid once its time has come."""
     planner = _planner(world, params, resolution=0.1)
