@@ -123,6 +123,21 @@ def test_reactive_avoid_commits_to_its_side() -> None:
     assert state.direction == 1.0  # the goal straight ahead counts as the left
 
 
+def test_reactive_avoid_chooses_again_from_the_turn_under_way() -> None:
+    """BEH-6: turning right into something within the escape distance, with the goal on the left and no side
+    clearly more open, avoid keeps turning right (a side chosen again starts from the turn under way, not from the
+    goal's side); passing with the same echo ahead, it turns to the side it passed on, the other side's room
+    notwithstanding."""
+    ranges = ranges_with(s0=0.25, s1=0.5, s11=0.5)
+    turning = AvoidState(AvoidMode.TURNING, -1.0)
+    state, p = avoid.step(turning, inputs(ranges, goal=(2.0, 1.0)), D, FLOAT)
+    assert state.mode == AvoidMode.TURNING and state.direction == -1.0 and p.omega < 0
+    passing = AvoidState(AvoidMode.PASSING, -1.0, 0.0)
+    roomier_left = ranges_with(s0=0.25, s1=0.9, s11=0.3)
+    state, p = avoid.step(passing, inputs(roomier_left, stamp=0.1), D, FLOAT)
+    assert state.mode == AvoidMode.TURNING and state.direction == -1.0 and p.omega < 0
+
+
 def test_reactive_avoid_keeps_direction_then_idles() -> None:
     """BEH-6: while turning the direction is kept (no dithering); avoid returns to IDLE only once the corridor
     is free beyond avoid_distance + radius (hysteresis)."""

@@ -71,3 +71,14 @@ def test_a_flank_echo_gives_way_to_a_goal_within_reach() -> None:
     assert _winner(EXECUTOR, flank, (0.14, 0.0))[0] == "avoid"
     blanked = ranges_with(s0=0.45, s2=0.28, s6=PARAMS.sonar_min_range)
     assert not goal_first.within_reach(inputs(blanked, goal=(0.01, 0.0)), D, FLOAT)
+
+
+def test_a_goal_first_but_beyond_reach_is_driven_to_without_a_flank_echo() -> None:
+    """BEH-11: the goal 0.32 m ahead of a robot facing a wall 0.45 m ahead is first in the corridor but not within
+    reach (0.45 - 0.15 m); with no flank echo goal first still drives to it: within reach matters only beside a
+    flank echo."""
+    inp = inputs(WALL_AHEAD, goal=(0.32, 0.0))
+    assert goal_first.first_in_corridor(inp, D, FLOAT) and not goal_first.within_reach(inp, D, FLOAT)
+    assert goal_first.step(goal_first.init(D, FLOAT), inp, D, FLOAT)[1].active
+    name, v = _winner(EXECUTOR, WALL_AHEAD, (0.32, 0.0))
+    assert name == "goal_first" and v > 0.0
