@@ -16,7 +16,7 @@ from typing import Any
 
 from ark.errors import ParamError
 
-__all__ = ["DEFAULT_PATH", "RobotParams", "from_mapping", "load"]
+__all__ = ["DEFAULT_PATH", "RobotParams", "from_mapping", "load", "sensing_berth"]
 
 DEFAULT_PATH = Path(__file__).resolve().parent / "robot.toml"
 
@@ -278,3 +278,11 @@ def load(path: str | Path | None = None) -> RobotParams:
 def from_mapping(data: dict[str, Any], source: str = "<mapping>") -> RobotParams:
     """Validate parameters given as a nested mapping shaped like ``robot.toml``."""
     return _from_mapping(data, source)
+
+
+def sensing_berth(params: RobotParams) -> float:
+    """The margin beyond the footprint that the reactive layer needs to move at all (m): the sonar's minimum range.
+
+    A surface nearer the rim than that is in a sonar's blanking range, where the governor allows no motion.
+    """
+    return params.sonar_min_range

@@ -34,7 +34,7 @@ import math
 from collections.abc import Callable, Sequence
 
 from ark.doors.geometry import crossings, frame, in_box, point_segment, standoffs
-from ark.params import RobotParams
+from ark.params import RobotParams, sensing_berth
 from ark.types import Pose
 from ark.world.model import Door, Wall, World
 
@@ -80,7 +80,7 @@ def _waypoints(door: Door, sign: float, params: RobotParams,
     """The two waypoints of ``door``'s crossing towards side ``sign`` (the module docstring), or None."""
     turn_room = params.radius + params.avoid_distance  # a robot turning in place here never sees a threat
     fits = params.radius + params.governor_margin
-    berth = fits + params.sonar_min_range
+    berth = fits + sensing_berth(params)
     (ax, ay), (bx, by) = door.start, door.end
     length = math.hypot(bx - ax, by - ay)
     ux, uy = (bx - ax) / length, (by - ay) / length

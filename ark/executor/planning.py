@@ -27,8 +27,9 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 from typing import Any, Protocol
 
 import numpy as np
@@ -222,9 +223,7 @@ class GridRoutePlanner:
         if not route.ok:
             return route
         doors = [d for d in self.doors if d.name not in self.blocked]
-        world = self.grid.world
-        clearance = structure_clearance(world) if world is not None else self.clearance  # built once a plan
-        subgoals = through_doors(route.subgoals, route.poses, doors, self.params, clearance)
+        subgoals = through_doors(route.subgoals, route.poses, doors, self.params, self.clearance)
         goal = self._goal_xy()
         if goal is not None and subgoals:
             # the last subgoal is the goal asked for, not the centre of its cell: a cell's half-diagonal (3.5 cm
@@ -232,10 +231,15 @@ class GridRoutePlanner:
             subgoals = (*subgoals[:-1], Pose(goal[0], goal[1], subgoals[-1].theta))
         return replace(route, subgoals=subgoals)
 
+    @cached_property
+    def _structure(self) -> Callable[[float, float], float] | None:
+        """The clearance function of the grid's world (blockages included), built once for this planner."""
+        return structure_clearance(self.grid.world) if self.grid.world is not None else None
+
     def clearance(self, x: float, y: float) -> float:
         """Distance from ``(x, y)`` to the nearest structure the planner knows (its world, blockages included)."""
-        if self.grid.world is not None:
-            return structure_clearance(self.grid.world)(x, y)
+        if self._structure is not None:
+            return self._structure(x, y)
         cell = self.grid.cell_of(x, y)  # a raster map: the distance field, less half a cell for the cell's extent
         return 0.0 if cell is None else float(self.grid.dist[cell]) - self.grid.resolution / 2
 

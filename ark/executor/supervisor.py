@@ -546,8 +546,7 @@ class Supervisor:
         """Keep the ring as a view (EXEC-27) when the robot has moved or turned since the last one: rings read from
         other poses and headings are what narrow a sensed echo's arc. A robot standing still adds none, so a replan
         planned in the background while it stands is still the one its failure needs."""
-        last = self._views[-1].pose if self._views else None
-        if last is not None and views_at((self._views[-1],), pose):
+        if views_at(self._views[-1:], pose):
             return
         reading = sonar()
         if reading is None:

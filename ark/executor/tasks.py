@@ -11,7 +11,7 @@ against what the simulator knows to be true (:func:`judge`):
   door's panel where it is), the map's door states left out;
 * **success**: the executor ended SUCCESS; **justified**: it ended otherwise and the oracle's checked
   certificate says no path exists; **unjustified**: it ended otherwise though the oracle found a path;
-* each unjustified failure is also planned again with the *sensing berth* (:func:`sensing_berth`): the robot
+* each unjustified failure is also planned again with the *sensing berth* (:func:`ark.params.sensing_berth`): the robot
   widened by the sonar's minimum range. A rim nearer than that to a surface blanks a sonar, and a blanked sonar
   holds the governor at speed 0 (it counts a reading in the blanking range as range 0), so a path only
   the bare footprint fits (a 0.5 m gap between a box and a jamb, for the bundled robot) is one the reactive
@@ -55,7 +55,7 @@ from hypothesis.errors import Flaky
 from ark.errors import InvalidArgument
 from ark.executor.supervisor import Outcome, SupervisorConfig
 from ark.executor.task import TaskRun, run_in_process, target_pose
-from ark.params import RobotParams
+from ark.params import RobotParams, sensing_berth
 from ark.params import load as load_params
 from ark.planner.api import PlanResult, plan
 from ark.sim.fuzz import check_campaign, chunk_settings, chunks, map_chunks, write_failure
@@ -201,14 +201,6 @@ class GroundTruth:
             for _ in range(self.steps):
                 self.sim.step(self.dt)
         return _surfaces(self.sim)
-
-
-def sensing_berth(params: RobotParams) -> float:
-    """The margin beyond the footprint that the reactive layer needs to move at all (m): the sonar's minimum range.
-
-    A surface nearer the rim than that is in a sonar's blanking range, where the governor allows no motion.
-    """
-    return params.sonar_min_range
 
 
 def _oracle(world: World, surfaces: tuple[FloatArray, FloatArray], start: Pose, goal: Pose,
