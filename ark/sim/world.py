@@ -2,7 +2,8 @@
 
 Walls are thick segments, cylinders circles, boxes four thick segments, railings thin segments (all on the
 static body); doors are kinematic bodies moving on the scenario's schedule (sliding along their own line,
-or a hinged panel turning about its hinge; a door touching the robot stalls, as a door closer does); people are
+or a hinged panel turning about its hinge; a door touching the robot stalls, as a door closer does, unless it moves
+away from the robot); people are
 kinematic circles walking their waypoint paths (they pass through the robot rather than shove it: a contact with a
 person is recorded, the robot's motion stays its own). Shapes carry collision categories so
 that the sonar's ray queries (the dense-fan reference, the raw-pymunk benchmark) see obstacles and never
@@ -73,17 +74,20 @@ class _ScheduledDoor(abc.ABC):
         self.position = self.open_position if self.door.state == "open" else 0.0
         self.target = self.position
 
-    def advance(self, t: float, dt: float, *, touching: bool = False) -> None:
-        """Follow the schedule: move towards the latest event's target at the door's speed; stall (stand still)
-        while ``touching`` the robot, as a door closer or an obstruction-sensing slider does, rather than shove
-        it across the floor."""
+    def advance(self, t: float, dt: float, *, touching: tuple[float, float] | None = None) -> None:
+        """Follow the schedule: move towards the latest event's target at the door's speed; while ``touching`` the
+        robot (its centre) stall rather than shove it across the floor, as a door closer or an obstruction-sensing
+        slider does, unless the move takes the door away from the robot (a door held shut by a robot still opens)."""
         for when, state in self.events:
             if when <= t:
                 self.target = self.open_position if state == "open" else 0.0
-        limit = 0.0 if touching else self.rate * dt
         gap = self.target - self.position
         # within a nanometre (or nano-radian) counts as there: the integrator's rounding is not motion
-        step = 0.0 if abs(gap) <= 1e-9 else max(-limit, min(limit, gap))
+        step = 0.0 if abs(gap) <= 1e-9 else max(-self.rate * dt, min(self.rate * dt, gap))
+        if touching is not None and step != 0.0 and \
+                _point_capsule(touching, self.capsule_at(self.position + step)) <= \
+                _point_capsule(touching, self.capsule_at(self.position)):
+            step = 0.0
         if step != 0.0:
             if self.spans and self.spans[-1][1] >= t:
                 self.spans[-1][1] = t + dt
@@ -103,9 +107,13 @@ class _ScheduledDoor(abc.ABC):
     def sync(self) -> None:
         """Read the position back from the body after a physics step."""
 
-    @abc.abstractmethod
     def capsule(self) -> tuple[float, float, float, float]:
         """The door's current segment (world frame)."""
+        return self.capsule_at(self.position)
+
+    @abc.abstractmethod
+    def capsule_at(self, position: float) -> tuple[float, float, float, float]:
+        """The door's segment (world frame) at ``position`` (metres slid or radians open)."""
 
 
 class _SlidingDoor(_ScheduledDoor):
@@ -127,9 +135,9 @@ class _SlidingDoor(_ScheduledDoor):
         """Read the offset back from the body after a physics step."""
         self.position = -(self.body.position.x * self.unit[0] + self.body.position.y * self.unit[1])
 
-    def capsule(self) -> tuple[float, float, float, float]:
-        """The door's current segment (world frame)."""
-        dx, dy = -self.unit[0] * self.position, -self.unit[1] * self.position
+    def capsule_at(self, position: float) -> tuple[float, float, float, float]:
+        """The door's segment (world frame) slid ``position`` metres into its pocket."""
+        dx, dy = -self.unit[0] * position, -self.unit[1] * position
         s, e = self.door.start, self.door.end
         return s[0] + dx, s[1] + dy, e[0] + dx, e[1] + dy
 
@@ -167,11 +175,20 @@ class _HingedDoor(_ScheduledDoor):
         """Read the opening angle back from the body after a physics step."""
         self.position = (self.body.angle - self.closed_angle) * self.sign
 
-    def capsule(self) -> tuple[float, float, float, float]:
-        """The panel's current segment, hinge to tip (world frame)."""
-        a = self.closed_angle + self.sign * self.position
+    def capsule_at(self, position: float) -> tuple[float, float, float, float]:
+        """The panel's segment, hinge to tip (world frame), ``position`` radians open."""
+        a = self.closed_angle + self.sign * position
         hx, hy = self.hinge
         return hx, hy, hx + self.length * math.cos(a), hy + self.length * math.sin(a)
+
+
+def _point_capsule(p: tuple[float, float], seg: tuple[float, float, float, float]) -> float:
+    """Distance from ``p`` to the segment ``(x0, y0, x1, y1)``."""
+    x0, y0, x1, y1 = seg
+    dx, dy = x1 - x0, y1 - y0
+    n = dx * dx + dy * dy
+    f = 0.0 if n == 0 else max(0.0, min(1.0, ((p[0] - x0) * dx + (p[1] - y0) * dy) / n))
+    return math.hypot(p[0] - (x0 + f * dx), p[1] - (y0 + f * dy))
 
 
 def _door_segment(door: Door) -> tuple[tuple[float, float], tuple[float, float]]:
@@ -254,6 +271,7 @@ class SimWorld:
         self._people_shapes = {shape for shape, ident in self._shape_ids.items() if self.obstacles[ident].moving}
         self._door_ids = {d.ident for d in self.doors}
         self._touching: set[int] = set()  # scheduled doors in contact with the robot in the last physics step
+        self._robot: pymunk.Body | None = None
         self.space.on_collision(COLLIDE_ROBOT, None, begin=self._begin, pre_solve=self._pre_solve)
 
     def _add_info(self, name: str, kind: str) -> int:
@@ -293,6 +311,7 @@ class SimWorld:
         shape.collision_type = COLLIDE_ROBOT
         shape.friction = 0.0
         assert shape.body is not None
+        self._robot = shape.body
         self.space.add(shape.body, shape)
 
     def step(self, dt: float) -> None:
@@ -304,8 +323,9 @@ class SimWorld:
             body.position = (x0, y0)
             body.velocity = ((x1 - x0) / dt, (y1 - y0) / dt)
         touching, self._touching = self._touching, set()
+        robot = None if self._robot is None else (float(self._robot.position.x), float(self._robot.position.y))
         for door in self.doors:
-            door.advance(self.time, dt, touching=door.ident in touching)
+            door.advance(self.time, dt, touching=robot if door.ident in touching else None)
         self.space.step(dt)  # pre_solve records which doors touch the robot in this step, for the next one
         for door in self.doors:
             door.sync()

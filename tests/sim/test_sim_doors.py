@@ -240,3 +240,18 @@ def test_a_closing_door_stalls_on_a_robot_at_rest_instead_of_shoving_it() -> Non
     assert check(result) == []
     assert angles[0] == pytest.approx(math.pi / 2)  # it starts open; the schedule gives it 14 s to shut (7.9 s
     assert 0.3 < angles[-1] < 1.2  # needed), yet it stands where it met the robot's rim
+
+
+def test_a_door_stalled_on_a_robot_still_opens_away_from_it() -> None:
+    """SIM-19: the panel that stalled against the resting robot opens again when the schedule says so: a closer
+    holds a door against what is in its way, it does not lock it there (a robot pinned in the sweep for good is
+    the simulator's artefact, not the world's)."""
+    door = DoorSchedule("d", ((0.0, "open"), (1.0, "closed"), (12.0, "open")), "hinged", "start", "right", 0.2)
+    s = Scenario(start=(2.0, 1.6, 0.0), goals=((2.0, 1.6, None),), world=ROOM3, doors=(door,), duration=25.0)
+    seen: list[tuple[float, float]] = []
+    result = simulate(s, stop_on_status=False,
+                      observe=lambda robot, *_: seen.append((robot.sim.time, robot.sim.doors[0].position)))
+    stalled = [a for t, a in seen if 10.0 < t < 12.0]
+    assert stalled and all(0.3 < a < 1.2 for a in stalled)  # against the rim, as above
+    assert seen[-1][1] == pytest.approx(math.pi / 2)  # and open again at the end
+    assert check(result) == []
