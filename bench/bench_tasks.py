@@ -53,6 +53,8 @@ def targets(docs: dict[str, dict[str, Any]]) -> list[tuple[str, str, bool]]:
         rows.append(("static: of them with a path the sensing berth fits", f"{w} of {n}", w == 0))
         rows.append(("static: phantom blockages = 0", f"{s['phantom_blockages']} of {s['blockages']}",
                      s["phantom_blockages"] == 0))
+        k = s["permanent_phantom_blockages"]
+        rows.append(("static: of them kept for good", f"{k} of {s['phantom_blockages']}", k == 0))
     if "mixed" in docs:
         m = docs["mixed"]
         rate = m["success_rate_with_path"]

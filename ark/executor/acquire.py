@@ -100,9 +100,10 @@ class AcquireRoutePlanner:
         return replace(self, inner=inner), blockage
 
     def stalled(self, pose: Pose, route: Route, stalls: int,
-                reading: tuple[Sequence[float], Sequence[float]] | None = None) -> tuple[AcquireRoutePlanner, Blockage]:
+                reading: tuple[Sequence[float], Sequence[float]] | None = None, *,
+                expires_at: float | None = None) -> tuple[AcquireRoutePlanner, Blockage]:
         """The same planner with the passage ahead closed after ``stalls`` stalls, as for a place goal."""
-        inner, blockage = self.inner.stalled(pose, route, stalls, reading)
+        inner, blockage = self.inner.stalled(pose, route, stalls, reading, expires_at=expires_at)
         return replace(self, inner=inner), blockage
 
     def expire(self, t: float) -> AcquireRoutePlanner:

@@ -174,9 +174,10 @@ class RoutePlanner(Protocol):
         ...
 
     def stalled(self, pose: Pose, route: Route, stalls: int,
-                reading: tuple[Sequence[float], Sequence[float]] | None = None) -> tuple[RoutePlanner, Blockage]:
+                reading: tuple[Sequence[float], Sequence[float]] | None = None, *,
+                expires_at: float | None = None) -> tuple[RoutePlanner, Blockage]:
         """A planner with the passage ahead on ``route`` closed after ``stalls`` stalls at ``pose`` (``reading``: the
-        ring there, whose echoes beside the route show the passage)."""
+        ring there, whose echoes beside the route show the passage), for good or until ``expires_at``."""
         ...
 
     def expire(self, t: float) -> RoutePlanner:
@@ -390,8 +391,10 @@ class GridRoutePlanner:
                              narrowed)
 
     def stalled(self, pose: Pose, route: Route, stalls: int,
-                reading: tuple[Sequence[float], Sequence[float]] | None = None) -> tuple[GridRoutePlanner, Blockage]:
-        """A planner with the passage ahead closed for good after ``stalls`` stalls at ``pose``.
+                reading: tuple[Sequence[float], Sequence[float]] | None = None, *,
+                expires_at: float | None = None) -> tuple[GridRoutePlanner, Blockage]:
+        """A planner with the passage ahead closed after ``stalls`` stalls at ``pose``, for good or until
+        ``expires_at``.
 
         With a ring (``reading``: ranges and bearings) whose echoes lie beside the route ahead, the passage between
         them is what the controller could not get through: each such echo becomes a disc reaching
@@ -400,7 +403,7 @@ class GridRoutePlanner:
         cell, the first route pose beyond ``radius + escape_distance`` of ``pose`` is closed.
         """
         if reading is not None:
-            narrowed = self._narrowed(pose, route, stalls, reading)
+            narrowed = self._narrowed(pose, route, stalls, reading, expires_at)
             if narrowed is not None:
                 return narrowed
         ahead = self.params.radius + self.params.escape_distance
@@ -409,11 +412,11 @@ class GridRoutePlanner:
             return self, Blockage("stalls", (), 0, stalls=stalls)
         q = beyond[0] if beyond else route.poses[-1]  # near the goal: the goal itself
         items = (Cylinder("stalls", (q.x, q.y), self.grid.resolution),)
-        new, removed, xy = self.with_items(items, None, None)
-        return new, Blockage("stalls", items, removed, None, (), stalls, xy, None)
+        new, removed, xy = self.with_items(items, None, expires_at)
+        return new, Blockage("stalls", items, removed, None, (), stalls, xy, expires_at)
 
-    def _narrowed(self, pose: Pose, route: Route, stalls: int,
-                  reading: tuple[Sequence[float], Sequence[float]]) -> tuple[GridRoutePlanner, Blockage] | None:
+    def _narrowed(self, pose: Pose, route: Route, stalls: int, reading: tuple[Sequence[float], Sequence[float]],
+                  expires_at: float | None) -> tuple[GridRoutePlanner, Blockage] | None:
         """:meth:`stalled` with the ring's echoes beside the route ahead widened to the passing berth, if that removes
         a free cell."""
         half = passing_half_width(self.params)
@@ -425,10 +428,10 @@ class GridRoutePlanner:
             return None
         disc = max(self.grid.resolution, half - self.params.radius)
         items = tuple(Cylinder("stalls", (e.x, e.y), disc) for e in beside)
-        new, removed, xy = self.with_items(items, None, None)
+        new, removed, xy = self.with_items(items, None, expires_at)
         if removed == 0:
             return None
-        return new, Blockage("stalls", items, removed, None, beside, stalls, xy, None)
+        return new, Blockage("stalls", items, removed, None, beside, stalls, xy, expires_at)
 
     def next_expiry(self) -> float | None:
         """When the earliest expiring blockage lapses (robot time), ``None`` when none is held."""

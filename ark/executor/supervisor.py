@@ -28,14 +28,16 @@ and polls GETSTAT, GETPOS and the robot clock every ``poll_period`` seconds of r
   path ``backoff_distance`` behind and replanning from there (later ones). Stalls are counted per *place* (a square
   of side ``place_size``); the ``stalls_per_place``-th stall at a place closes the passage ahead on the route
   instead (:meth:`RoutePlanner.stalled`: the surfaces the ring shows beside it widened to avoid's passing berth, else
-  the untraversed cells ahead; evidence "k stalls here").
-* Termination (EXEC-4): every failure is one of (a) a recovery without a map change, at most
-  ``stalls_per_place - 1`` per place before that place's failures close cells; (b) a permanent blockage (a failure's
-  or a sensed-ahead one), which removes at least one free cell of the permanent grid; (c) an expiring blockage, at most
-  ``transient_per_place`` per place (later ones at the place are permanent). With ``F`` free cells and ``P``
-  places, a task sees at most ``F + P * (stalls_per_place - 1 + transient_per_place)`` failures (``transient_per_place``
-  counts 0 in ``permanent`` mode), each after a finite allowance or wait, so it ends: SUCCESS at the goal,
-  CANNOT_COMPLETE with the planner's certificate that no path remains, or FAILED when a closure removes no cell.
+  the untraversed cells ahead; evidence "k stalls here"), expiring like an evidence blockage while the place has
+  expiring ones left (the two kinds counted together), for good after that.
+* Termination (EXEC-4): every failure is one of (a) a recovery without a map change, at most ``stalls_per_place - 1``
+  per place before that place's failures close cells; (b) a permanent blockage (a failure's, a sensed-ahead one or a
+  stall closure), which removes at least one free cell of the permanent grid; (c) an expiring blockage or stall
+  closure, at most ``transient_per_place`` per place (later ones at the place are permanent). With ``F`` free cells
+  and ``P`` places, a task sees at most ``F + P * (stalls_per_place - 1 + transient_per_place)`` failures
+  (``transient_per_place`` counts 0 in ``permanent`` mode), each after a finite allowance or wait, so it ends: SUCCESS
+  at the goal, CANNOT_COMPLETE with the planner's certificate that no path remains, or FAILED when a closure removes
+  no cell.
 """
 
 from __future__ import annotations
@@ -447,9 +449,14 @@ class Supervisor:
                         return self._no_path(link, pose, route)
                     progress, still_since = resumed, self._t
                     continue
+                # the weakest evidence of all ("k stalls here") lapses like a sensed blockage while the place has
+                # expiring ones left: a door leaf or a person resting beside the passage is not a wall
+                expires = self._expiry(place)
                 new_planner, blockage = planner.stalled(pose, progress.route, count,
-                                                        sonar() if sonar is not None else None)
+                                                        sonar() if sonar is not None else None, expires_at=expires)
                 route = new_planner.plan(pose) if blockage.cells_removed > 0 else route
+                if blockage.cells_removed > 0 and blockage.expires_at is not None:
+                    self._transients[place] = self._transients.get(place, 0) + 1
             planner = new_planner
             self._record_replan(cause, pose, blockage, detected, hit, route, recalled=recalled)
             if blockage.cells_removed == 0:

@@ -95,6 +95,7 @@ class Judgement:
     lower_bound: float | None  # seconds: the oracle's path length at max_speed (None: no path)
     blockages: int
     phantoms: int  # blockages with no true surface within the robot's radius of any of their cells
+    permanent_phantoms: int  # of those, the ones the map keeps for good (the rest lapse, EXEC-19, EXEC-21)
     overreaching: int  # blockages with some such free cells, but not only such
     blocked_cells: int
     phantom_cells: int  # cells of all blockages with nothing within the robot's radius
@@ -124,7 +125,8 @@ class Judgement:
         return {"outcome": self.outcome, "verdict": self.verdict, "reason": self.reason,
                 "path_exists": self.path_exists, "oracle": self.oracle, "certificate": self.certificate,
                 "checked": self.checked, "lower_bound_s": self.lower_bound, "time_ratio": self.time_ratio,
-                "blockages": self.blockages, "phantoms": self.phantoms, "overreaching": self.overreaching,
+                "blockages": self.blockages, "phantoms": self.phantoms,
+                "permanent_phantoms": self.permanent_phantoms, "overreaching": self.overreaching,
                 "blocked_cells": self.blocked_cells,
                 "phantom_cells": self.phantom_cells, "recoveries": self.recoveries, "contacts": self.contacts,
                 "robot_time_s": self.robot_time, "wall_time_s": self.wall_time, "within_berth": self.within_berth,
@@ -223,7 +225,7 @@ def _crashed(scenario: Scenario, world: World, start: Pose, goal: Pose, p: Robot
                      reason=notes[0], path_exists=oracle.ok, oracle=oracle.reason,
                      certificate=oracle.certificate.kind, checked=oracle.checked,
                      lower_bound=oracle.length_m / p.max_speed if oracle.ok else None, blockages=0, phantoms=0,
-                     overreaching=0, blocked_cells=0, phantom_cells=0, recoveries=0,
+                     permanent_phantoms=0, overreaching=0, blocked_cells=0, phantom_cells=0, recoveries=0,
                      contacts={"sensed": 0, "unsensed": 0, "moving": 0}, robot_time=0.0, wall_time=wall,
                      notes=tuple(notes))
 
@@ -279,7 +281,7 @@ def judge(scenario: Scenario, params: RobotParams | None = None, *, max_replans:
         if not oracle.checked:
             notes.append(f"unjustified: {result.outcome.value}; the oracle's no-path certificate was rejected")
     replay = GroundTruth(world, scenario, p) if scenario.people or scenario.doors else None
-    phantoms = overreaching = blocked = phantom_cells = 0
+    phantoms = permanent = overreaching = blocked = phantom_cells = 0
     for r in result.replans:
         if not r.blocked_xy:
             continue
@@ -289,6 +291,7 @@ def judge(scenario: Scenario, params: RobotParams | None = None, *, max_replans:
         phantom_cells += free
         if free == len(r.blocked_xy):
             phantoms += 1
+            permanent += r.expires_at is None
             notes.append(f"phantom: the blockage at t={r.t:.1f} s ({r.cause}) has nothing within {p.radius:.3f} m "
                          f"of any of its {free} cells")
         elif free:
@@ -297,8 +300,8 @@ def judge(scenario: Scenario, params: RobotParams | None = None, *, max_replans:
         outcome=result.outcome.value, verdict=verdict, reason=result.reason, path_exists=oracle.ok,
         oracle=oracle.reason, certificate=oracle.certificate.kind, checked=oracle.checked,
         lower_bound=oracle.length_m / p.max_speed if oracle.ok else None, blockages=len(result.replans),
-        phantoms=phantoms, overreaching=overreaching, blocked_cells=blocked, phantom_cells=phantom_cells,
-        recoveries=len(result.recoveries),
+        phantoms=phantoms, permanent_phantoms=permanent, overreaching=overreaching, blocked_cells=blocked,
+        phantom_cells=phantom_cells, recoveries=len(result.recoveries),
         contacts=contacts, robot_time=result.robot_time, wall_time=wall, notes=tuple(notes),
         within_berth=within_berth)
     return judgement, run
@@ -316,6 +319,7 @@ class TaskTally:
     unjustified_within_berth: int = 0  # unjustified failures whose true world has a path with the sensing berth
     blockages: int = 0
     phantoms: int = 0
+    permanent_phantoms: int = 0
     phantom_tasks: int = 0
     overreaching: int = 0
     blocked_cells: int = 0
@@ -337,6 +341,7 @@ class TaskTally:
         self.unjustified_within_berth += j.within_berth is True
         self.blockages += j.blockages
         self.phantoms += j.phantoms
+        self.permanent_phantoms += j.permanent_phantoms
         self.phantom_tasks += j.phantoms > 0
         self.overreaching += j.overreaching
         self.blocked_cells += j.blocked_cells
@@ -354,8 +359,8 @@ class TaskTally:
     def merge(self, other: TaskTally) -> None:
         """Add another tally's counts to this one."""
         for name in ("tasks", "with_path", "success_with_path", "unjustified_within_berth", "blockages", "phantoms",
-                     "phantom_tasks", "overreaching", "blocked_cells", "phantom_cells", "recoveries", "robot_seconds",
-                     "task_seconds"):
+                     "permanent_phantoms", "phantom_tasks", "overreaching", "blocked_cells", "phantom_cells",
+                     "recoveries", "robot_seconds", "task_seconds"):
             setattr(self, name, getattr(self, name) + getattr(other, name))
         for mine, theirs in ((self.verdicts, other.verdicts), (self.outcomes, other.outcomes),
                              (self.contacts, other.contacts), (self.counterexamples, other.counterexamples)):
@@ -382,6 +387,7 @@ class TaskTally:
                 "with_path": self.with_path, "success_rate_with_path": self.success_rate_with_path,
                 "unjustified_within_berth": self.unjustified_within_berth,
                 "blockages": self.blockages, "phantom_blockages": self.phantoms, "phantom_tasks": self.phantom_tasks,
+                "permanent_phantom_blockages": self.permanent_phantoms,
                 "overreaching_blockages": self.overreaching,
                 "blocked_cells": self.blocked_cells, "phantom_cells": self.phantom_cells,
                 "recoveries": self.recoveries, "contacts": dict(self.contacts),
@@ -568,7 +574,8 @@ def summary_table(doc: dict[str, Any]) -> str:
         ("unjustified failure", f"{v['unjustified']} (a path existed; {doc['unjustified_within_berth']} of them "
                                 f"with the sensing berth too)"),
         ("success where a path exists", "-" if rate is None else f"{rate:.1%} of {doc['with_path']}"),
-        ("phantom blockages", f"{doc['phantom_blockages']} of {doc['blockages']} in {doc['phantom_tasks']} tasks; "
+        ("phantom blockages", f"{doc['phantom_blockages']} of {doc['blockages']} in {doc['phantom_tasks']} tasks "
+                              f"({doc['permanent_phantom_blockages']} for good); "
                               f"{doc['overreaching_blockages']} more overreach ({doc['phantom_cells']} of "
                               f"{doc['blocked_cells']} cells free)"),
         ("recoveries", f"{doc['recoveries']}"),

@@ -184,7 +184,8 @@ def _wall_ahead(distance: float) -> tuple[float, ...]:
 def test_failures_are_bounded_without_evidence(x: float, y: float, theta: float) -> None:
     """EXEC-4, EXEC-19: a robot that is BLOCKED wherever it is, with no echo to show, gets recoveries (at most
     stalls_per_place - 1 per place) and closures of the cells ahead ("k stalls here", each removing >= 1 free
-    cell), never a sensed blockage; the task ends within the bound F + P (k - 1 + m)."""
+    cell), never a sensed blockage; the first m closures at a place expire, later ones there are permanent; the
+    task ends within the bound F + P (k - 1 + m)."""
     from ark.params import load
 
     params = load()
@@ -198,11 +199,18 @@ def test_failures_are_bounded_without_evidence(x: float, y: float, theta: float)
                                                                     + config.transient_per_place)
     assert len(result.replans) + len(result.recoveries) <= result.replan_bound
     assert all(r.blockage.kind == "stalls" and r.blockage.cells_removed >= 1 for r in result.replans)
-    assert all(r.blockage.stalls >= config.stalls_per_place and r.expires_at is None for r in result.replans)
+    assert all(r.blockage.stalls >= config.stalls_per_place for r in result.replans)
     per_place: dict[tuple[int, int], int] = {}
     for rec in result.recoveries:
         per_place[rec.place] = per_place.get(rec.place, 0) + 1
     assert all(n <= config.stalls_per_place - 1 for n in per_place.values())
+    expiring: dict[tuple[int, int], list[bool]] = {}
+    for r in result.replans:
+        expiring.setdefault(Supervisor(params, config)._place(r.pose), []).append(r.expires_at is not None)
+    for place, flags in expiring.items():  # expiring while the place has them left, then for good
+        m = config.transient_per_place
+        assert flags == [True] * min(m, len(flags)) + [False] * max(0, len(flags) - m), (place, flags)
+    assert any(r.expires_at is None for r in result.replans)  # certified: a wall of permanent closures
     assert result.outcome is Outcome.CANNOT_COMPLETE, result.reason
     assert result.final_route.certificate["checked"] is True
 

@@ -231,15 +231,21 @@ def test_unjustified_failures_are_split_by_the_sensing_berth(monkeypatch: pytest
 
 def test_a_blockage_in_open_floor_is_a_phantom(monkeypatch: pytest.MonkeyPatch) -> None:
     """SIM-TASK-3: a replan whose blocked cells all lie in free floor is phantom; one on the wall is not; one
-    from the wall into the floor overreaches (its free cells are counted) without being phantom."""
+    from the wall into the floor overreaches (its free cells are counted) without being phantom; a phantom that
+    lapses is counted apart from one the map keeps for good."""
     on_wall = SimpleNamespace(t=1.0, cause="BLOCKED", blocked_xy=((2.0, 0.05), (2.05, 0.05)), expires_at=None)
     in_floor = SimpleNamespace(t=2.0, cause="segment timeout", blocked_xy=((2.5, 1.5), (2.55, 1.5)), expires_at=None)
     across = SimpleNamespace(t=3.0, cause="BLOCKED", blocked_xy=((2.0, 0.05), (2.0, 1.0)), expires_at=None)
-    _doctored(monkeypatch, lambda r: dataclasses.replace(r, replans=(on_wall, in_floor, across)))
+    lapsing = SimpleNamespace(t=4.0, cause="BLOCKED", blocked_xy=((3.0, 1.5),), expires_at=64.0)
+    _doctored(monkeypatch, lambda r: dataclasses.replace(r, replans=(on_wall, in_floor, across, lapsing)))
     j, _ = judge(_task(_room(), (1.0, 1.5, 0.0), (4.0, 1.5)))
-    assert j.verdict == "success" and j.blockages == 3 and j.phantoms == 1 and j.overreaching == 1
-    assert j.blocked_cells == 6 and j.phantom_cells == 3 and j.counterexamples == ("phantom",)
+    assert j.verdict == "success" and j.blockages == 4 and j.phantoms == 2 and j.overreaching == 1
+    assert j.permanent_phantoms == 1 and j.to_json()["permanent_phantoms"] == 1
+    assert j.blocked_cells == 7 and j.phantom_cells == 4 and j.counterexamples == ("phantom",)
     assert "t=2.0 s (segment timeout)" in j.notes[0]
+    tally = TaskTally()
+    tally.add(j)
+    assert tally.to_json()["permanent_phantom_blockages"] == 1 and tally.to_json()["phantom_blockages"] == 2
 
 
 def test_an_executor_that_raises_is_a_crash_not_the_end(monkeypatch: pytest.MonkeyPatch) -> None:
