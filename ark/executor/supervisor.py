@@ -433,8 +433,8 @@ class Supervisor:
                     route = new_planner.plan(pose) if blockage.cells_removed > 0 else route
                 if blockage.cells_removed == 0:
                     blockage = None  # the echoes fall on cells already closed: nothing to add, a stall after all
-                elif blockage.expires_at is not None:
-                    self._transients[place] = self._transients.get(place, 0) + 1
+                else:
+                    self._count_expiring(place, blockage)
             if spec is not None:
                 spec.future.cancel()
                 spec = None
@@ -455,8 +455,8 @@ class Supervisor:
                 new_planner, blockage = planner.stalled(pose, progress.route, count,
                                                         sonar() if sonar is not None else None, expires_at=expires)
                 route = new_planner.plan(pose) if blockage.cells_removed > 0 else route
-                if blockage.cells_removed > 0 and blockage.expires_at is not None:
-                    self._transients[place] = self._transients.get(place, 0) + 1
+                if blockage.cells_removed > 0:
+                    self._count_expiring(place, blockage)
             planner = new_planner
             self._record_replan(cause, pose, blockage, detected, hit, route, recalled=recalled)
             if blockage.cells_removed == 0:
@@ -483,8 +483,7 @@ class Supervisor:
         new_planner, blockage = planner.sensed(pose, found, expires, tuple(self._views))
         if blockage.cells_removed == 0:
             return None
-        if blockage.expires_at is not None:
-            self._transients[place] = self._transients.get(place, 0) + 1
+        self._count_expiring(place, blockage)
         route = new_planner.plan(pose)
         self._record_replan("sensed ahead", pose, blockage, detected, False, route)
         return new_planner, route
@@ -602,6 +601,12 @@ class Supervisor:
         if self.config.transient and self._transients.get(place, 0) < self.config.transient_per_place:
             return self._t + self.config.blockage_lifetime
         return None
+
+    def _count_expiring(self, place: tuple[int, int], blockage: Blockage) -> None:
+        """Count an expiring blockage made at ``place`` (sensed, sensed ahead or a stall closure) against the place's
+        ``transient_per_place`` (EXEC-4)."""
+        if blockage.expires_at is not None:
+            self._transients[place] = self._transients.get(place, 0) + 1
 
     def _record_replan(self, cause: str, pose: Pose, blockage: Blockage, detected: float, speculative: bool,
                        route: Route, *, recalled: bool = False) -> None:

@@ -2,11 +2,10 @@
 
 Walls are thick segments, cylinders circles, boxes four thick segments, railings thin segments (all on the
 static body); doors are kinematic bodies moving on the scenario's schedule (sliding along their own line,
-or a hinged panel turning about its hinge; a door touching the robot stalls, as a door closer does, unless it moves
-away from the robot); people are
-kinematic circles walking their waypoint paths (they pass through the robot rather than shove it: a contact with a
-person is recorded, the robot's motion stays its own). Shapes carry collision categories so
-that the sonar's ray queries (the dense-fan reference, the raw-pymunk benchmark) see obstacles and never
+or a hinged panel turning about its hinge; a door touching the robot stalls, as a door closer does, unless it
+moves away from the robot); people are kinematic circles walking their waypoint paths (they pass through the robot
+rather than shove it: a contact with a person is recorded, the robot's motion stays its own). Shapes carry collision
+categories so that the sonar's ray queries (the dense-fan reference, the raw-pymunk benchmark) see obstacles and never
 the robot, and a collision handler records every time the robot starts touching an obstacle.
 """
 
@@ -18,6 +17,7 @@ import math
 
 import pymunk
 
+from ark.doors.geometry import point_segment
 from ark.errors import ScenarioError
 from ark.sim.geometry import ObstacleInfo, Primitives, capsule_parts
 from ark.sim.scenario import DEFAULT_DOOR_SPEED, DoorSchedule, Person, Scenario
@@ -184,11 +184,7 @@ class _HingedDoor(_ScheduledDoor):
 
 def _point_capsule(p: tuple[float, float], seg: tuple[float, float, float, float]) -> float:
     """Distance from ``p`` to the segment ``(x0, y0, x1, y1)``."""
-    x0, y0, x1, y1 = seg
-    dx, dy = x1 - x0, y1 - y0
-    n = dx * dx + dy * dy
-    f = 0.0 if n == 0 else max(0.0, min(1.0, ((p[0] - x0) * dx + (p[1] - y0) * dy) / n))
-    return math.hypot(p[0] - (x0 + f * dx), p[1] - (y0 + f * dy))
+    return point_segment(p[0], p[1], (seg[0], seg[1]), (seg[2], seg[3]))[0]
 
 
 def _door_segment(door: Door) -> tuple[tuple[float, float], tuple[float, float]]:
